@@ -1,0 +1,45 @@
+cmake_minimum_required(VERSION 3.0.2)
+project(lirl15)
+
+## Find catkin macros and libraries
+find_package(catkin REQUIRED)
+
+## Python package dq_fk (src/dq_fk) and the dq-fk script, see setup.py
+catkin_python_setup()
+
+###################################
+## catkin specific configuration ##
+###################################
+catkin_package()
+
+#############
+## Install ##
+#############
+
+## Executable for `rosrun lirl15 dq-fk` (devel and install space)
+catkin_install_python(PROGRAMS scripts/dq-fk
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
+)
+
+## Data folders; only those that exist, so a missing one doesn't break the build.
+## (The check runs when CMake configures: ./run re-runs CMake when this set changes.)
+foreach(dir launch urdf meshes rviz config)
+  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${dir}")
+    install(DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/${dir}"
+      DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}
+    )
+  endif()
+endforeach()
+
+## `run` (repo root) sets up a private workspace in .ws/; it is not installed.
+#catkin_lint: ignore uninstalled_script[script=run]
+
+#############
+## Testing ##
+#############
+
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+  ## rostests go here, one line each, e.g.:
+  # add_rostest(test/display.test)
+endif()

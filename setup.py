@@ -1,0 +1,15 @@
+## ! DO NOT MANUALLY INVOKE THIS setup.py, USE CATKIN INSTEAD
+## (catkin_python_setup() in CMakeLists.txt reads it; `./run` builds it)
+
+from setuptools import setup
+from catkin_pkg.python_setup import generate_distutils_setup
+
+# version, description, maintainer, license: read from package.xml
+setup_args = generate_distutils_setup(
+    packages=['dq_fk'],
+    package_dir={'': 'src'},
+    # catkin relays these into <devel>/bin, which setup.bash puts on PATH
+    scripts=['scripts/dq-fk'],
+)
+
+setup(**setup_args)

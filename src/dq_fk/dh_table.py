@@ -1,0 +1,186 @@
+"""DH tables in YAML files: reading, checking, and the chain they describe.
+
+The format (see ``config/lirl15_dh.yaml``)::
+
+    robot: lirl15
+    convention: standard        # or modified (Craig)
+    units: {length: m, angle: rad}   # angle may be deg
+    base: {xyz: [0, 0, 0], rpy: [0, 0, 0]}   # optional
+    tool: {xyz: [0, 0, 0], rpy: [0, 0, 0]}   # optional
+    joints:
+      - {name: joint_1, type: revolute, theta_offset: 0, d: 0.45,
+         a: 0.15, alpha: -pi/2, lower: -pi, upper: pi}
+    named_configurations:       # optional, in the file's units
+      zero: [0, 0, 0, 0, 0, 0]
+
+Angles may be written as multiples of pi (``pi/2``, ``-3*pi/4``). Every
+problem is an ``InputError`` whose message starts with the file and field.
+"""
+
+import math
+import re
+
+import numpy as np
+import yaml
+
+from .dh import DHChain, DHJoint, JOINT_TYPES, ModifiedDHChain, REVOLUTE
+from .dual_quaternion import dq_from_rotation_translation
+from .errors import InputError
+from .quaternion import quat_from_rpy
+
+CONVENTIONS = {"standard": DHChain, "modified": ModifiedDHChain}
+LENGTH_UNITS = {"m": 1.0, "mm": 1e-3}
+ANGLE_UNITS = {"rad": 1.0, "deg": math.pi / 180.0}
+
+_TOP_FIELDS = {"robot", "convention", "units", "base", "tool", "joints",
+               "named_configurations", "description"}
+_JOINT_FIELDS = {"name", "type", "theta_offset", "d", "a", "alpha",
+                 "lower", "upper"}
+_PI_MULTIPLE = re.compile(
+    r"^\s*([+-])?\s*(\d+(?:\.\d*)?|\.\d+)?\s*\*?\s*pi\s*(?:/\s*(\d+(?:\.\d*)?))?\s*$")
+
+
+class _Reader:
+    """Field access that names the file and the field in every error."""
+
+    def __init__(self, path):
+        self.path = str(path)
+
+    def fail(self, field, message):
+        raise InputError(f"{self.path}: {field}: {message}")
+
+    def mapping(self, value, field, allowed, required=()):
+        if not isinstance(value, dict):
+            self.fail(field, f"expected a mapping, got {_kind(value)}")
+        unknown = sorted(str(k) for k in value if k not in allowed)
+        if unknown:
+            self.fail(field, f"unknown field(s) {', '.join(unknown)}; "
+                             f"expected {', '.join(sorted(allowed))}")
+        for key in required:
+            if key not in value:
+                self.fail(f"{field}.{key}" if field else key, "missing")
+        return value
+
+    def number(self, value, field, allow_pi=False):
+        if isinstance(value, bool):
+            self.fail(field, f"expected a number, got {value!r}")
+        if isinstance(value, (int, float)):
+            result = float(value)
+        elif allow_pi and isinstance(value, str) and _PI_MULTIPLE.match(value):
+            sign, factor, divisor = _PI_MULTIPLE.match(value).groups()
+            result = (-1.0 if sign == "-" else 1.0) * float(factor or 1) * \
+                math.pi / float(divisor or 1)
+        else:
+            hint = " or a multiple of pi like -pi/2" if allow_pi else ""
+            self.fail(field, f"expected a number{hint}, got {value!r}")
+        if not math.isfinite(result):
+            self.fail(field, f"{value!r} is not finite")
+        return result
+
+    def text(self, value, field, choices=None):
+        if not isinstance(value, str) or not value:
+            self.fail(field, f"expected a non-empty string, got {value!r}")
+        if choices is not None and value not in choices:
+            self.fail(field, f"{value!r} is not one of {', '.join(choices)}")
+        return value
+
+    def numbers(self, value, field, count, allow_pi=False):
+        if not isinstance(value, list) or len(value) != count:
+            self.fail(field, f"expected a list of {count} numbers, got {value!r}")
+        return [self.number(v, f"{field}[{i}]", allow_pi)
+                for i, v in enumerate(value)]
+
+
+def _kind(value):
+    return "nothing" if value is None else type(value).__name__
+
+
+def read_yaml(path):
+    """The parsed content of a YAML file, or ``InputError`` naming it."""
+    try:
+        with open(path, encoding="utf-8") as stream:
+            return yaml.safe_load(stream)
+    except OSError as error:
+        raise InputError(f"{path}: cannot read: {error.strerror}") from None
+    except UnicodeDecodeError:
+        raise InputError(f"{path}: not UTF-8 text") from None
+    except yaml.YAMLError as error:
+        where = getattr(error, "problem_mark", None)
+        line = f" at line {where.line + 1}" if where is not None else ""
+        problem = getattr(error, "problem", None) or "invalid YAML"
+        raise InputError(f"{path}: YAML error{line}: {problem}") from None
+
+
+def load_dh_table(path, expected_convention=None):
+    """The ``DHChain`` or ``ModifiedDHChain`` that the file at ``path`` describes.
+
+    With ``expected_convention`` set, a file of the other convention is refused.
+    """
+    reader = _Reader(path)
+    content = reader.mapping(read_yaml(path), "top level", _TOP_FIELDS,
+                             required=("convention", "units", "joints"))
+    convention = reader.text(content["convention"], "convention",
+                             tuple(CONVENTIONS))
+    if expected_convention and convention != expected_convention:
+        reader.fail("convention", f"is {convention!r}; this loader reads "
+                                  f"{expected_convention!r} DH tables "
+                                  f"(use {CONVENTIONS[convention].__name__})")
+    units = reader.mapping(content["units"], "units", {"length", "angle"},
+                           required=("length", "angle"))
+    metres = LENGTH_UNITS[reader.text(units["length"], "units.length",
+                                      tuple(LENGTH_UNITS))]
+    radians = ANGLE_UNITS[reader.text(units["angle"], "units.angle",
+                                      tuple(ANGLE_UNITS))]
+    raw_joints = content["joints"]
+    if not isinstance(raw_joints, list) or not raw_joints:
+        reader.fail("joints", f"expected a non-empty list, got {raw_joints!r}")
+    joints = [_joint(reader, raw, f"joints[{i}]", metres, radians)
+              for i, raw in enumerate(raw_joints)]
+    base = _placement(reader, content.get("base"), "base", metres, radians)
+    tool = _placement(reader, content.get("tool"), "tool", metres, radians)
+    robot = reader.text(content.get("robot", "robot"), "robot")
+    chain = CONVENTIONS[convention](joints, base=base, tool=tool, name=robot,
+                                    source=str(path))
+    chain.named_configurations = _named(reader, content, joints, metres,
+                                        radians)
+    return chain
+
+
+def _joint(reader, raw, field, metres, radians):
+    reader.mapping(raw, field, _JOINT_FIELDS, required=sorted(_JOINT_FIELDS))
+    name = reader.text(raw["name"], f"{field}.name")
+    field = f"{field} ({name})"
+    kind = reader.text(raw["type"], f"{field}.type", JOINT_TYPES)
+    limit_scale = radians if kind == REVOLUTE else metres
+    values = {key: reader.number(raw[key], f"{field}.{key}", allow_pi=True)
+              for key in ("theta_offset", "d", "a", "alpha", "lower", "upper")}
+    if values["lower"] > values["upper"]:
+        reader.fail(f"{field}.lower", f"{raw['lower']!r} is above upper "
+                                      f"{raw['upper']!r}")
+    return DHJoint(name=name, type=kind,
+                   theta_offset=values["theta_offset"] * radians,
+                   d=values["d"] * metres, a=values["a"] * metres,
+                   alpha=values["alpha"] * radians,
+                   lower=values["lower"] * limit_scale,
+                   upper=values["upper"] * limit_scale)
+
+
+def _placement(reader, raw, field, metres, radians):
+    if raw is None:
+        return None
+    reader.mapping(raw, field, {"xyz", "rpy"}, required=("xyz", "rpy"))
+    xyz = np.array(reader.numbers(raw["xyz"], f"{field}.xyz", 3)) * metres
+    rpy = np.array(reader.numbers(raw["rpy"], f"{field}.rpy", 3,
+                                  allow_pi=True)) * radians
+    return dq_from_rotation_translation(quat_from_rpy(rpy), xyz)
+
+
+def _named(reader, content, joints, metres, radians):
+    raw = content.get("named_configurations") or {}
+    if not isinstance(raw, dict):
+        reader.fail("named_configurations", "expected a mapping of name to list")
+    scale = np.array([radians if j.type == REVOLUTE else metres for j in joints])
+    return {str(name): np.array(reader.numbers(
+                values, f"named_configurations.{name}", len(joints),
+                allow_pi=True)) * scale
+            for name, values in raw.items()}

@@ -1,0 +1,97 @@
+"""Independent 4x4 homogeneous-matrix oracles for the tests.
+
+Nothing here imports dq_fk: these are the textbook formulas, written out
+again, so a shared mistake cannot pass unnoticed.
+"""
+
+import math
+
+import numpy as np
+
+
+def rot_x(angle):
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[1, 0, 0, 0], [0, c, -s, 0], [0, s, c, 0], [0, 0, 0, 1.0]])
+
+
+def rot_y(angle):
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, 0, s, 0], [0, 1, 0, 0], [-s, 0, c, 0], [0, 0, 0, 1.0]])
+
+
+def rot_z(angle):
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, -s, 0, 0], [s, c, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1.0]])
+
+
+def trans(x, y, z):
+    m = np.eye(4)
+    m[:3, 3] = (x, y, z)
+    return m
+
+
+def dh_matrix(theta, d, a, alpha):
+    """Standard DH, written out entry by entry (Spong, eq. 3.10)."""
+    ct, st = math.cos(theta), math.sin(theta)
+    ca, sa = math.cos(alpha), math.sin(alpha)
+    return np.array([[ct, -st * ca, st * sa, a * ct],
+                     [st, ct * ca, -ct * sa, a * st],
+                     [0.0, sa, ca, d],
+                     [0.0, 0.0, 0.0, 1.0]])
+
+
+def mdh_matrix(alpha, a, theta, d):
+    """Modified DH (Craig, eq. 3.6), entry by entry."""
+    ct, st = math.cos(theta), math.sin(theta)
+    ca, sa = math.cos(alpha), math.sin(alpha)
+    return np.array([[ct, -st, 0.0, a],
+                     [st * ca, ct * ca, -sa, -sa * d],
+                     [st * sa, ct * sa, ca, ca * d],
+                     [0.0, 0.0, 0.0, 1.0]])
+
+
+def axis_angle_matrix(axis, angle):
+    """Rodrigues' formula."""
+    u = np.asarray(axis, dtype=float)
+    u = u / np.linalg.norm(u)
+    k = np.array([[0, -u[2], u[1]], [u[2], 0, -u[0]], [-u[1], u[0], 0]])
+    m = np.eye(4)
+    m[:3, :3] = np.eye(3) + math.sin(angle) * k + (1 - math.cos(angle)) * k @ k
+    return m
+
+
+def _hamilton(p, q):
+    w1, x1, y1, z1 = p
+    w2, x2, y2, z2 = q
+    return np.array([w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
+                     w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+                     w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+                     w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2])
+
+
+def matrix_of_dq(dq):
+    """The 4x4 matrix of a unit dual quaternion ``(real wxyz, dual wxyz)``."""
+    dq = np.asarray(dq, dtype=float)
+    w, x, y, z = dq[:4]
+    m = np.eye(4)
+    m[:3, :3] = [[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                 [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+                 [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]]
+    conj = dq[:4] * np.array([1, -1, -1, -1])
+    m[:3, 3] = 2 * _hamilton(dq[4:], conj)[1:]
+    return m
+
+
+def chain_matrices(rows, q, convention="standard"):
+    """Frames 1..n of a DH table ``rows`` of (type, theta_offset, d, a, alpha)."""
+    frames, m = [], np.eye(4)
+    for (kind, theta, d, a, alpha), qi in zip(rows, q):
+        if kind == "revolute":
+            theta = theta + qi
+        else:
+            d = d + qi
+        link = (dh_matrix(theta, d, a, alpha) if convention == "standard"
+                else mdh_matrix(alpha, a, theta, d))
+        m = m @ link
+        frames.append(m)
+    return frames

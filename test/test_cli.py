@@ -1,0 +1,89 @@
+"""The dq-fk command as a user runs it: output values, JSON, exit codes."""
+
+import json
+import math
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from oracle import chain_matrices
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+LIRL15 = os.path.join(ROOT, "config", "lirl15_dh.yaml")
+LIRL15_ROWS = [("revolute", 0, 0.45, 0.15, -math.pi / 2),
+               ("revolute", -math.pi / 2, 0, 0.61, 0),
+               ("revolute", 0, 0, 0.11, -math.pi / 2),
+               ("revolute", 0, 0.66, 0, math.pi / 2),
+               ("revolute", 0, 0, 0, -math.pi / 2),
+               ("revolute", 0, 0.1, 0, 0)]
+
+
+def dq_fk(*args):
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join(
+        [os.path.join(ROOT, "src")] + [p for p in [env.get("PYTHONPATH")] if p])
+    return subprocess.run([sys.executable, "-m", "dq_fk", *args], env=env,
+                          capture_output=True, text=True, timeout=60)
+
+
+def test_json_pose_matches_the_matrix_oracle():
+    q = [10, -20, 30, -40, 50, -60]
+    result = dq_fk("fk", "--dh", LIRL15, "--q", *map(str, q), "--deg", "--json", "--all")
+    assert result.returncode == 0, result.stderr
+    data = json.loads(result.stdout)
+    frames = chain_matrices(LIRL15_ROWS, np.radians(q))
+    assert [p["frame"] for p in data["poses"]][-1] == "tool"
+    assert len(data["poses"]) == 7
+    for pose, m in zip(data["poses"], frames + [frames[-1]]):
+        np.testing.assert_allclose(pose["position"], m[:3, 3], atol=1e-12)
+        w, x, y, z = pose["quaternion_wxyz"]
+        assert pose["quaternion_xyzw"] == [x, y, z, w]
+        rotation = np.array([
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+        np.testing.assert_allclose(rotation, m[:3, :3], atol=1e-12)
+        roll, pitch, yaw = pose["rpy"]
+        np.testing.assert_allclose(math.atan2(m[2, 1], m[2, 2]), roll, atol=1e-9)
+        np.testing.assert_allclose(math.atan2(m[1, 0], m[0, 0]), yaw, atol=1e-9)
+        np.testing.assert_allclose(pose["rpy_deg"], np.degrees(pose["rpy"]))
+
+
+def test_text_output_of_a_named_configuration():
+    result = dq_fk("fk", "--dh", LIRL15, "--named", "zero")
+    assert result.returncode == 0, result.stderr
+    lines = result.stdout.splitlines()
+    position = [line for line in lines if "position (m)" in line][0]
+    np.testing.assert_allclose([float(v) for v in position.split()[2:]],
+                               [0.91, 0.0, 1.17], atol=1e-6)
+    assert any("(x,y,z,w)" in line and "(ROS)" in line for line in lines)
+    assert any(line.strip().startswith("rpy (deg)") for line in lines)
+
+
+@pytest.mark.parametrize("args, expected", [
+    (["fk", "--dh", LIRL15, "--q", "1", "2"], "lirl15 has 6 joints"),
+    (["fk", "--dh", LIRL15, "--q", "1", "2", "x", "4", "5", "6"], "not a number: 'x'"),
+    (["fk", "--dh", LIRL15, "--q", "nan", "2", "3", "4", "5", "6"], "not finite: 'nan'"),
+    (["fk", "--dh", "/no/such.yaml", "--q", "0"], "/no/such.yaml: cannot read"),
+    (["fk", "--dh", LIRL15, "--named", "nowhere"], "no named configuration 'nowhere'"),
+    (["fk", "--dh", LIRL15], "one of the arguments --q --named is required"),
+    (["nonsense"], "invalid choice"),
+])
+def test_bad_input_is_one_line_and_exit_2(args, expected):
+    result = dq_fk(*args)
+    assert result.returncode == 2
+    assert result.stdout == ""
+    assert len(result.stderr.strip().splitlines()) == 1, result.stderr
+    assert expected in result.stderr
+    assert "Traceback" not in result.stderr
+
+
+def test_bad_yaml_field_is_named_on_the_command_line(tmp_path):
+    table = tmp_path / "bad.yaml"
+    table.write_text(open(LIRL15).read().replace("a: 0.610", "a: long"))
+    result = dq_fk("fk", "--dh", str(table), "--named", "zero")
+    assert result.returncode == 2
+    assert f"{table}: joints[1] (joint_2).a: expected a number" in result.stderr
