@@ -3,6 +3,7 @@
 import argparse
 import json
 import math
+import os
 import sys
 
 import numpy as np
@@ -11,7 +12,13 @@ from .dh import REVOLUTE
 from .dh_table import load_dh_table
 from .dual_quaternion import orientation, position
 from .errors import InputError
+from .model_check import compare
 from .quaternion import rpy_from_quat, xyzw_from_wxyz
+from .urdf_from_dh import urdf_from_dh, write_atomically
+from .urdf_model import KinematicTree
+
+# The generated URDF must reproduce its DH table to rounding.
+GENERATOR_TOLERANCE = 1e-12
 
 EXIT_USAGE = 2
 
@@ -50,7 +57,47 @@ def build_parser():
     fk.add_argument("--all", action="store_true",
                     help="print every DH frame 1..n as well as the tool")
     fk.add_argument("--json", action="store_true", help="print JSON")
+
+    urdf = commands.add_parser(
+        "urdf", help="write a kinematically exact URDF for a DH table",
+        description="Write a URDF whose links link_1..link_n are exactly the "
+                    "DH frames, with each link's meshes attached at identity. "
+                    "The file is checked against the DH table before it "
+                    "replaces the output, and written atomically.")
+    urdf.add_argument("--dh", required=True, metavar="FILE", help="DH table (YAML)")
+    urdf.add_argument("--meshes", metavar="URI",
+                      help="folder of per-link meshes, e.g. package://lirl15/meshes, "
+                           "holding visual/<link>.dae and collision/<link>.dae")
+    urdf.add_argument("--output", "-o", metavar="FILE",
+                      help="URDF to write (default urdf/<robot>.urdf; - for stdout)")
+
+    check = commands.add_parser(
+        "check", help="compare a URDF with a DH table frame by frame",
+        description="Evaluate the DH table and the URDF at seeded random "
+                    "configurations within the joint limits and print the "
+                    "worst position and rotation error of every DH frame. "
+                    "Exit status 1 if any exceeds the tolerance.")
+    check.add_argument("--dh", required=True, metavar="FILE", help="DH table (YAML)")
+    check.add_argument("--urdf", required=True, metavar="FILE", help="URDF file")
+    check.add_argument("--frames", metavar="LINK", nargs="+",
+                       help="URDF links of DH frames 0..n (and optionally the "
+                            "tool); default base_link link_1 .. link_n tool0")
+    check.add_argument("--samples", type=_count, default=1000,
+                       help="random configurations (default 1000)")
+    check.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    check.add_argument("--tolerance", type=_number, default=1e-9,
+                       help="largest error allowed, m and rad (default 1e-9)")
     return parser
+
+
+def _count(text):
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a whole number: {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1: {text!r}")
+    return value
 
 
 def _number(text):
@@ -127,10 +174,57 @@ def command_fk(args):
     return 0
 
 
+def command_urdf(args):
+    chain = load_dh_table(args.dh)
+    output = args.output or os.path.join("urdf", f"{chain.name}.urdf")
+    search = [os.getcwd()] + ([os.path.dirname(os.path.abspath(output))]
+                              if output != "-" else [])
+    text = urdf_from_dh(chain, args.dh, args.meshes, search)
+    tree = KinematicTree.from_urdf_string(text, source=f"generated {output}")
+    failures = [e for e in compare(chain, tree, samples=200)
+                if e.worst() > GENERATOR_TOLERANCE]
+    if failures:
+        raise InputError(f"{args.dh}: internal error, the generated URDF "
+                         f"disagrees at {failures[0].frame}")
+    if output == "-":
+        sys.stdout.write(text)
+    else:
+        write_atomically(output, text)
+        print(f"wrote {output}: {len(tree.link_names)} links, "
+              f"{len(tree.joints)} joints ({chain.convention} DH, "
+              f"{'meshes ' + args.meshes if args.meshes else 'no meshes'})")
+    return 0
+
+
+def command_check(args):
+    chain = load_dh_table(args.dh)
+    tree = KinematicTree.from_file(args.urdf, check_meshes=True)
+    errors = compare(chain, tree, frames=args.frames, samples=args.samples,
+                     seed=args.seed)
+    print(f"{args.urdf} against {args.dh}: {args.samples} configurations "
+          f"(seed {args.seed}), tolerance {args.tolerance:g}")
+    print(f"  {'frame':<16} {'position (m)':>14} {'rotation (rad)':>15}")
+    for e in errors:
+        flag = "  DISAGREES" if e.worst() > args.tolerance else ""
+        print(f"  {e.frame:<16} {e.position_error:14.3e} "
+              f"{e.rotation_error:15.3e}{flag}")
+    bad = [e for e in errors if e.worst() > args.tolerance]
+    if not bad:
+        print(f"all {len(errors)} frames agree within {args.tolerance:g}")
+        return 0
+    first = bad[0]
+    q = " ".join(f"{v:+.4f}" for v in first.worst_q)
+    print(f"dq-fk check: {len(bad)} frame(s) disagree; first {first.frame}: "
+          f"position {first.position_error:.3e} m, rotation "
+          f"{first.rotation_error:.3e} rad, worst at q = [{q}]", file=sys.stderr)
+    return 1
+
+
 def main(argv=None):
     args = build_parser().parse_args(argv)
     try:
-        return {"fk": command_fk}[args.command](args)
+        return {"fk": command_fk, "urdf": command_urdf,
+                "check": command_check}[args.command](args)
     except InputError as error:
         print(f"dq-fk: error: {error}", file=sys.stderr)
         return EXIT_USAGE

@@ -25,11 +25,6 @@ REVOLUTE = "revolute"
 PRISMATIC = "prismatic"
 JOINT_TYPES = (REVOLUTE, PRISMATIC)
 
-# Configurations per numpy pass in batch FK: large enough that numpy's
-# per-call cost is small, small enough that the working set stays in cache.
-BATCH_CHUNK = 8192
-
-
 @dataclass(frozen=True)
 class DHJoint:
     """One row of a DH table: metres and radians."""
@@ -217,18 +212,8 @@ class DHChain:
         q = self.check_configuration(q)
         if q.ndim == 1:
             return np.array(self._kernel(output, "scalar")(*q.tolist()))
-        kernel = self._kernel(output, "numpy")
-        flat = q.reshape(-1, self.dof)
-        count = flat.shape[0]
-        out = np.empty((count, width))
-        columns = np.ascontiguousarray(flat.T)
-        chunk = max(1, min(BATCH_CHUNK, count))
-        buffers = [np.empty(chunk) for _ in range(kernel.buffer_count)]
-        for start in range(0, count, chunk):
-            stop = min(start + chunk, count)
-            if stop - start != chunk:
-                buffers = [b[:stop - start] for b in buffers]
-            kernel(*columns[:, start:stop], out[start:stop], buffers)
+        out = kernel_codegen.run_batch(self._kernel(output, "numpy"),
+                                       q.reshape(-1, self.dof), width)
         return out.reshape(q.shape[:-1] + (width,))
 
     def fk(self, q):

@@ -20,6 +20,8 @@ meaning ``k * name``, where ``name`` is a variable of the program.
 
 import math
 
+import numpy as np
+
 # Coefficients within this relative distance of +-1 are taken as +-1 when a
 # common factor is pulled out of a sum: cos(pi/4) and sin(pi/4) differ in
 # the last bits, and treating them as equal costs about 1e-15.
@@ -126,6 +128,12 @@ class DualQuaternionState:
         self.g = program
         self.p = [float(v) for v in dq[:4]]
         self.d = [float(v) for v in dq[4:]]
+
+    def copy(self):
+        """An independent state at the same pose (a branch of a tree)."""
+        state = DualQuaternionState(self.g, [0.0] * 8)
+        state.p, state.d = list(self.p), list(self.d)
+        return state
 
     def rotate(self, r):
         """Right-multiply by the rotation quaternion ``r`` (4 values)."""
@@ -287,7 +295,6 @@ def render_numpy(program, name):
     body = "".join(f"    {line}\n" for line in lines)
     source = (f"def {name}({', '.join(program.inputs)}, out, buffers):\n"
               f"{unpack}{body}")
-    import numpy as np
     function = _compile(source, name, {
         "cos": np.cos, "sin": np.sin, "multiply": np.multiply, "add": np.add,
         "subtract": np.subtract, "copyto": np.copyto})
@@ -330,3 +337,26 @@ def _compile(source, name, namespace):
     function = scope[name]
     function.source = source
     return function
+
+
+BATCH_CHUNK = 8192
+"""Configurations per numpy pass: large enough that numpy's per-call cost is
+small, small enough that the working set stays in cache."""
+
+
+def run_batch(kernel, values, width):
+    """``kernel`` (a ``render_numpy`` function) over rows of ``values`` ``(N, k)``.
+
+    Returns ``(N, width)``.
+    """
+    count = values.shape[0]
+    out = np.empty((count, width))
+    columns = np.ascontiguousarray(values.T)
+    chunk = max(1, min(BATCH_CHUNK, count))
+    buffers = [np.empty(chunk) for _ in range(kernel.buffer_count)]
+    for start in range(0, count, chunk):
+        stop = min(start + chunk, count)
+        if stop - start != chunk:
+            buffers = [b[:stop - start] for b in buffers]
+        kernel(*columns[:, start:stop], out[start:stop], buffers)
+    return out

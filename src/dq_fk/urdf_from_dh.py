@@ -1,0 +1,254 @@
+"""A kinematically exact URDF from a DH table, with a mesh per link.
+
+In standard DH, frame i sits on the axis of joint i+1, while a URDF joint
+rotates about an axis through its own child frame; one URDF joint per DH
+row cannot make every link a DH frame when ``a`` is not zero. So each row
+becomes the paper's two factors (eqs. 10-17):
+
+* standard DH: joint ``<name>`` (revolute or prismatic, axis z) from
+  ``link_{i-1}`` to ``link_i_hz`` with origin ``Rz(theta_offset) Tz(d)``,
+  which with its motion is ``h_z(theta, d)``; then the fixed joint
+  ``<name>_hx`` from ``link_i_hz`` to ``link_i`` with origin
+  ``Tx(a) Rx(alpha)``, which is ``h_x(a, alpha)``;
+* modified DH: the fixed joint ``<name>_hx`` (``h_x(a, alpha)``) from
+  ``link_{i-1}`` to ``link_i_hx``, then joint ``<name>`` (``h_z``) to ``link_i``.
+
+Either way ``link_i`` is exactly DH frame i and carries its mesh at identity;
+DH frame 0 is ``base_link`` and the tool is ``tool0``. Every origin holds a
+single rotation about one axis, so the numbers in the file are exact.
+"""
+
+import math
+import os
+import tempfile
+import xml.etree.ElementTree as ElementTree
+
+import numpy as np
+
+from .dh import PRISMATIC, ModifiedDHChain
+from .dual_quaternion import IDENTITY, dq_equal, matrix_from_dq, position
+from .errors import InputError
+from .quaternion import rpy_from_quat
+from .urdf_model import resolve_resource
+
+BASE_LINK = "base_link"
+TOOL_LINK = "tool0"
+ROOT_LINK = "base"          # only when the DH table places frame 0 by ``base``
+
+# URDF needs an effort and a velocity limit; a DH table has neither.
+DEFAULT_LIMITS = {"revolute": (150.0, 2.5), "prismatic": (1000.0, 0.5)}
+# Inertials are estimates: a cylinder of this radius along each link, with
+# a mass that grows with its length.
+LINK_RADIUS = 0.08
+BASE_MASS = 20.0
+MASS_PER_METRE = 15.0
+MIN_LINK_MASS = 1.0
+
+_COLLADA = "{http://www.collada.org/2005/11/COLLADASchema}"
+
+
+def link_name(index):
+    return BASE_LINK if index == 0 else f"link_{index}"
+
+
+def urdf_from_dh(chain, source, mesh_uri=None, search_from=()):
+    """URDF text for ``chain``; meshes ``<mesh_uri>/{visual,collision}/<link>.dae``.
+
+    Without ``mesh_uri`` the links carry inertials but no geometry. A mesh
+    that cannot be found locally is an ``InputError`` naming the file.
+    """
+    modified = isinstance(chain, ModifiedDHChain)
+    robot = ElementTree.Element("robot", name=chain.name)
+    robot.append(ElementTree.Comment(_tree_comment(chain, source, modified)))
+    frames = _frames_at_zero(chain)
+    if not dq_equal(chain.base, IDENTITY, atol=0.0):
+        _add_link(robot, ROOT_LINK)
+        _add_fixed_joint(robot, f"{BASE_LINK}_joint", ROOT_LINK, BASE_LINK,
+                         chain.base)
+    for index in range(chain.dof + 1):
+        name = link_name(index)
+        visual = _mesh_paths(mesh_uri, name, search_from)
+        _add_link(robot, name, visual, _inertial(frames, index, modified))
+    for index, joint in enumerate(chain.joints, start=1):
+        parent, child = link_name(index - 1), link_name(index)
+        middle = f"{child}_{'hx' if modified else 'hz'}"
+        _add_link(robot, middle)
+        hx = _origin_pose(xyz=(joint.a, 0.0, 0.0), rpy=(joint.alpha, 0.0, 0.0))
+        if modified:
+            _add_fixed_joint(robot, f"{joint.name}_hx", parent, middle, hx)
+            _add_moving_joint(robot, joint, middle, child)
+        else:
+            _add_moving_joint(robot, joint, parent, middle)
+            _add_fixed_joint(robot, f"{joint.name}_hx", middle, child, hx)
+    _add_link(robot, TOOL_LINK)
+    _add_fixed_joint(robot, f"{TOOL_LINK}_joint", link_name(chain.dof),
+                     TOOL_LINK, chain.tool)
+    ElementTree.indent(robot, space="  ")
+    return ('<?xml version="1.0"?>\n'
+            + ElementTree.tostring(robot, encoding="unicode") + "\n")
+
+
+def write_atomically(path, text):
+    """Write ``text`` to ``path`` so that readers see the old or the new file."""
+    folder = os.path.dirname(os.path.abspath(path))
+    try:
+        os.makedirs(folder, exist_ok=True)
+        handle, temporary = tempfile.mkstemp(prefix=".dq-fk-", dir=folder)
+    except OSError as error:
+        raise InputError(f"{path}: cannot write: {error.strerror}") from None
+    try:
+        with os.fdopen(handle, "w", encoding="utf-8") as stream:
+            stream.write(text)
+        os.chmod(temporary, 0o644)
+        os.replace(temporary, path)
+    except OSError as error:
+        os.unlink(temporary)
+        raise InputError(f"{path}: cannot write: {error.strerror}") from None
+
+
+def _tree_comment(chain, source, modified):
+    rows = ("fixed <name>_hx: link_{i-1} -> link_i_hx, origin Tx(a) Rx(alpha) = h_x(a, alpha)\n"
+            "      <name> (axis z): link_i_hx -> link_i, origin Rz(theta_offset) Tz(d) = h_z(theta, d)"
+            if modified else
+            "      <name> (axis z): link_{i-1} -> link_i_hz, origin Rz(theta_offset) Tz(d) = h_z(theta, d)\n"
+            "fixed <name>_hx: link_i_hz -> link_i, origin Tx(a) Rx(alpha) = h_x(a, alpha)")
+    names = ", ".join(j.name for j in chain.joints)
+    base = ("" if dq_equal(chain.base, IDENTITY, atol=0.0) else
+            f"\n{ROOT_LINK} is the robot's base; the fixed joint {BASE_LINK}_joint places DH frame 0 in it.")
+    return (f"\nGenerated by `dq-fk urdf` from {source} ({chain.convention} DH);"
+            f" regenerate rather than edit.\n\n"
+            f"Kinematic tree. DH frame 0 is {BASE_LINK}; DH frame i is link_i "
+            f"(i = 1..{chain.dof}); the tool frame is {TOOL_LINK} (fixed to "
+            f"link_{chain.dof}).{base}\n"
+            f"Each DH row i with joint <name> ({names}) gives two URDF joints,"
+            f" the factors of eq. 17:\n{rows}\n"
+            f"so link_i is exactly DH frame i and carries its meshes at identity. "
+            f"Lengths in metres, angles in radians.\n")
+
+
+def _frames_at_zero(chain):
+    """4x4 poses of DH frames 0..n and the tool, in DH frame 0, at q = 0."""
+    frames = [np.eye(4)]
+    accumulated = np.eye(4)
+    for link in chain.links(np.zeros(chain.dof)):
+        accumulated = accumulated @ matrix_from_dq(link)
+        frames.append(accumulated)
+    frames.append(accumulated @ matrix_from_dq(chain.tool))
+    return frames
+
+
+def _inertial(frames, index, modified):
+    """Mass, centre and inertia of link ``index``: a cylinder between its joints."""
+    if index == 0:
+        start, end = np.zeros(3), np.array([0.0, 0.0, 0.2])
+        mass = BASE_MASS
+    else:
+        own = np.linalg.inv(frames[index])
+        ends = (frames[index], frames[index + 1]) if modified else \
+            (frames[index - 1], frames[index])
+        start, end = ((own @ m)[:3, 3] for m in ends)
+        mass = max(MIN_LINK_MASS, MASS_PER_METRE * np.linalg.norm(end - start))
+    span = end - start
+    length = float(np.linalg.norm(span))
+    u = span / length if length > 1e-9 else np.array([0.0, 0.0, 1.0])
+    axial = 0.5 * mass * LINK_RADIUS ** 2
+    across = mass * (3 * LINK_RADIUS ** 2 + length ** 2) / 12.0
+    inertia = across * (np.eye(3) - np.outer(u, u)) + axial * np.outer(u, u)
+    return mass, 0.5 * (start + end), inertia
+
+
+def _mesh_paths(mesh_uri, link, search_from):
+    if mesh_uri is None:
+        return None
+    paths = {}
+    for kind in ("visual", "collision"):
+        uri = f"{mesh_uri.rstrip('/')}/{kind}/{link}.dae"
+        local = resolve_resource(uri, search_from)
+        if local is None or not os.path.isfile(local):
+            where = f" (looked for {local})" if local else " (package not found)"
+            raise InputError(f"{uri}: {kind} mesh of {link} does not exist{where}")
+        paths[kind] = (uri, local)
+    return paths
+
+
+def _mesh_colour(path):
+    """The first diffuse colour of a COLLADA file, for the URDF material."""
+    try:
+        root = ElementTree.parse(path).getroot()
+    except (ElementTree.ParseError, OSError) as error:
+        raise InputError(f"{path}: not a readable COLLADA file: {error}") from None
+    colour = root.find(f".//{_COLLADA}diffuse/{_COLLADA}color")
+    if colour is None or not colour.text:
+        return None
+    return " ".join(f"{float(v):g}" for v in colour.text.split()[:3]) + " 1"
+
+
+def _add_link(robot, name, meshes=None, inertial=None):
+    link = ElementTree.SubElement(robot, "link", name=name)
+    if inertial is not None:
+        mass, centre, inertia = inertial
+        element = ElementTree.SubElement(link, "inertial")
+        ElementTree.SubElement(element, "origin", rpy="0 0 0", xyz=" ".join(
+            _estimate(v) for v in centre))
+        ElementTree.SubElement(element, "mass", value=_estimate(mass))
+        ElementTree.SubElement(element, "inertia", **{
+            f"i{a}{b}": _estimate(inertia[i, j]) for (i, a), (j, b) in
+            [((0, "x"), (0, "x")), ((0, "x"), (1, "y")), ((0, "x"), (2, "z")),
+             ((1, "y"), (1, "y")), ((1, "y"), (2, "z")), ((2, "z"), (2, "z"))]})
+    if meshes:
+        for kind in ("visual", "collision"):
+            uri, local = meshes[kind]
+            element = ElementTree.SubElement(link, kind)
+            ElementTree.SubElement(element, "origin", xyz="0 0 0", rpy="0 0 0")
+            geometry = ElementTree.SubElement(element, "geometry")
+            ElementTree.SubElement(geometry, "mesh", filename=uri)
+            colour = _mesh_colour(local) if kind == "visual" else None
+            if colour:
+                material = ElementTree.SubElement(element, "material",
+                                                  name=f"{name}_colour")
+                ElementTree.SubElement(material, "color", rgba=colour)
+
+
+def _origin_pose(xyz, rpy):
+    return {"xyz": _numbers(xyz), "rpy": _numbers(rpy)}
+
+
+def _add_fixed_joint(robot, name, parent, child, pose):
+    joint = ElementTree.SubElement(robot, "joint", name=name, type="fixed")
+    ElementTree.SubElement(joint, "parent", link=parent)
+    ElementTree.SubElement(joint, "child", link=child)
+    if not isinstance(pose, dict):
+        pose = _origin_pose(position(pose), rpy_from_quat(pose[:4]))
+    ElementTree.SubElement(joint, "origin", **pose)
+
+
+def _add_moving_joint(robot, joint, parent, child):
+    kind = "prismatic" if joint.type == PRISMATIC else "revolute"
+    element = ElementTree.SubElement(robot, "joint", name=joint.name, type=kind)
+    ElementTree.SubElement(element, "parent", link=parent)
+    ElementTree.SubElement(element, "child", link=child)
+    ElementTree.SubElement(element, "origin", **_origin_pose(
+        (0.0, 0.0, joint.d), (0.0, 0.0, joint.theta_offset)))
+    ElementTree.SubElement(element, "axis", xyz="0 0 1")
+    effort, velocity = DEFAULT_LIMITS[kind]
+    lower, upper = joint.lower, joint.upper
+    if not (math.isfinite(lower) and math.isfinite(upper)):
+        raise InputError(f"joint {joint.name!r}: a URDF {kind} joint needs "
+                         f"finite limits")
+    ElementTree.SubElement(element, "limit", lower=_number(lower),
+                           upper=_number(upper), effort=_number(effort),
+                           velocity=_number(velocity))
+
+
+def _number(value):
+    value = float(value)
+    return "0" if value == 0.0 else repr(value)
+
+
+def _estimate(value):
+    """An estimate to 4 significant digits, rounding noise to zero."""
+    return "0" if abs(value) < 1e-12 else f"{value:.4g}"
+
+
+def _numbers(values):
+    return " ".join(_number(v) for v in values)
