@@ -41,6 +41,7 @@ def test_good_file_reads_units_and_pi(tmp_path):
 def test_degrees_and_millimetres_are_converted(tmp_path):
     text = GOOD.replace("{length: m, angle: rad}", "{length: mm, angle: deg}")
     text = text.replace("alpha: pi/2", "alpha: 90").replace("d: 0.1", "d: 100")
+    text = text.replace("theta_offset: -pi/2", "theta_offset: -90")
     text = text.replace("lower: -pi, upper: pi", "lower: -170, upper: 170")
     text = text.replace("lower: 0, upper: 0.5", "lower: 0, upper: 500")
     text = text.replace("home: [0.5, 0.1]", "home: [90, 100]")
@@ -48,6 +49,7 @@ def test_degrees_and_millimetres_are_converted(tmp_path):
     assert chain.joints[0].alpha == pytest.approx(math.pi / 2, rel=1e-15)
     assert chain.joints[0].d == pytest.approx(0.1, rel=1e-15)
     assert chain.joints[0].upper == pytest.approx(math.radians(170), rel=1e-15)
+    assert chain.joints[1].theta_offset == pytest.approx(-math.pi / 2, rel=1e-15)
     assert chain.joints[1].upper == pytest.approx(0.5, rel=1e-15)
     np.testing.assert_allclose(chain.named_configurations["home"], [math.pi / 2, 0.1])
 
@@ -56,6 +58,9 @@ def test_degrees_and_millimetres_are_converted(tmp_path):
     (lambda t: t.replace("convention: standard\n", ""), "convention: missing"),
     (lambda t: t.replace("alpha: pi/2, ", ""), r"joints\[0\].alpha: missing"),
     (lambda t: t.replace("d: 0.1", "d: far"), r"joints\[0\] \(a1\).d: expected a number"),
+    (lambda t: t.replace("d: 0.1", "d: pi"), r"joints\[0\] \(a1\).d: expected a number, got 'pi'"),
+    (lambda t: t.replace("angle: rad", "angle: deg"),
+     r"joints\[0\] \(a1\).alpha: expected a number, got 'pi/2'"),
     (lambda t: t.replace("d: 0.1", "d: .nan"), r"joints\[0\] \(a1\).d: .* not finite"),
     (lambda t: t.replace("d: 0.1", "d: true"), r"joints\[0\] \(a1\).d: expected a number"),
     (lambda t: t.replace("type: prismatic", "type: spherical"),

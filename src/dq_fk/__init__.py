@@ -34,6 +34,7 @@ from .quaternion import (
     matrix_from_quat, quat_conjugate, quat_from_axis_angle, quat_from_matrix,
     quat_from_rpy, quat_inverse, quat_multiply, quat_norm, quat_normalize,
     rotate_vectors, rpy_from_quat, wxyz_from_xyzw, xyzw_from_wxyz)
+from .trajectory import JointTrajectory
 from .transform_dual_quaternion import DualQuaternion, Quaternion, Vector
 
 __all__ = [name for name in dir() if not name.startswith("_")]

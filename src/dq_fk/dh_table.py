@@ -13,8 +13,9 @@ The format (see ``config/lirl15_dh.yaml``)::
     named_configurations:       # optional, in the file's units
       zero: [0, 0, 0, 0, 0, 0]
 
-Angles may be written as multiples of pi (``pi/2``, ``-3*pi/4``). Every
-problem is an ``InputError`` whose message starts with the file and field.
+In a table in radians, angles may be written as multiples of pi (``pi/2``,
+``-3*pi/4``). Every problem is an ``InputError`` whose message starts with
+the file and field.
 """
 
 import math
@@ -40,7 +41,7 @@ _PI_MULTIPLE = re.compile(
     r"^\s*([+-])?\s*(\d+(?:\.\d*)?|\.\d+)?\s*\*?\s*pi\s*(?:/\s*(\d+(?:\.\d*)?))?\s*$")
 
 
-class _Reader:
+class FieldReader:
     """Field access that names the file and the field in every error."""
 
     def __init__(self, path):
@@ -116,7 +117,7 @@ def load_dh_table(path, expected_convention=None):
 
     With ``expected_convention`` set, a file of the other convention is refused.
     """
-    reader = _Reader(path)
+    reader = FieldReader(path)
     content = reader.mapping(read_yaml(path), "top level", _TOP_FIELDS,
                              required=("convention", "units", "joints"))
     convention = reader.text(content["convention"], "convention",
@@ -151,18 +152,26 @@ def _joint(reader, raw, field, metres, radians):
     name = reader.text(raw["name"], f"{field}.name")
     field = f"{field} ({name})"
     kind = reader.text(raw["type"], f"{field}.type", JOINT_TYPES)
-    limit_scale = radians if kind == REVOLUTE else metres
-    values = {key: reader.number(raw[key], f"{field}.{key}", allow_pi=True)
-              for key in ("theta_offset", "d", "a", "alpha", "lower", "upper")}
-    if values["lower"] > values["upper"]:
+    # "pi/2" means radians, so it is read only from a table in radians.
+    pi = radians == 1.0
+    angles = {key: reader.number(raw[key], f"{field}.{key}", allow_pi=pi)
+              for key in ("theta_offset", "alpha")}
+    lengths = {key: reader.number(raw[key], f"{field}.{key}")
+               for key in ("d", "a")}
+    revolute = kind == REVOLUTE
+    limits = {key: reader.number(raw[key], f"{field}.{key}",
+                                 allow_pi=pi and revolute)
+              for key in ("lower", "upper")}
+    if limits["lower"] > limits["upper"]:
         reader.fail(f"{field}.lower", f"{raw['lower']!r} is above upper "
                                       f"{raw['upper']!r}")
+    limit_scale = radians if revolute else metres
     return DHJoint(name=name, type=kind,
-                   theta_offset=values["theta_offset"] * radians,
-                   d=values["d"] * metres, a=values["a"] * metres,
-                   alpha=values["alpha"] * radians,
-                   lower=values["lower"] * limit_scale,
-                   upper=values["upper"] * limit_scale)
+                   theta_offset=angles["theta_offset"] * radians,
+                   d=lengths["d"] * metres, a=lengths["a"] * metres,
+                   alpha=angles["alpha"] * radians,
+                   lower=limits["lower"] * limit_scale,
+                   upper=limits["upper"] * limit_scale)
 
 
 def _placement(reader, raw, field, metres, radians):
@@ -171,7 +180,7 @@ def _placement(reader, raw, field, metres, radians):
     reader.mapping(raw, field, {"xyz", "rpy"}, required=("xyz", "rpy"))
     xyz = np.array(reader.numbers(raw["xyz"], f"{field}.xyz", 3)) * metres
     rpy = np.array(reader.numbers(raw["rpy"], f"{field}.rpy", 3,
-                                  allow_pi=True)) * radians
+                                  allow_pi=radians == 1.0)) * radians
     return dq_from_rotation_translation(quat_from_rpy(rpy), xyz)
 
 
@@ -182,5 +191,5 @@ def _named(reader, content, joints, metres, radians):
     scale = np.array([radians if j.type == REVOLUTE else metres for j in joints])
     return {str(name): np.array(reader.numbers(
                 values, f"named_configurations.{name}", len(joints),
-                allow_pi=True)) * scale
+                allow_pi=radians == 1.0)) * scale
             for name, values in raw.items()}

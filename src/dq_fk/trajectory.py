@@ -1,0 +1,331 @@
+"""Joint-space trajectories: waypoints read from YAML or CSV, sampled in time.
+
+The paper's robot trajectory "is defined and parsed in the joint space" (Sec.
+III-B): every waypoint gives a time from start (s) and a value for each joint
+it names, an angle for a revolute joint and a length for a prismatic one.
+Inside the library values are radians and metres.
+
+Between two waypoints each joint moves as ``p0 + (p1 - p0) * s(u)``, where
+``u`` in [0, 1] is the fraction of the segment's time gone:
+
+* ``quintic`` (default): ``s = 10 u^3 - 15 u^4 + 6 u^5``, zero velocity and
+  zero acceleration at both ends of every segment, so the robot stops at each
+  waypoint;
+* ``linear``: ``s = u``, constant velocity within a segment (at a waypoint the
+  velocity is the next segment's).
+
+Either way every joint moves monotonically from one waypoint's value to the
+next, so a trajectory whose waypoints are within the joint limits stays within
+them. Before the first waypoint the first is held, from the last waypoint on
+the last is held, both with zero velocity. ``sample(t, loop=True)`` wraps time
+modulo ``duration``: the loop jumps from the last waypoint back to the first
+unless the two are equal, and holds the first from 0 to its
+``time_from_start``. One waypoint is a valid trajectory: it holds that pose.
+
+YAML (``.yaml``, ``.yml``)::
+
+    joint_names: [joint_1, joint_2]
+    units: {angle: deg, length: m}   # angle rad | deg, length m | mm
+    interpolation: quintic           # optional: quintic | linear
+    waypoints:
+      - {time_from_start: 0.0, positions: [0, 0]}
+      - {time_from_start: 2.0, positions: [30, -10]}
+
+CSV (``.csv``): ``#`` lines are comments; the header names every column with
+its unit in brackets, time first::
+
+    time_from_start [s],joint_1 [deg],slider [mm]
+    0.0,0,0
+    2.0,30,150
+
+A file may name any subset of the robot's joints, in any order; the
+trajectory carries exactly those. Every problem is an ``InputError`` whose
+message starts with the file, then the field (``waypoints[2].positions
+(joint_3)``; a CSV message also gives the line).
+"""
+
+import csv
+import math
+import os
+import re
+
+import numpy as np
+
+from .dh_table import ANGLE_UNITS, LENGTH_UNITS, FieldReader, read_yaml
+from .errors import InputError
+
+INTERPOLATIONS = ("quintic", "linear")
+
+# Joint types of a DH table and of a URDF: which unit table applies.
+_UNITS_BY_JOINT_TYPE = {"revolute": ANGLE_UNITS, "continuous": ANGLE_UNITS,
+                        "prismatic": LENGTH_UNITS}
+
+# Limits are compared in radians and metres; a waypoint written exactly at a
+# limit in other units (90 deg against pi/2 rad) may land an ulp outside it.
+LIMIT_SLACK = 1e-9
+
+_TOP_FIELDS = {"joint_names", "units", "interpolation", "waypoints"}
+_WAYPOINT_FIELDS = {"time_from_start", "positions"}
+_HEADER_CELL = re.compile(r"^\s*([^\s\[\]]+)\s*\[\s*([^\s\[\]]+)\s*\]\s*$")
+
+
+class JointTrajectory:
+    """``positions`` (K, n), rad or m, of ``joint_names`` at ``times`` (K,), s."""
+
+    def __init__(self, joint_names, times, positions, interpolation="quintic",
+                 source=""):
+        self.source = str(source) or "trajectory"
+        self.joint_names = list(joint_names)
+        if not self.joint_names or not all(
+                isinstance(n, str) and n for n in self.joint_names):
+            raise self._error("joint_names", f"expected non-empty strings, "
+                                             f"got {self.joint_names!r}")
+        repeated = sorted({n for n in self.joint_names
+                           if self.joint_names.count(n) > 1})
+        if repeated:
+            raise self._error("joint_names",
+                              f"repeated: {', '.join(repeated)}")
+        if interpolation not in INTERPOLATIONS:
+            raise self._error("interpolation", f"{interpolation!r} is not one "
+                                               f"of {', '.join(INTERPOLATIONS)}")
+        self.interpolation = interpolation
+        self.times = self._array(times, "times")
+        self.positions = self._array(positions, "positions")
+        if self.times.ndim != 1 or self.times.size == 0:
+            raise self._error("waypoints", f"expected at least one, got times "
+                                           f"of shape {self.times.shape}")
+        count, dof = len(self.times), len(self.joint_names)
+        if self.positions.shape != (count, dof):
+            raise self._error("positions", f"expected shape ({count}, {dof}) "
+                                           f"for {count} waypoint(s) of {dof} "
+                                           f"joint(s), got {self.positions.shape}")
+        bad = np.flatnonzero(~np.isfinite(self.times))
+        if bad.size:
+            raise self._error(f"waypoints[{bad[0]}].time_from_start",
+                              "NaN or Inf")
+        bad = np.argwhere(~np.isfinite(self.positions))
+        if bad.size:
+            k, i = bad[0]
+            raise self._error(f"waypoints[{k}].positions "
+                              f"({self.joint_names[i]})", "NaN or Inf")
+        if self.times[0] < 0:
+            raise self._error("waypoints[0].time_from_start",
+                              f"{float(self.times[0])!r} is negative")
+        bad = np.flatnonzero(np.diff(self.times) <= 0) + 1
+        if bad.size:
+            k = bad[0]
+            raise self._error(f"waypoints[{k}].time_from_start",
+                              f"{float(self.times[k])!r} is not after "
+                              f"waypoints[{k - 1}]'s "
+                              f"{float(self.times[k - 1])!r}")
+        # A node samples these for as long as it runs; nothing may edit them.
+        self.times.flags.writeable = False
+        self.positions.flags.writeable = False
+
+    @classmethod
+    def from_file(cls, path, joints, interpolation=None):
+        """The trajectory in a YAML or CSV file, checked against the robot.
+
+        ``joints`` are the robot's commandable joints: objects with ``name``,
+        ``type`` (revolute, continuous or prismatic), ``lower`` and ``upper``
+        (rad or m), such as ``DHChain.joints``. The file's values are
+        converted by joint type and must lie within the limits.
+        ``interpolation``, if given, overrides the file's.
+        """
+        reader = FieldReader(path)
+        extension = os.path.splitext(str(path))[1].lower()
+        if extension in (".yaml", ".yml"):
+            columns, units, times, values, in_file = _parse_yaml(reader, joints)
+        elif extension == ".csv":
+            columns, units, times, values = _parse_csv(reader, joints)
+            in_file = None
+        else:
+            raise InputError(f"{path}: unknown trajectory format "
+                             f"{extension or '(no extension)'!r}; expected "
+                             f".yaml, .yml or .csv")
+        scales = np.array([_UNITS_BY_JOINT_TYPE[joint.type][unit]
+                           for joint, unit in zip(columns, units)])
+        trajectory = cls([joint.name for joint in columns], times,
+                         np.array(values) * scales,
+                         interpolation or in_file or "quintic", source=path)
+        _check_limits(reader, columns, units, scales, values)
+        return trajectory
+
+    @property
+    def duration(self):
+        """``time_from_start`` of the last waypoint, in seconds."""
+        return float(self.times[-1])
+
+    def sample(self, t, loop=False):
+        """Positions and velocities at ``t`` seconds from start.
+
+        ``t`` a number gives two ``(n,)`` arrays; ``t`` of shape ``(T,)``
+        (or any shape ``S``) gives two ``(T, n)`` (``S + (n,)``) arrays, rad
+        and rad/s or m and m/s. ``loop`` wraps ``t`` modulo ``duration``.
+        """
+        try:
+            t = np.asarray(t, dtype=float)
+        except (TypeError, ValueError):
+            raise self._error("t", f"expected times in seconds, "
+                                   f"got {t!r}") from None
+        if not np.all(np.isfinite(t)):
+            raise self._error("t", "contains NaN or Inf")
+        if len(self.times) == 1:
+            positions = np.broadcast_to(self.positions[0],
+                                        t.shape + self.positions[0].shape)
+            return positions.copy(), np.zeros(positions.shape)
+        if loop:
+            t = np.mod(t, self.duration)
+        # Segment k runs from waypoint k to k + 1; times outside the
+        # trajectory fall in the first or last segment with u clipped.
+        k = np.clip(np.searchsorted(self.times, t, side="right") - 1,
+                    0, len(self.times) - 2)
+        start, span = self.times[k], self.times[k + 1] - self.times[k]
+        u = np.clip((t - start) / span, 0.0, 1.0)[..., None]
+        step = self.positions[k + 1] - self.positions[k]
+        if self.interpolation == "quintic":
+            blend = u ** 3 * (10.0 + u * (-15.0 + 6.0 * u))
+            rate = 30.0 * u ** 2 * (1.0 - u) ** 2
+        else:
+            blend, rate = u, np.ones_like(u)
+        moving = ((t >= self.times[0]) & (t < self.times[-1]))[..., None]
+        velocities = np.where(moving, step * rate / span[..., None], 0.0)
+        return self.positions[k] + step * blend, velocities
+
+    def _array(self, value, field):
+        try:
+            return np.array(value, dtype=float)
+        except (TypeError, ValueError):
+            raise self._error(field, f"expected numbers, "
+                                     f"got {value!r}") from None
+
+    def _error(self, field, message):
+        return InputError(f"{self.source}: {field}: {message}")
+
+
+def _parse_yaml(reader, joints):
+    content = reader.mapping(read_yaml(reader.path), "top level", _TOP_FIELDS,
+                             required=("joint_names", "units", "waypoints"))
+    raw_names = content["joint_names"]
+    if not isinstance(raw_names, list) or not raw_names:
+        reader.fail("joint_names", f"expected a non-empty list, got "
+                                   f"{raw_names!r}")
+    names = [reader.text(n, f"joint_names[{i}]")
+             for i, n in enumerate(raw_names)]
+    columns = _robot_joints(reader, names, joints, "joint_names")
+    units = reader.mapping(content["units"], "units", {"angle", "length"},
+                           required=("angle", "length"))
+    angle = reader.text(units["angle"], "units.angle", tuple(ANGLE_UNITS))
+    length = reader.text(units["length"], "units.length", tuple(LENGTH_UNITS))
+    column_units = [angle if _UNITS_BY_JOINT_TYPE[j.type] is ANGLE_UNITS
+                    else length for j in columns]
+    interpolation = content.get("interpolation")
+    if interpolation is not None:
+        reader.text(interpolation, "interpolation", INTERPOLATIONS)
+    waypoints = content["waypoints"]
+    if not isinstance(waypoints, list) or not waypoints:
+        reader.fail("waypoints", f"expected a non-empty list, got "
+                                 f"{waypoints!r}")
+    times, values = [], []
+    for k, raw in enumerate(waypoints):
+        field = f"waypoints[{k}]"
+        reader.mapping(raw, field, _WAYPOINT_FIELDS,
+                       required=sorted(_WAYPOINT_FIELDS))
+        times.append(reader.number(raw["time_from_start"],
+                                   f"{field}.time_from_start"))
+        row = raw["positions"]
+        if not isinstance(row, list) or len(row) != len(names):
+            reader.fail(f"{field}.positions",
+                        f"expected a list of {len(names)} numbers "
+                        f"({', '.join(names)}), got {row!r}")
+        values.append([reader.number(v, f"{field}.positions ({n})")
+                       for n, v in zip(names, row)])
+    return columns, column_units, times, values, interpolation
+
+
+def _parse_csv(reader, joints):
+    try:
+        with open(reader.path, encoding="utf-8", newline="") as stream:
+            lines = stream.read().splitlines()
+    except OSError as error:
+        raise InputError(f"{reader.path}: cannot read: "
+                         f"{error.strerror}") from None
+    except UnicodeDecodeError:
+        raise InputError(f"{reader.path}: not UTF-8 text") from None
+    rows = [(number, next(csv.reader([line])))
+            for number, line in enumerate(lines, start=1)
+            if line.strip() and not line.lstrip().startswith("#")]
+    if not rows:
+        reader.fail("header", "missing: expected a row like "
+                              "'time_from_start [s],joint_1 [deg]'")
+    header_line, header = rows[0]
+    cells = []
+    for index, cell in enumerate(header):
+        match = _HEADER_CELL.match(cell)
+        if not match:
+            reader.fail(f"line {header_line}, column {index + 1}",
+                        f"{cell.strip()!r} does not state its unit in "
+                        f"brackets, like 'joint_1 [deg]'")
+        cells.append(match.groups())
+    if cells[0] != ("time_from_start", "s"):
+        reader.fail(f"line {header_line}, column 1", f"expected "
+                    f"'time_from_start [s]', got {header[0].strip()!r}")
+    if len(cells) < 2:
+        reader.fail(f"line {header_line}", "no joint columns")
+    names, units = zip(*cells[1:])
+    columns = _robot_joints(reader, names, joints, f"line {header_line}")
+    for joint, unit in zip(columns, units):
+        table = _UNITS_BY_JOINT_TYPE[joint.type]
+        if unit not in table:
+            reader.fail(f"line {header_line}, {joint.name} [{unit}]",
+                        f"{joint.type} joint {joint.name} takes "
+                        f"{' or '.join(table)}")
+    if len(rows) == 1:
+        reader.fail("waypoints", "none after the header")
+    times, values = [], []
+    for k, (number, row) in enumerate(rows[1:]):
+        field = f"line {number}, waypoints[{k}]"
+        if len(row) != len(cells):
+            reader.fail(field, f"expected {len(cells)} values, got {len(row)}")
+        times.append(_csv_number(reader, row[0], f"{field}.time_from_start"))
+        values.append([_csv_number(reader, cell, f"{field}.positions ({n})")
+                       for n, cell in zip(names, row[1:])])
+    return columns, list(units), times, values
+
+
+def _csv_number(reader, cell, field):
+    try:
+        value = float(cell)
+    except ValueError:
+        value = None
+    if value is None:
+        reader.fail(field, f"expected a number, got {cell.strip()!r}")
+    if not math.isfinite(value):
+        reader.fail(field, f"{cell.strip()!r} is not finite")
+    return value
+
+
+def _robot_joints(reader, names, joints, field):
+    """The robot's joint of each name, or an error naming the strangers."""
+    robot = {joint.name: joint for joint in joints}
+    unknown = [n for n in names if n not in robot]
+    if unknown:
+        reader.fail(field, f"unknown joint(s) {', '.join(unknown)}; the "
+                           f"robot's joints are {', '.join(robot)}")
+    for name in names:
+        if robot[name].type not in _UNITS_BY_JOINT_TYPE:
+            reader.fail(field, f"joint {name} is {robot[name].type}; only "
+                               f"{', '.join(_UNITS_BY_JOINT_TYPE)} joints move")
+    return [robot[n] for n in names]
+
+
+def _check_limits(reader, columns, units, scales, values):
+    for k, row in enumerate(values):
+        for joint, unit, scale, value in zip(columns, units, scales, row):
+            field = f"waypoints[{k}].positions ({joint.name})"
+            if value * scale < joint.lower - LIMIT_SLACK:
+                reader.fail(field, f"{value:.10g} {unit} is below the lower "
+                                   f"limit {joint.lower / scale:.10g} {unit}")
+            if value * scale > joint.upper + LIMIT_SLACK:
+                reader.fail(field, f"{value:.10g} {unit} is above the upper "
+                                   f"limit {joint.upper / scale:.10g} {unit}")
