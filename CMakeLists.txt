@@ -16,8 +16,10 @@ catkin_package()
 ## Install ##
 #############
 
-## Executable for `rosrun lirl15 dq-fk` (devel and install space)
-catkin_install_python(PROGRAMS scripts/dq-fk
+## Executables for rosrun and roslaunch (devel and install space)
+catkin_install_python(PROGRAMS
+  scripts/dq-fk
+  scripts/dq_transform_publisher
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
 )
 
@@ -40,6 +42,7 @@ endforeach()
 
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
-  ## rostests go here, one line each, e.g.:
-  # add_rostest(test/display.test)
+  add_rostest(test/ros/lirl15_urdf_mode.test)
+  add_rostest(test/ros/lirl15_dh_mode.test)
+  add_rostest(test/ros/branchy_urdf_mode.test)
 endif()

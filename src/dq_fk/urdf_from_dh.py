@@ -61,14 +61,17 @@ def urdf_from_dh(chain, source, mesh_uri=None, search_from=()):
     robot = ElementTree.Element("robot", name=chain.name)
     robot.append(ElementTree.Comment(_tree_comment(chain, source, modified)))
     frames = _frames_at_zero(chain)
-    if not dq_equal(chain.base, IDENTITY, atol=0.0):
+    placed = not dq_equal(chain.base, IDENTITY, atol=0.0)
+    if placed:
         _add_link(robot, ROOT_LINK)
         _add_fixed_joint(robot, f"{BASE_LINK}_joint", ROOT_LINK, BASE_LINK,
                          chain.base)
     for index in range(chain.dof + 1):
         name = link_name(index)
         visual = _mesh_paths(mesh_uri, name, search_from)
-        _add_link(robot, name, visual, _inertial(frames, index, modified))
+        # KDL (robot_state_publisher) refuses an inertia on the root link.
+        inertial = _inertial(frames, index, modified) if index or placed else None
+        _add_link(robot, name, visual, inertial)
     for index, joint in enumerate(chain.joints, start=1):
         parent, child = link_name(index - 1), link_name(index)
         middle = f"{child}_{'hx' if modified else 'hz'}"

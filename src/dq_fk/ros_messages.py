@@ -1,0 +1,34 @@
+"""The one place that converts to and from ROS messages.
+
+Dual quaternions become ``geometry_msgs/TransformStamped`` with the
+translation of eq. 19 and the rotation of eq. 20 in ROS's ``(x, y, z, w)``
+order; joint values become ``sensor_msgs/JointState``.
+"""
+
+from geometry_msgs.msg import TransformStamped
+from sensor_msgs.msg import JointState
+
+from .dual_quaternion import position
+from .quaternion import xyzw_from_wxyz
+
+
+def transform_stamped(parent, child, dq_parent_child, stamp):
+    """The pose of ``child`` in ``parent`` at ``stamp`` (a ``rospy.Time``)."""
+    message = TransformStamped()
+    message.header.stamp = stamp
+    message.header.frame_id = parent
+    message.child_frame_id = child
+    t = message.transform.translation
+    t.x, t.y, t.z = position(dq_parent_child).tolist()
+    r = message.transform.rotation
+    r.x, r.y, r.z, r.w = xyzw_from_wxyz(dq_parent_child[:4]).tolist()
+    return message
+
+
+def joint_state(names, positions, velocities, stamp):
+    message = JointState()
+    message.header.stamp = stamp
+    message.name = list(names)
+    message.position = [float(v) for v in positions]
+    message.velocity = [float(v) for v in velocities]
+    return message

@@ -1,0 +1,154 @@
+"""The ROS nodes: the only module that talks to rospy.
+
+``TransformPublisherNode`` is the dual quaternion transform publisher, a
+drop-in for robot_state_publisher with the same topics and private
+parameters (``publish_frequency``, ``ignore_timestamp``, ``use_tf_static``,
+``tf_prefix``) plus ``~dh_file`` (DH mode), ``~print_rate`` and
+``~print_frame``. ``TrajectoryPlayerNode`` publishes joint states along a
+trajectory file.
+"""
+
+import sys
+
+import rospy
+import tf2_ros
+from sensor_msgs.msg import JointState
+
+from .dh_table import load_dh_table
+from .errors import InputError
+from .ros_messages import transform_stamped
+from .transform_publisher import TransformPublisher, pose_header, pose_line
+from .urdf_model import KinematicTree, resolve_resource
+
+# A warning with the same key is logged at most once in this many seconds.
+WARNING_PERIOD = 10.0
+# The printed pose repeats its column titles every this many lines.
+HEADER_EVERY = 20
+
+
+class RateLimitedWarnings:
+    """Log each kind of warning (its key) at most once per ``period``."""
+
+    def __init__(self, period=WARNING_PERIOD):
+        self.period = period
+        self._last = {}
+        self._suppressed = {}
+
+    def __call__(self, key, message):
+        now = rospy.get_time()
+        last = self._last.get(key)
+        if last is not None and 0.0 <= now - last < self.period:
+            self._suppressed[key] = self._suppressed.get(key, 0) + 1
+            return
+        more = self._suppressed.pop(key, 0)
+        self._last[key] = now
+        rospy.logwarn(message + (f" ({more} more like it since)" if more else ""))
+
+
+def _fail(message):
+    rospy.logfatal(message)
+    sys.exit(1)
+
+
+def _resolved_path(path):
+    """A ``package://`` or plain path, without any shell evaluation."""
+    resolved = resolve_resource(path)
+    if resolved is None:
+        raise InputError(f"{path}: package not found")
+    return resolved
+
+
+class TransformPublisherNode:
+
+    def __init__(self):
+        frequency = float(rospy.get_param("~publish_frequency", 50.0))
+        ignore_timestamp = bool(rospy.get_param("~ignore_timestamp", False))
+        self.use_tf_static = bool(rospy.get_param("~use_tf_static", True))
+        prefix_key = rospy.search_param("tf_prefix")
+        tf_prefix = rospy.get_param(prefix_key, "") if prefix_key else ""
+        dh_file = rospy.get_param("~dh_file", "")
+        description_key = rospy.search_param("robot_description") or "robot_description"
+        if not rospy.has_param(description_key):
+            _fail(f"dq_transform_publisher: no URDF: parameter "
+                  f"{rospy.resolve_name(description_key)} is not set")
+        try:
+            tree = KinematicTree.from_urdf_string(
+                rospy.get_param(description_key),
+                source=rospy.resolve_name(description_key))
+            chain = load_dh_table(_resolved_path(dh_file)) if dh_file else None
+            self.core = TransformPublisher(tree, chain, frequency,
+                                           ignore_timestamp, str(tf_prefix))
+            self.print_frame = rospy.get_param("~print_frame", "") or \
+                self.core.default_print_frame()
+            tree.link_index(self.print_frame)
+        except InputError as error:
+            _fail(f"dq_transform_publisher: {error}")
+        self.warn = RateLimitedWarnings()
+        self.broadcaster = tf2_ros.TransformBroadcaster()
+        self._publish_fixed(frequency)
+        self.subscriber = rospy.Subscriber("joint_states", JointState,
+                                           self.on_joint_state, queue_size=100,
+                                           tcp_nodelay=True)
+        mode = f"DH mode ({dh_file})" if chain else "URDF mode"
+        rospy.loginfo(f"dq_transform_publisher: {tree.name}, {mode}, "
+                      f"{len(tree.movable_joints)} moving and "
+                      f"{len(tree.joints) - len(tree.movable_joints)} fixed joints")
+        self._printed = 0
+        self._started = rospy.get_time()
+        print_rate = float(rospy.get_param("~print_rate", 2.0))
+        if print_rate > 0:
+            self._print_timer = rospy.Timer(rospy.Duration(1.0 / print_rate),
+                                            self._print_pose)
+
+    def _publish_fixed(self, frequency):
+        fixed = self.core.fixed_transforms()
+        if self.use_tf_static:
+            self.static_broadcaster = tf2_ros.StaticTransformBroadcaster()
+            stamp = rospy.Time.now()
+            self.static_broadcaster.sendTransform(
+                [transform_stamped(p, c, dq, stamp) for p, c, dq in fixed])
+        elif fixed and frequency > 0:
+            # robot_state_publisher's way: on /tf, half a second ahead.
+            def send(_event):
+                stamp = rospy.Time.now() + rospy.Duration(0.5)
+                self.broadcaster.sendTransform(
+                    [transform_stamped(p, c, dq, stamp) for p, c, dq in fixed])
+            self._fixed_timer = rospy.Timer(rospy.Duration(1.0 / frequency), send)
+
+    def on_joint_state(self, message):
+        try:
+            now = rospy.get_time()
+            stamp = message.header.stamp
+            update = self.core.update(message.name, message.position,
+                                      stamp.to_sec(), now)
+            for key, text in update.warnings:
+                self.warn(key, f"dq_transform_publisher: {text}")
+            if update.transforms:
+                if update.stamp != stamp.to_sec():
+                    stamp = rospy.Time.from_sec(update.stamp)
+                self.broadcaster.sendTransform(
+                    [transform_stamped(p, c, dq, stamp)
+                     for p, c, dq in update.transforms])
+        except Exception as error:  # a bad message must never stop the node
+            self.warn(("exception", type(error).__name__),
+                      f"dq_transform_publisher: dropped a JointState: {error!r}")
+
+    def _print_pose(self, _event):
+        if not self.core.latest_positions:
+            return
+        if self._printed % HEADER_EVERY == 0:
+            print(pose_header(self.print_frame, self.core.frame(self.core.tree.root)),
+                  flush=True)
+        self._printed += 1
+        print(pose_line(rospy.get_time() - self._started,
+                        self.core.pose_of(self.print_frame)), flush=True)
+
+
+def run(node_class, name):
+    """``init_node``, build the node, spin; what every script in scripts/ does."""
+    rospy.init_node(name)
+    try:
+        node_class()
+        rospy.spin()
+    except rospy.ROSInterruptException:
+        pass

@@ -1,0 +1,288 @@
+"""What the dual quaternion transform publisher sends, without ROS.
+
+``TransformPublisher`` takes joint states (names, positions, stamp) and
+returns the transforms to broadcast, as ``robot_state_publisher`` would, and
+refuses what would put invalid data on ``/tf``:
+
+* a message whose names and positions differ in length, or that is empty,
+  is dropped; unknown joints are ignored; a joint named twice, or whose
+  value is NaN or Inf, is left out of the message;
+* a joint is published only when its stamp is later than the one it was last
+  published with (so tf2 never sees TF_REPEATED_DATA) and, unless
+  ``ignore_timestamp``, at least ``1 / publish_frequency`` later;
+* a zero stamp is replaced by the current time; when the clock jumps
+  backwards (a bag or simulation restarted) the stamps are forgotten;
+* a value outside the joint's limits is published (the robot is where it
+  says) with a warning; a transform that is not finite is never published.
+
+Every problem becomes a warning whose key names the joint, for the node to
+rate-limit. Two models: a URDF tree, or a DH chain whose frames come from the
+paper's factors ``h_z`` (eq. 10, moving) and ``h_x`` (eq. 12, fixed), with the
+frame names of the URDF that ``dq-fk urdf`` writes for it.
+"""
+
+import math
+from collections import Counter
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .dh import REVOLUTE, h_x, h_z
+from .dual_quaternion import dq_equal, orientation, position
+from .errors import InputError
+from .model_check import compare, default_frames
+from .quaternion import rpy_from_quat
+
+# The node refuses a DH table and URDF that disagree by more than this.
+AGREEMENT_TOLERANCE = 1e-9
+
+
+@dataclass
+class Update:
+    """The result of one joint state: transforms to send and what went wrong."""
+
+    stamp: float = 0.0
+    transforms: list = field(default_factory=list)   # (parent, child, dq)
+    warnings: list = field(default_factory=list)     # (key, message)
+
+
+class TransformPublisher:
+    """Joint states in, ``(parent, child, dq_parent_child)`` transforms out."""
+
+    def __init__(self, tree, chain=None, publish_frequency=50.0,
+                 ignore_timestamp=False, tf_prefix=""):
+        self.tree = tree
+        self.chain = chain
+        self.ignore_timestamp = ignore_timestamp
+        self.interval = 0.0 if ignore_timestamp or publish_frequency <= 0 \
+            else 1.0 / publish_frequency
+        self.prefix = tf_prefix.strip("/")
+        self._joint_index = {n: i for i, n in enumerate(tree.movable_joint_names)}
+        self._mimics = {j.name: j.mimic for j in tree.movable_joints if j.mimic}
+        self._frames = [(self.frame(j.parent), self.frame(j.child))
+                        for j in tree.movable_joints]
+        self._last_stamp = {}
+        self._last_now = -math.inf
+        if chain is not None:
+            self._dh_rows = self._dh_mode_rows(chain, tree)
+        self.latest_positions = {}
+
+    def frame(self, link):
+        return f"{self.prefix}/{link}" if self.prefix else link
+
+    # -- fixed frames ------------------------------------------------------
+
+    def fixed_transforms(self):
+        """``(parent, child, dq)`` of every fixed joint, for ``/tf_static``."""
+        transforms = []
+        for joint, dq in self.tree.fixed_transforms():
+            if self.chain is not None and joint.name in self._dh_fixed:
+                dq = self._dh_fixed[joint.name]
+            transforms.append((self.frame(joint.parent), self.frame(joint.child), dq))
+        return transforms
+
+    # -- joint states ------------------------------------------------------
+
+    def update(self, names, positions, stamp, now):
+        """Transforms for one JointState (``stamp`` and ``now`` in seconds)."""
+        result = Update(stamp=stamp)
+        warn = result.warnings.append
+        if len(names) != len(positions):
+            if not positions:
+                warn(("no positions", f"ignored a JointState about "
+                      f"{_listed(names)} without positions"))
+            else:
+                warn(("lengths", f"ignored a JointState with {len(names)} names "
+                      f"and {len(positions)} positions"))
+            return result
+        if not names:
+            warn(("empty", "ignored an empty JointState"))
+            return result
+        if now < self._last_now:
+            warn(("clock", "the clock moved backwards: forgetting the stamps "
+                  "published so far"))
+            self._last_stamp.clear()
+        self._last_now = now
+        if stamp == 0.0:
+            warn(("zero stamp", "a JointState has stamp 0; using the current time"))
+            stamp = result.stamp = now
+
+        values = self._valid_values(names, positions, warn)
+        due = {name: v for name, v in values.items()
+               if self._due(name, stamp)}
+        for mimic, (master, multiplier, offset) in self._mimics.items():
+            if mimic not in values and master in due:
+                due[mimic] = multiplier * due[master] + offset
+        if not due:
+            return result
+        result.transforms = self._transforms(due, warn)
+        for name in due:
+            self._last_stamp[name] = stamp
+        self.latest_positions.update(due)
+        return result
+
+    def _valid_values(self, names, positions, warn):
+        counts = Counter(names)
+        values = {}
+        for name, value in zip(names, positions):
+            if counts[name] > 1:
+                continue
+            index = self._joint_index.get(name)
+            if index is None:
+                warn((f"unknown {name}", f"ignored joint {name!r}: not a "
+                      f"movable joint of {self.tree.name}"))
+                continue
+            try:
+                value = float(value)
+            except (TypeError, ValueError):
+                value = math.nan
+            if not math.isfinite(value):
+                warn((f"nan {name}", f"ignored joint {name!r}: position "
+                      f"{value} is not finite"))
+                continue
+            joint = self.tree.movable_joints[index]
+            if not joint.lower <= value <= joint.upper:
+                warn((f"limits {name}", f"joint {name!r} at {value:.6g} is "
+                      f"outside its limits [{joint.lower:.6g}, {joint.upper:.6g}]"))
+            values[name] = value
+        for name in sorted(n for n, c in counts.items() if c > 1):
+            warn((f"twice {name}", f"ignored joint {name!r}: named "
+                  f"{counts[name]} times in one JointState"))
+        return values
+
+    def _due(self, name, stamp):
+        last = self._last_stamp.get(name)
+        return last is None or (stamp > last and stamp - last >= self.interval)
+
+    def _transforms(self, due, warn):
+        """``(parent, child, dq)`` of the joints in ``due`` (name -> value)."""
+        movable = np.zeros(len(self._frames))
+        for name, value in due.items():
+            movable[self._joint_index[name]] = value
+        dqs = self.tree.joint_transforms(movable)
+        if self.chain is not None:
+            from_dh = [n for n in due if n in self._dh_rows]
+            for name, dq in zip(from_dh, self._dh_moving(from_dh, due)):
+                dqs[self._joint_index[name]] = dq
+        transforms = []
+        for name in due:
+            index = self._joint_index[name]
+            dq = dqs[index]
+            if not np.all(np.isfinite(dq)):
+                warn((f"overflow {name}", f"ignored joint {name!r}: its "
+                      f"transform is not finite"))
+                continue
+            parent, child = self._frames[index]
+            transforms.append((parent, child, dq))
+        return transforms
+
+    # -- DH mode -------------------------------------------------------------
+
+    def _dh_mode_rows(self, chain, tree):
+        """Check the DH table against the URDF; map DH rows to URDF joints.
+
+        Raises ``InputError`` naming the first frame that disagrees.
+        """
+        for error in compare(chain, tree, frames=default_frames(chain, tree),
+                             samples=200):
+            if error.worst() > AGREEMENT_TOLERANCE:
+                raise InputError(
+                    f"the DH table and the URDF disagree at frame "
+                    f"{error.frame}: position {error.position_error:.3g} m, "
+                    f"rotation {error.rotation_error:.3g} rad")
+        rows = {}
+        self._dh_fixed = {}
+        q = np.random.default_rng(0).uniform(-1.0, 1.0, (8, chain.dof))
+        for i, joint in enumerate(chain.joints):
+            rows[joint.name] = joint
+            urdf_joint = tree.joints_by_name[joint.name]
+            movable = np.zeros((len(q), len(tree.movable_joints)))
+            movable[:, self._joint_index[joint.name]] = q[:, i]
+            urdf = tree.joint_transforms(movable)[:, self._joint_index[joint.name]]
+            if not np.all(dq_equal(self._h_z(joint, q[:, i]), urdf,
+                                   AGREEMENT_TOLERANCE)):
+                raise InputError(
+                    f"URDF joint {joint.name!r} (child frame {urdf_joint.child}) "
+                    f"is not h_z of DH row {i + 1}; was the URDF written by "
+                    f"dq-fk urdf for this table?")
+            fixed = tree.joints_by_name.get(f"{joint.name}_hx")
+            if fixed is not None:
+                factor = h_x(joint.a, joint.alpha)
+                if not dq_equal(factor, fixed.origin, AGREEMENT_TOLERANCE):
+                    raise InputError(
+                        f"URDF joint {fixed.name!r} (child frame {fixed.child}) "
+                        f"is not h_x of DH row {i + 1}")
+                self._dh_fixed[fixed.name] = factor
+        return rows
+
+    @staticmethod
+    def _h_z(joint, q):
+        if joint.type == REVOLUTE:
+            return h_z(joint.theta_offset + q, joint.d)
+        return h_z(joint.theta_offset, joint.d + q)
+
+    def _dh_moving(self, names, values):
+        """``h_z(theta_i, d_i)`` (eq. 10) of the DH joints ``names``."""
+        theta, d = [], []
+        for name in names:
+            joint, value = self._dh_rows[name], values[name]
+            revolute = joint.type == REVOLUTE
+            theta.append(joint.theta_offset + (value if revolute else 0.0))
+            d.append(joint.d + (0.0 if revolute else value))
+        return h_z(np.array(theta), np.array(d))
+
+    # -- the printed pose ----------------------------------------------------
+
+    def default_print_frame(self):
+        """``tool0`` if the URDF has it, else the last DH frame or leaf link."""
+        if "tool0" in self.tree.link_names:
+            return "tool0"
+        if self.chain is not None:
+            return f"link_{self.chain.dof}"
+        return self.tree.link_names[-1]
+
+    def pose_of(self, link):
+        """Pose of ``link`` in the root at the latest positions.
+
+        In DH mode a DH frame or the tool comes from the chain, the product
+        of eq. 17 links (eq. 18); other links come from the tree.
+        """
+        latest = self.latest_positions
+        if self.chain is not None:
+            q = [latest.get(n, 0.0) for n in self.chain.joint_names]
+            if link == "tool0":
+                return self.chain.fk(q)
+            if link.startswith("link_") and link[5:].isdigit() and \
+                    1 <= int(link[5:]) <= self.chain.dof:
+                return self.chain.fk_all(q)[int(link[5:]) - 1]
+        q = [latest.get(n, 0.0) for n in self.tree.joint_names]
+        return self.tree.fk(q)[self.tree.link_index(link)]
+
+
+def _listed(names):
+    shown = ", ".join(repr(n) for n in list(names)[:5])
+    return shown + (", ..." if len(names) > 5 else "") if names else "no joints"
+
+
+def pose_header(frame, root):
+    """Column titles for ``pose_line``, the same width as its lines."""
+    return (f"{'t (s)':>10} | {'x':>8} {'y':>8} {'z':>8} (m) | "
+            f"{'qw':>7} {'qx':>7} {'qy':>7} {'qz':>7} | "
+            f"{'roll':>7} {'pitch':>7} {'yaw':>7} (deg)   {frame} in {root}")
+
+
+def pose_line(seconds, dq):
+    """One fixed-width line: position (eq. 19), quaternion (eq. 20), rpy.
+
+    ``seconds`` since the node started.
+    """
+    p = position(dq)
+    r = orientation(dq)
+    if r[0] < 0:   # the same rotation, shown with w >= 0 so signs stay put
+        r = -r
+    rpy = np.degrees(rpy_from_quat(r))
+    # Rounded before printing, so a -1e-17 shows as 0.0000, not -0.0000.
+    p, r, rpy = (np.round(v, digits) + 0.0 for v, digits in ((p, 4), (r, 4), (rpy, 2)))
+    return (f"{seconds:10.3f} | {p[0]:+8.4f} {p[1]:+8.4f} {p[2]:+8.4f}     | "
+            f"{r[0]:+7.4f} {r[1]:+7.4f} {r[2]:+7.4f} {r[3]:+7.4f} | "
+            f"{rpy[0]:+7.2f} {rpy[1]:+7.2f} {rpy[2]:+7.2f}")

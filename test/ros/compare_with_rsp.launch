@@ -1,0 +1,30 @@
+<launch>
+  <!-- Our node and stock robot_state_publisher on the same URDF and joint
+       states, each on its own tf topics, and a test that compares them. -->
+  <arg name="model" doc="URDF file"/>
+  <arg name="dh" default="" doc="DH table for DH mode; empty for URDF mode"/>
+  <arg name="samples" default="300" doc="random joint states to compare"/>
+  <arg name="dh_rows" default="[]"
+       doc="the DH table written out, [[type, theta_offset, d, a, alpha], ...]:
+            robot_state_publisher's link_i must then be DH frame i"/>
+  <param name="robot_description" textfile="$(arg model)"/>
+
+  <node pkg="robot_state_publisher" type="robot_state_publisher" name="rsp">
+    <remap from="/tf" to="/rsp/tf"/>
+    <remap from="/tf_static" to="/rsp/tf_static"/>
+    <param name="publish_frequency" value="1000"/>
+  </node>
+  <node pkg="lirl15" type="dq_transform_publisher" name="dq">
+    <remap from="/tf" to="/dq/tf"/>
+    <remap from="/tf_static" to="/dq/tf_static"/>
+    <param name="publish_frequency" value="1000"/>
+    <param name="dh_file" value="$(arg dh)"/>
+    <param name="print_rate" value="0"/>
+  </node>
+
+  <test test-name="same_frames_as_robot_state_publisher" pkg="lirl15"
+        type="compare_with_rsp.py" time-limit="120">
+    <param name="samples" value="$(arg samples)"/>
+    <rosparam param="dh_rows" subst_value="true">$(arg dh_rows)</rosparam>
+  </test>
+</launch>
