@@ -20,6 +20,7 @@ catkin_package()
 catkin_install_python(PROGRAMS
   scripts/dq-fk
   scripts/dq_transform_publisher
+  scripts/trajectory_player
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
 )
 
@@ -41,6 +42,8 @@ endforeach()
 #############
 
 if(CATKIN_ENABLE_TESTING)
+  find_package(roslaunch REQUIRED)
+  roslaunch_add_file_check(launch)
   find_package(rostest REQUIRED)
   add_rostest(test/ros/lirl15_urdf_mode.test)
   add_rostest(test/ros/lirl15_dh_mode.test)

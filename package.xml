@@ -28,6 +28,7 @@
   <exec_depend>joint_state_publisher</exec_depend>
   <exec_depend>joint_state_publisher_gui</exec_depend>
 
+  <test_depend>roslaunch</test_depend>
   <test_depend>rostest</test_depend>
   <test_depend>robot_state_publisher</test_depend>
   <test_depend>python3-pykdl</test_depend>

@@ -14,9 +14,12 @@ import rospy
 import tf2_ros
 from sensor_msgs.msg import JointState
 
+import numpy as np
+
 from .dh_table import load_dh_table
 from .errors import InputError
-from .ros_messages import transform_stamped
+from .ros_messages import joint_state, transform_stamped
+from .trajectory import JointTrajectory
 from .transform_publisher import TransformPublisher, pose_header, pose_line
 from .urdf_model import KinematicTree, resolve_resource
 
@@ -100,6 +103,10 @@ class TransformPublisherNode:
             self._print_timer = rospy.Timer(rospy.Duration(1.0 / print_rate),
                                             self._print_pose)
 
+    @staticmethod
+    def spin():
+        rospy.spin()
+
     def _publish_fixed(self, frequency):
         fixed = self.core.fixed_transforms()
         if self.use_tf_static:
@@ -144,11 +151,75 @@ class TransformPublisherNode:
                         self.core.pose_of(self.print_frame)), flush=True)
 
 
+class TrajectoryPlayerNode:
+    """Publishes ``joint_states`` along a trajectory file, once or looping.
+
+    Private parameters: ``~trajectory`` (file), ``~rate`` (Hz, 100),
+    ``~loop`` (false), ``~interpolation`` (the file's, else quintic). The
+    robot's joints come from ``robot_description``; joints the file does not
+    name are held at zero (or the nearest limit), so every frame is published.
+    Playback starts when something subscribes to ``joint_states``.
+    """
+
+    def __init__(self):
+        path = rospy.get_param("~trajectory", "")
+        rate = float(rospy.get_param("~rate", 100.0))
+        self.loop = bool(rospy.get_param("~loop", False))
+        interpolation = rospy.get_param("~interpolation", "") or None
+        description_key = rospy.search_param("robot_description") or "robot_description"
+        if not path:
+            _fail("trajectory_player: parameter ~trajectory (a trajectory file) is not set")
+        if not rate > 0:
+            _fail(f"trajectory_player: ~rate must be above 0, got {rate}")
+        if not rospy.has_param(description_key):
+            _fail(f"trajectory_player: no URDF: parameter "
+                  f"{rospy.resolve_name(description_key)} is not set")
+        try:
+            tree = KinematicTree.from_urdf_string(
+                rospy.get_param(description_key),
+                source=rospy.resolve_name(description_key))
+            joints = [tree.joints_by_name[n] for n in tree.joint_names]
+            self.trajectory = JointTrajectory.from_file(
+                _resolved_path(path), joints, interpolation)
+        except InputError as error:
+            _fail(f"trajectory_player: {error}")
+        held = [j for j in joints if j.name not in self.trajectory.joint_names]
+        self.names = self.trajectory.joint_names + [j.name for j in held]
+        self.held = np.array([min(max(0.0, j.lower), j.upper) for j in held])
+        self.period = 1.0 / rate
+        self.publisher = rospy.Publisher("joint_states", JointState,
+                                         queue_size=10, tcp_nodelay=True)
+        rospy.loginfo(f"trajectory_player: {path}: {len(self.trajectory.times)} "
+                      f"waypoints, {self.trajectory.duration:.3f} s, "
+                      f"{self.trajectory.interpolation}, "
+                      f"{'looping' if self.loop else 'once'}, {rate:g} Hz")
+
+    def spin(self):
+        rospy.loginfo("trajectory_player: waiting for a subscriber on "
+                      f"{self.publisher.resolved_name}")
+        while self.publisher.get_num_connections() == 0:
+            rospy.sleep(0.05)
+        rate = rospy.Rate(1.0 / self.period)
+        start = rospy.Time.now()
+        while not rospy.is_shutdown():
+            now = rospy.Time.now()
+            elapsed = (now - start).to_sec()
+            if elapsed < 0:   # the clock jumped back: start over
+                start, elapsed = now, 0.0
+            positions, velocities = self.trajectory.sample(elapsed, loop=self.loop)
+            self.publisher.publish(joint_state(
+                self.names, np.concatenate([positions, self.held]),
+                np.concatenate([velocities, np.zeros_like(self.held)]), now))
+            if not self.loop and elapsed >= self.trajectory.duration:
+                rospy.loginfo("trajectory_player: trajectory done")
+                return
+            rate.sleep()
+
+
 def run(node_class, name):
-    """``init_node``, build the node, spin; what every script in scripts/ does."""
+    """``init_node``, build the node, run it; what every script in scripts/ does."""
     rospy.init_node(name)
     try:
-        node_class()
-        rospy.spin()
+        node_class().spin()
     except rospy.ROSInterruptException:
         pass

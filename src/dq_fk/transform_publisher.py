@@ -278,11 +278,15 @@ def pose_line(seconds, dq):
     """
     p = position(dq)
     r = orientation(dq)
-    if r[0] < 0:   # the same rotation, shown with w >= 0 so signs stay put
-        r = -r
+    # q and -q are one rotation: show the one whose first clearly non-zero
+    # component is positive, so the signs do not flicker near w = 0.
+    leading = r[np.argmax(np.abs(r) > 1e-9)]
+    r = -r if leading < 0 else r
     rpy = np.degrees(rpy_from_quat(r))
-    # Rounded before printing, so a -1e-17 shows as 0.0000, not -0.0000.
+    # Rounded before printing, so a -1e-17 shows as 0.0000, not -0.0000,
+    # and an angle of -180.00 as +180.00.
     p, r, rpy = (np.round(v, digits) + 0.0 for v, digits in ((p, 4), (r, 4), (rpy, 2)))
+    rpy[rpy == -180.0] = 180.0
     return (f"{seconds:10.3f} | {p[0]:+8.4f} {p[1]:+8.4f} {p[2]:+8.4f}     | "
             f"{r[0]:+7.4f} {r[1]:+7.4f} {r[2]:+7.4f} {r[3]:+7.4f} | "
             f"{rpy[0]:+7.2f} {rpy[1]:+7.2f} {rpy[2]:+7.2f}")

@@ -1,0 +1,38 @@
+<launch>
+  <!-- The LIRL15 arm in RViz, its frames computed with dual quaternions:
+       the dual quaternion transform publisher, a trajectory player (or
+       sliders) driving the joints, and RViz. The end-effector pose is
+       printed on this terminal. -->
+  <arg name="model" default="$(find lirl15)/urdf/lirl15.urdf"
+       doc="URDF of the robot (loaded as robot_description)"/>
+  <arg name="dh" default="$(find lirl15)/config/lirl15_dh.yaml"
+       doc="DH table: frames from the paper's algorithm (DH mode); empty for URDF mode"/>
+  <arg name="trajectory" default="$(find lirl15)/config/trajectories/circle.yaml"
+       doc="joint-space trajectory (YAML or CSV) that the player drives"/>
+  <arg name="loop" default="true" doc="play the trajectory over and over"/>
+  <arg name="gui" default="false"
+       doc="joint_state_publisher_gui sliders instead of the trajectory player"/>
+  <arg name="rviz" default="true" doc="start RViz (false on a machine with no display)"/>
+  <arg name="rvizconfig" default="$(find lirl15)/rviz/lirl15.rviz" doc="RViz configuration"/>
+  <arg name="print_rate" default="2"
+       doc="Hz at which the end-effector pose is printed; 0 turns printing off"/>
+
+  <param name="robot_description" textfile="$(arg model)"/>
+
+  <node name="dq_transform_publisher" pkg="lirl15" type="dq_transform_publisher"
+        output="screen" respawn="true">
+    <param name="dh_file" value="$(arg dh)"/>
+    <param name="print_rate" value="$(arg print_rate)"/>
+  </node>
+
+  <node if="$(arg gui)" name="joint_state_publisher_gui"
+        pkg="joint_state_publisher_gui" type="joint_state_publisher_gui"/>
+  <node unless="$(arg gui)" name="trajectory_player" pkg="lirl15"
+        type="trajectory_player" output="screen">
+    <param name="trajectory" value="$(arg trajectory)"/>
+    <param name="loop" value="$(arg loop)"/>
+  </node>
+
+  <node if="$(arg rviz)" name="rviz" pkg="rviz" type="rviz"
+        args="-d $(arg rvizconfig)" required="true"/>
+</launch>
