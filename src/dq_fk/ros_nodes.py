@@ -124,15 +124,15 @@ class TransformPublisherNode:
 
     def on_joint_state(self, message):
         try:
-            now = rospy.get_time()
+            now = rospy.Time.now()
             stamp = message.header.stamp
             update = self.core.update(message.name, message.position,
-                                      stamp.to_sec(), now)
+                                      stamp.to_sec(), now.to_sec())
             for key, text in update.warnings:
                 self.warn(key, f"dq_transform_publisher: {text}")
             if update.transforms:
-                if update.stamp != stamp.to_sec():
-                    stamp = rospy.Time.from_sec(update.stamp)
+                if update.stamp != stamp.to_sec():   # a zero stamp: now
+                    stamp = now
                 self.broadcaster.sendTransform(
                     [transform_stamped(p, c, dq, stamp)
                      for p, c, dq in update.transforms])
