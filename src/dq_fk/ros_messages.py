@@ -7,6 +7,7 @@ order; joint values become ``sensor_msgs/JointState``.
 
 from geometry_msgs.msg import TransformStamped
 from sensor_msgs.msg import JointState
+from visualization_msgs.msg import Marker
 
 from .dual_quaternion import position
 from .quaternion import xyzw_from_wxyz
@@ -31,4 +32,21 @@ def joint_state(names, positions, velocities, stamp):
     message.name = list(names)
     message.position = [float(v) for v in positions]
     message.velocity = [float(v) for v in velocities]
+    return message
+
+
+def sphere_marker(frame, dq_frame_point, stamp, diameter, rgba):
+    """A sphere at the position of ``dq_frame_point``, expressed in ``frame``."""
+    message = Marker()
+    message.header.stamp = stamp
+    message.header.frame_id = frame
+    message.ns = "end_effector"
+    message.type = Marker.SPHERE
+    message.action = Marker.ADD
+    p = message.pose.position
+    p.x, p.y, p.z = position(dq_frame_point).tolist()
+    message.pose.orientation.w = 1.0
+    message.scale.x = message.scale.y = message.scale.z = diameter
+    c = message.color
+    c.r, c.g, c.b, c.a = rgba
     return message

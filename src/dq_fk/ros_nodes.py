@@ -4,7 +4,8 @@
 drop-in for robot_state_publisher with the same topics and private
 parameters (``publish_frequency``, ``ignore_timestamp``, ``use_tf_static``,
 ``tf_prefix``) plus ``~dh_file`` (DH mode), ``~print_rate`` and
-``~print_frame``. ``TrajectoryPlayerNode`` publishes joint states along a
+``~print_frame`` (the pose printed live), and ``~marker_rate`` (a sphere at
+that pose on ``~end_effector_marker``). ``TrajectoryPlayerNode`` publishes joint states along a
 trajectory file.
 """
 
@@ -13,12 +14,13 @@ import sys
 import rospy
 import tf2_ros
 from sensor_msgs.msg import JointState
+from visualization_msgs.msg import Marker
 
 import numpy as np
 
 from .dh_table import load_dh_table
 from .errors import InputError
-from .ros_messages import joint_state, transform_stamped
+from .ros_messages import joint_state, sphere_marker, transform_stamped
 from .trajectory import JointTrajectory
 from .transform_publisher import TransformPublisher, pose_header, pose_line
 from .urdf_model import KinematicTree, resolve_resource
@@ -27,6 +29,9 @@ from .urdf_model import KinematicTree, resolve_resource
 WARNING_PERIOD = 10.0
 # The printed pose repeats its column titles every this many lines.
 HEADER_EVERY = 20
+# The end-effector marker: magenta, a colour no mesh uses.
+MARKER_RGBA = (1.0, 0.0, 1.0, 1.0)
+MARKER_DIAMETER = 0.04
 
 
 class RateLimitedWarnings:
@@ -102,6 +107,12 @@ class TransformPublisherNode:
         if print_rate > 0:
             self._print_timer = rospy.Timer(rospy.Duration(1.0 / print_rate),
                                             self._print_pose)
+        marker_rate = float(rospy.get_param("~marker_rate", 0.0))
+        if marker_rate > 0:
+            self.marker_publisher = rospy.Publisher(
+                "~end_effector_marker", Marker, queue_size=1, latch=True)
+            self._marker_timer = rospy.Timer(rospy.Duration(1.0 / marker_rate),
+                                             self._publish_marker)
 
     @staticmethod
     def spin():
@@ -139,6 +150,15 @@ class TransformPublisherNode:
         except Exception as error:  # a bad message must never stop the node
             self.warn(("exception", type(error).__name__),
                       f"dq_transform_publisher: dropped a JointState: {error!r}")
+
+    def _publish_marker(self, _event):
+        """A sphere where the dual-quaternion FK puts the printed frame,
+        expressed in the root link, so it does not depend on that frame's TF."""
+        if self.core.latest_positions:
+            self.marker_publisher.publish(sphere_marker(
+                self.core.frame(self.core.tree.root),
+                self.core.pose_of(self.print_frame), rospy.Time(0),
+                MARKER_DIAMETER, MARKER_RGBA))
 
     def _print_pose(self, _event):
         if not self.core.latest_positions:
