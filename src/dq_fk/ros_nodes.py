@@ -175,10 +175,11 @@ class TrajectoryPlayerNode:
     """Publishes ``joint_states`` along a trajectory file, once or looping.
 
     Private parameters: ``~trajectory`` (file), ``~rate`` (Hz, 100),
-    ``~loop`` (false), ``~interpolation`` (the file's, else quintic). The
-    robot's joints come from ``robot_description``; joints the file does not
-    name are held at zero (or the nearest limit), so every frame is published.
-    Playback starts when something subscribes to ``joint_states``.
+    ``~loop`` (false), ``~interpolation`` (the file's, else quintic),
+    ``~subscribers`` (1): playback starts when that many subscribe to
+    ``joint_states``, so the first waypoint is not lost. The robot's joints
+    come from ``robot_description``; joints the file does not name are held
+    at zero (or the nearest limit), so every frame is published.
     """
 
     def __init__(self):
@@ -207,6 +208,7 @@ class TrajectoryPlayerNode:
         self.names = self.trajectory.joint_names + [j.name for j in held]
         self.held = np.array([min(max(0.0, j.lower), j.upper) for j in held])
         self.period = 1.0 / rate
+        self.subscribers = int(rospy.get_param("~subscribers", 1))
         self.publisher = rospy.Publisher("joint_states", JointState,
                                          queue_size=10, tcp_nodelay=True)
         rospy.loginfo(f"trajectory_player: {path}: {len(self.trajectory.times)} "
@@ -215,17 +217,19 @@ class TrajectoryPlayerNode:
                       f"{'looping' if self.loop else 'once'}, {rate:g} Hz")
 
     def spin(self):
-        rospy.loginfo("trajectory_player: waiting for a subscriber on "
-                      f"{self.publisher.resolved_name}")
-        while self.publisher.get_num_connections() == 0:
+        rospy.loginfo(f"trajectory_player: waiting for {self.subscribers} "
+                      f"subscriber(s) on {self.publisher.resolved_name}")
+        while self.publisher.get_num_connections() < self.subscribers:
             rospy.sleep(0.05)
         rate = rospy.Rate(1.0 / self.period)
-        start = rospy.Time.now()
+        start = None
         while not rospy.is_shutdown():
             now = rospy.Time.now()
+            # The first message is time 0 of the trajectory, so a listener
+            # knows where the trajectory starts from its stamp alone.
+            if start is None or now < start:   # (or the clock jumped back)
+                start = now
             elapsed = (now - start).to_sec()
-            if elapsed < 0:   # the clock jumped back: start over
-                start, elapsed = now, 0.0
             positions, velocities = self.trajectory.sample(elapsed, loop=self.loop)
             self.publisher.publish(joint_state(
                 self.names, np.concatenate([positions, self.held]),

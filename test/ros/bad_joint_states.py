@@ -34,11 +34,14 @@ class BadJointStates(unittest.TestCase):
         cls.set_clock(100.0)
         cls.seen = []       # (stamp ns, parent, child, translation, rotation)
         cls.log = []
-        rospy.Subscriber("/tf", TFMessage, cls.on_tf, queue_size=1000)
-        rospy.Subscriber("/rosout", Log, cls.on_log, queue_size=1000)
+        tf = rospy.Subscriber("/tf", TFMessage, cls.on_tf, queue_size=1000)
+        rosout = rospy.Subscriber("/rosout", Log, cls.on_log, queue_size=1000)
         cls.publisher = rospy.Publisher("/joint_states", JointState, queue_size=100)
         cls.wait_for(lambda: cls.publisher.get_num_connections() > 0,
                      "the node to subscribe to /joint_states")
+        # what the node sends before these connections are up would be lost
+        cls.wait_for(lambda: tf.get_num_connections() > 0 and rosout.get_num_connections() > 0,
+                     "the node's /tf and /rosout connections")
 
     @classmethod
     def set_clock(cls, seconds):

@@ -7,7 +7,11 @@
   <arg name="dh_rows" default="[]"
        doc="the DH table written out, [[type, theta_offset, d, a, alpha], ...]:
             robot_state_publisher's link_i must then be DH frame i"/>
+  <arg name="ns" default="/" doc="namespace of the robot"/>
+  <arg name="tf_prefix" default="" doc="tf_prefix of both publishers"/>
+  <group ns="$(arg ns)">
   <param name="robot_description" textfile="$(arg model)"/>
+  <param name="tf_prefix" value="$(arg tf_prefix)"/>
 
   <node pkg="robot_state_publisher" type="robot_state_publisher" name="rsp">
     <remap from="/tf" to="/rsp/tf"/>
@@ -26,5 +30,7 @@
         type="compare_with_rsp.py" time-limit="120">
     <param name="samples" value="$(arg samples)"/>
     <rosparam param="dh_rows" subst_value="true">$(arg dh_rows)</rosparam>
+    <param name="expected_prefix" value="$(arg tf_prefix)"/>
   </test>
+  </group>
 </launch>

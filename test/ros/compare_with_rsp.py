@@ -54,7 +54,8 @@ class Collector:
     def __init__(self, topic):
         self.by_stamp = {}
         self.static = {}
-        rospy.Subscriber(f"{topic}/tf", TFMessage, self._on_tf, queue_size=1000)
+        self.subscriber = rospy.Subscriber(f"{topic}/tf", TFMessage, self._on_tf,
+                                           queue_size=1000)
         rospy.Subscriber(f"{topic}/tf_static", TFMessage, self._on_static, queue_size=10)
 
     def _on_tf(self, message):
@@ -80,12 +81,20 @@ class SameFramesAsRobotStatePublisher(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         rospy.init_node("compare_with_rsp")
-        cls.robot = URDF.from_xml_string(rospy.get_param("/robot_description"))
+        cls.robot = URDF.from_xml_string(rospy.get_param("robot_description"))
+        cls.prefix = rospy.get_param("~expected_prefix", "")
         cls.ours, cls.theirs = Collector("/dq"), Collector("/rsp")
         cls.dh_rows = rospy.get_param("~dh_rows", [])
-        cls.publisher = rospy.Publisher("/joint_states", JointState, queue_size=100)
+        cls.publisher = rospy.Publisher("joint_states", JointState, queue_size=100)
         wait_for(lambda: cls.publisher.get_num_connections() >= 2,
                  "both publishers to subscribe to /joint_states")
+        # A transform sent before its topic's connection is up would be lost.
+        wait_for(lambda: cls.ours.subscriber.get_num_connections() > 0 and
+                 cls.theirs.subscriber.get_num_connections() > 0,
+                 "the connections of both tf topics")
+
+    def frame(self, link):
+        return f"{self.prefix}/{link}" if self.prefix else link
 
     def check_dh_frames(self, q, moving, k):
         """robot_state_publisher's frames link_i are the DH frames (eq. 9)."""
@@ -93,8 +102,8 @@ class SameFramesAsRobotStatePublisher(unittest.TestCase):
         edges.update(moving)
         parent_of = {child: (parent, pose) for (parent, child), pose in edges.items()}
         for i, expected in enumerate(chain_matrices(self.dh_rows, q), start=1):
-            link, m = f"link_{i}", np.eye(4)
-            while link != "base_link":
+            link, m = self.frame(f"link_{i}"), np.eye(4)
+            while link != self.frame("base_link"):
                 link, pose = parent_of[link]
                 m = matrix(pose) @ m
             self.assertLess(np.abs(m - expected).max(), TOLERANCE, f"joint state {k}, link_{i}")
@@ -104,6 +113,10 @@ class SameFramesAsRobotStatePublisher(unittest.TestCase):
         wait_for(lambda: len(self.theirs.static) == len(fixed), "rsp's /tf_static")
         wait_for(lambda: len(self.ours.static) == len(fixed), "our /tf_static")
         self.assertEqual(set(self.ours.static), set(self.theirs.static))
+        if self.prefix:
+            for parent, child in self.ours.static:
+                self.assertTrue(parent.startswith(self.prefix + "/"), parent)
+                self.assertTrue(child.startswith(self.prefix + "/"), child)
         for frames, pose in self.theirs.static.items():
             self.assertTrue(same_pose(self.ours.static[frames], pose), frames)
 

@@ -1,0 +1,66 @@
+#!/usr/bin/env python3
+"""rostest: the tool pose on /tf during a trajectory is the batch FK of it.
+
+The trajectory player's first JointState is time 0 of the trajectory. For
+every later stamp, the pose of tool0 in base_link that tf2 composes from
+what our node published must equal ``chain.fk`` of the trajectory sampled at
+that time (batch, in one call), within 1e-9.
+"""
+
+import os
+import sys
+import time
+import unittest
+
+import numpy as np
+import rospy
+import rostest
+import tf2_ros
+from sensor_msgs.msg import JointState
+
+import dq_fk
+
+TOLERANCE = 1e-9
+DEADLINE = 30.0
+SAMPLES = 200
+
+
+class TrajectoryOnTf(unittest.TestCase):
+
+    def test_tool_pose_on_tf_is_batch_fk_of_the_trajectory(self):
+        rospy.init_node("trajectory_on_tf")
+        chain = dq_fk.DHChain.from_yaml(rospy.get_param("~dh"))
+        trajectory = dq_fk.JointTrajectory.from_file(rospy.get_param("~trajectory"),
+                                                     chain.joints)
+        buffer = tf2_ros.Buffer(cache_time=rospy.Duration(60))
+        tf2_ros.TransformListener(buffer)
+        stamps = []
+        rospy.Subscriber("/joint_states", JointState,
+                         lambda m: stamps.append(m.header.stamp), queue_size=1000)
+        deadline = time.monotonic() + DEADLINE
+        while len(stamps) < SAMPLES:
+            self.assertLess(time.monotonic(), deadline, f"only {len(stamps)} joint states")
+            time.sleep(0.05)
+        time.sleep(0.5)   # let the last transforms arrive
+        start = stamps[0]
+        times = np.array([(s - start).to_sec() for s in stamps[:SAMPLES]])
+        positions, _ = trajectory.sample(times, loop=True)
+        expected = chain.fk(positions)
+        compared = 0
+        for stamp, dq in zip(stamps[:SAMPLES], expected):
+            try:
+                t = buffer.lookup_transform("base_link", "tool0", stamp).transform
+            except tf2_ros.TransformException:
+                continue   # (the listener may have joined after the first stamps)
+            got = np.array([t.translation.x, t.translation.y, t.translation.z])
+            np.testing.assert_allclose(got, dq_fk.position(dq), atol=TOLERANCE)
+            r = np.array([t.rotation.w, t.rotation.x, t.rotation.y, t.rotation.z])
+            self.assertTrue(dq_fk.dq_equal(np.concatenate([r, np.zeros(4)]),
+                                           np.concatenate([dq[:4], np.zeros(4)]), TOLERANCE))
+            compared += 1
+        self.assertGreater(compared, SAMPLES * 0.9, f"compared {compared} of {SAMPLES}")
+        self.assertGreater(np.ptp(expected[:, :4], axis=0).max(), 0.1, "the arm moved")
+
+
+if __name__ == "__main__":
+    rostest.rosrun("lirl15", "trajectory_on_tf", TrajectoryOnTf, sys.argv)
