@@ -1,6 +1,7 @@
 <launch>
   <!-- Our node and stock robot_state_publisher on the same URDF and joint
        states, each on its own tf topics, and a test that compares them. -->
+  <arg name="case" doc="name of this comparison (its result file)"/>
   <arg name="model" doc="URDF file"/>
   <arg name="dh" default="" doc="DH table for DH mode; empty for URDF mode"/>
   <arg name="samples" default="300" doc="random joint states to compare"/>
@@ -26,7 +27,7 @@
     <param name="print_rate" value="0"/>
   </node>
 
-  <test test-name="same_frames_as_robot_state_publisher" pkg="lirl15"
+  <test test-name="same_frames_as_rsp_$(arg case)" pkg="lirl15"
         type="compare_with_rsp.py" time-limit="120">
     <param name="samples" value="$(arg samples)"/>
     <rosparam param="dh_rows" subst_value="true">$(arg dh_rows)</rosparam>
