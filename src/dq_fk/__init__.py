@@ -35,6 +35,7 @@ from .quaternion import (
     quat_from_rpy, quat_inverse, quat_multiply, quat_norm, quat_normalize,
     rotate_vectors, rpy_from_quat, wxyz_from_xyzw, xyzw_from_wxyz)
 from .trajectory import JointTrajectory
+from .urdf_model import KinematicTree
 from .transform_dual_quaternion import DualQuaternion, Quaternion, Vector
 
 __all__ = [name for name in dir() if not name.startswith("_")]
