@@ -21,3 +21,25 @@ def require_finite(array, name):
     if not np.all(np.isfinite(array)):
         raise InputError(f"{name}: contains NaN or Inf")
     return array
+
+
+def joint_values(q, joint_names):
+    """``q`` as a float array ``(..., n)`` of the named joints' values.
+
+    ``InputError`` says what was expected, or names the first joint whose
+    value is NaN or Inf.
+    """
+    try:
+        q = np.asarray(q, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"q: expected numbers, got {q!r}") from None
+    n = len(joint_names)
+    if q.ndim == 0 or q.shape[-1] != n:
+        raise InputError(f"q: expected {n} joint values "
+                         f"({', '.join(joint_names)}) per configuration, "
+                         f"got shape {q.shape}")
+    bad = ~np.isfinite(q)
+    if np.any(bad):
+        joint = joint_names[int(np.argwhere(bad)[0][-1])]
+        raise InputError(f"q: joint {joint!r} is NaN or Inf")
+    return q

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import kernel_codegen
-from ._checks import as_array
+from ._checks import as_array, joint_values
 from .dual_quaternion import IDENTITY, dq_multiply
 from .errors import InputError
 
@@ -203,9 +203,8 @@ class DHChain:
                           state.position() + state.p)
                 for value in values:
                     program.output(value)
-            render = (kernel_codegen.render_scalar if backend == "scalar"
-                      else kernel_codegen.render_numpy)
-            self._kernels[key] = render(program, f"{output}_{backend}")
+            self._kernels[key] = kernel_codegen.render(
+                program, f"{output}_{backend}", backend)
         return self._kernels[key]
 
     def _evaluate(self, q, output, width):
@@ -245,19 +244,7 @@ class DHChain:
 
     def check_configuration(self, q):
         """``q`` as a float array ``(..., n)``, or ``InputError`` naming the joint."""
-        try:
-            q = np.asarray(q, dtype=float)
-        except (TypeError, ValueError):
-            raise InputError(f"q: expected numbers, got {q!r}") from None
-        if q.ndim == 0 or q.shape[-1] != self.dof:
-            raise InputError(f"q: expected {self.dof} joint values "
-                             f"({', '.join(self.joint_names)}) per "
-                             f"configuration, got shape {q.shape}")
-        bad = ~np.isfinite(q)
-        if np.any(bad):
-            joint = self.joints[int(np.argwhere(bad)[0][-1])].name
-            raise InputError(f"q: joint {joint!r} is NaN or Inf")
-        return q
+        return joint_values(q, self.joint_names)
 
 
 class ModifiedDHChain(DHChain):

@@ -331,6 +331,11 @@ def _numpy_statement(op, args, buffer, scratch, loc):
     return lines
 
 
+def render(program, name, backend):
+    """``render_scalar`` or ``render_numpy`` by name: "scalar" or "numpy"."""
+    return (render_scalar if backend == "scalar" else render_numpy)(program, name)
+
+
 def _compile(source, name, namespace):
     scope = dict(namespace)
     exec(compile(source, f"<dq_fk kernel {name}>", "exec"), scope)

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import kernel_codegen
+from ._checks import joint_values
 from .dual_quaternion import dq_from_rotation_translation
 from .errors import InputError
 from .quaternion import quat_from_rpy
@@ -138,20 +139,8 @@ class KinematicTree:
         return [(j, j.origin.copy()) for j in self.joints if j.type == FIXED]
 
     def check_configuration(self, q):
-        try:
-            q = np.asarray(q, dtype=float)
-        except (TypeError, ValueError):
-            raise InputError(f"q: expected numbers, got {q!r}") from None
-        n = len(self.joint_names)
-        if q.ndim == 0 or q.shape[-1] != n:
-            raise InputError(f"q: expected {n} joint values "
-                             f"({', '.join(self.joint_names)}), got shape "
-                             f"{q.shape}")
-        bad = ~np.isfinite(q)
-        if np.any(bad):
-            joint = self.joint_names[int(np.argwhere(bad)[0][-1])]
-            raise InputError(f"q: joint {joint!r} is NaN or Inf")
-        return q
+        """``q`` as a float array ``(..., n)`` of ``joint_names`` values."""
+        return joint_values(q, self.joint_names)
 
     def _evaluate(self, output, values, width):
         shape = values.shape[:-1]
@@ -187,9 +176,8 @@ class KinematicTree:
                     _apply_joint(program, state, joint, variable)
                     for value in state.components():
                         program.output(value)
-            render = (kernel_codegen.render_scalar if backend == "scalar"
-                      else kernel_codegen.render_numpy)
-            self._kernels[key] = render(program, f"{output}_{backend}")
+            self._kernels[key] = kernel_codegen.render(
+                program, f"{output}_{backend}", backend)
         return self._kernels[key]
 
 
