@@ -16,6 +16,8 @@
   <arg name="rvizconfig" default="$(find lirl15)/rviz/lirl15.rviz" doc="RViz configuration"/>
   <arg name="print_rate" default="2"
        doc="Hz at which the end-effector pose is printed; 0 turns printing off"/>
+  <arg name="marker_rate" default="10"
+       doc="Hz of the end-effector marker (a magenta sphere at the FK pose, in base_link); 0: none"/>
 
   <param name="robot_description" textfile="$(arg model)"/>
 
@@ -23,6 +25,7 @@
         output="screen" respawn="true">
     <param name="dh_file" value="$(arg dh)"/>
     <param name="print_rate" value="$(arg print_rate)"/>
+    <param name="marker_rate" value="$(arg marker_rate)"/>
   </node>
 
   <node if="$(arg gui)" name="joint_state_publisher_gui"

@@ -87,6 +87,77 @@ def build_parser():
     check.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     check.add_argument("--tolerance", type=_number, default=1e-9,
                        help="largest error allowed, m and rad (default 1e-9)")
+
+    render = commands.add_parser(
+        "render", help="pictures and a video of a trajectory drawn by RViz, headless",
+        description="Start a virtual display (Xvfb, software OpenGL), a ROS "
+                    "master of its own, and launch/render.launch (the nodes of "
+                    "display.launch, RViz full screen); hold the trajectory's "
+                    "first configuration, play the trajectory once, and write "
+                    "to the output folder NAME_initial.png (the first "
+                    "configuration), NAME_trail.png (the end-effector trail "
+                    "after the whole trajectory) and NAME_motion.gif (or "
+                    ".mp4). Every process it starts is stopped at the end, "
+                    "also on Ctrl-C or failure. Exit status 2 for bad input, "
+                    "1 when the render fails (a missing program, RViz dying).")
+    render.add_argument("--trajectory", "-t", metavar="FILE",
+                        default="package://lirl15/config/trajectories/circle.yaml",
+                        help="joint-space trajectory, YAML or CSV (default: the "
+                             "package's circle.yaml)")
+    render.add_argument("--output", "-o", required=True, metavar="DIR",
+                        help="folder for the pictures (made if missing)")
+    render.add_argument("--name", metavar="NAME",
+                        help="file name prefix (default: the trajectory's name)")
+    render.add_argument("--model", metavar="URDF",
+                        default="package://lirl15/urdf/lirl15.urdf",
+                        help="robot URDF (default: the package's lirl15.urdf)")
+    render.add_argument("--dh", metavar="FILE",
+                        default="package://lirl15/config/lirl15_dh.yaml",
+                        help="DH table the transform publisher computes the "
+                             "frames from; '' for URDF mode (default: the "
+                             "package's lirl15_dh.yaml)")
+    render.add_argument("--size", metavar="WxH", type=_size, default=None,
+                        help="picture size in pixels (default: --rvizconfig's "
+                             "Window Geometry, 640x480)")
+    render.add_argument("--fps", type=_number, default=None,
+                        help="frames per second of the video (default 10, at most 30)")
+    render.add_argument("--video", choices=("gif", "mp4", "none"), default="gif",
+                        help="animated GIF (default), MP4 (needs ffmpeg), or none")
+    camera = render.add_argument_group(
+        "camera", "RViz's Orbit view; defaults from --rvizconfig. The camera "
+                  "sits at FOCAL + DISTANCE * (cos YAW cos PITCH, sin YAW cos "
+                  "PITCH, sin PITCH) in base_link, looking at FOCAL, z up")
+    camera.add_argument("--yaw", type=_number, metavar="RAD", help="about z from +x")
+    camera.add_argument("--pitch", type=_number, metavar="RAD",
+                        help="above the horizontal")
+    camera.add_argument("--distance", type=_number, metavar="M",
+                        help="from the focal point")
+    camera.add_argument("--focal", type=_number, nargs=3, metavar=("X", "Y", "Z"),
+                        help="point looked at, m in base_link")
+    camera.add_argument("--fov", type=_number, metavar="RAD",
+                        help="vertical field of view")
+    render.add_argument("--tf", action="store_true",
+                        help="draw the TF frames' axes too")
+    render.add_argument("--rvizconfig", metavar="FILE",
+                        default="package://lirl15/rviz/render.rviz",
+                        help="RViz configuration to start from (default: the "
+                             "package's rviz/render.rviz)")
+    render.add_argument("--timeout", type=_number, default=None, metavar="S",
+                        help="seconds to wait for RViz to start (default 60)")
+
+    plot = commands.add_parser(
+        "plot", help="plot a trajectory's tool path with matplotlib (no RViz)",
+        description="Sample a joint-space trajectory, compute the tool pose "
+                    "of every sample with one batch FK call, and draw the "
+                    "tool's path in 3D and its position and orientation "
+                    "(quaternion, roll-pitch-yaw) against time, as a PNG.")
+    plot.add_argument("--dh", required=True, metavar="FILE", help="DH table (YAML)")
+    plot.add_argument("--trajectory", "-t", required=True, metavar="FILE",
+                      help="joint-space trajectory, YAML or CSV")
+    plot.add_argument("--output", "-o", metavar="FILE",
+                      help="PNG to write (default: <trajectory name>_plot.png)")
+    plot.add_argument("--samples", type=_count, default=500,
+                      help="sample times from start to end (default 500)")
     return parser
 
 
@@ -108,6 +179,16 @@ def _number(text):
     if not math.isfinite(value):
         raise argparse.ArgumentTypeError(f"not finite: {text!r}")
     return value
+
+
+def _size(text):
+    width, _, height = text.lower().partition("x")
+    try:
+        size = (int(width), int(height))
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected WIDTHxHEIGHT in pixels, like 800x600: {text!r}") from None
+    return size
 
 
 def _configuration(args, chain):
@@ -220,11 +301,84 @@ def command_check(args):
     return 1
 
 
+def _package_path(path):
+    """A ``package://`` default resolved through ROS's package path."""
+    from .urdf_model import resolve_resource
+    resolved = resolve_resource(path, [os.path.dirname(os.path.abspath(__file__))])
+    if resolved is None:
+        raise InputError(f"{path}: package not found (source "
+                         f".ws/catkin/devel/setup.bash)")
+    return resolved
+
+
+def command_render(args):
+    from . import rviz_render
+    trajectory = _package_path(args.trajectory)
+    rvizconfig = _package_path(args.rvizconfig)
+    config = rviz_render.load_rviz_config(rvizconfig)
+    size = args.size or rviz_render.window_size(config)
+    low, high = rviz_render.MIN_SIZE, rviz_render.MAX_SIZE
+    if not (low[0] <= size[0] <= high[0] and low[1] <= size[1] <= high[1]):
+        raise InputError(f"--size: {size[0]}x{size[1]} is outside "
+                         f"{low[0]}x{low[1]} .. {high[0]}x{high[1]}")
+    if args.video == "mp4" and (size[0] % 2 or size[1] % 2):
+        raise InputError(f"--size: an MP4 needs even width and height, got "
+                         f"{size[0]}x{size[1]}")
+    fps = rviz_render.DEFAULT_FPS if args.fps is None else args.fps
+    if not 0 < fps <= rviz_render.MAX_FPS:
+        raise InputError(f"--fps: expected above 0 and at most "
+                         f"{rviz_render.MAX_FPS}, got {fps:g}")
+    timeout = rviz_render.STARTUP_TIMEOUT if args.timeout is None else args.timeout
+    if not timeout > 0:
+        raise InputError(f"--timeout: must be above 0, got {timeout:g}")
+    view = rviz_render.OrbitView.from_config(config)
+    changes = {key: value for key, value in (
+        ("yaw", args.yaw), ("pitch", args.pitch), ("distance", args.distance),
+        ("fov", args.fov), ("focal", tuple(args.focal) if args.focal else None))
+        if value is not None}
+    view = rviz_render.replace_view(view, **changes)
+    name = args.name or os.path.splitext(os.path.basename(trajectory))[0]
+    if not name or os.sep in name:
+        raise InputError(f"--name: not a file name: {name!r}")
+    job = rviz_render.RenderJob(
+        trajectory=trajectory, output=args.output, name=name,
+        model=_package_path(args.model),
+        dh=_package_path(args.dh) if args.dh else "",
+        rvizconfig=rvizconfig, size=size, fps=fps, video=args.video, view=view,
+        timeout=timeout, tf=args.tf)
+    try:
+        paths = rviz_render.render(job)
+    except rviz_render.RenderError as error:
+        print(f"dq-fk render: error: {error}", file=sys.stderr)
+        return rviz_render.exit_status(error)
+    except KeyboardInterrupt:
+        print("dq-fk render: error: stopped by SIGINT", file=sys.stderr)
+        return rviz_render.EXIT_SIGNAL_BASE + 2
+    print("\n".join(paths.values()))
+    return 0
+
+
+def command_plot(args):
+    from .trajectory_plot import load_trajectory_for_chain, plot_trajectory
+    chain = load_dh_table(args.dh)
+    trajectory = load_trajectory_for_chain(args.trajectory, chain)
+    output = args.output or (os.path.splitext(os.path.basename(args.trajectory))[0]
+                             + "_plot.png")
+    summary = plot_trajectory(chain, trajectory, output, samples=args.samples)
+    low, high = summary["lower"], summary["upper"]
+    print(f"wrote {output}: {summary['samples']} samples over "
+          f"{trajectory.duration:g} s, tool path {summary['length']:.3f} m, "
+          f"x {low[0]:+.3f}..{high[0]:+.3f}  y {low[1]:+.3f}..{high[1]:+.3f}  "
+          f"z {low[2]:+.3f}..{high[2]:+.3f} m")
+    return 0
+
+
 def main(argv=None):
     args = build_parser().parse_args(argv)
     try:
         return {"fk": command_fk, "urdf": command_urdf,
-                "check": command_check}[args.command](args)
+                "check": command_check, "render": command_render,
+                "plot": command_plot}[args.command](args)
     except InputError as error:
         print(f"dq-fk: error: {error}", file=sys.stderr)
         return EXIT_USAGE

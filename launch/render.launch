@@ -1,0 +1,31 @@
+<launch>
+  <!-- The LIRL15 arm drawn by RViz for pictures and videos (dq-fk render and
+       test/test_render.py): the nodes of display.launch but the joint
+       driver, with the end-effector marker on and RViz full screen, so its
+       render panel is the whole (virtual) screen. The caller drives the
+       joints: joint_state_publisher for a fixed configuration, then
+       trajectory_player for the motion. Both nodes are required: if RViz
+       or the transform publisher dies, the launch stops. -->
+  <arg name="model" default="$(find lirl15)/urdf/lirl15.urdf"
+       doc="URDF of the robot (loaded as robot_description)"/>
+  <arg name="dh" default="$(find lirl15)/config/lirl15_dh.yaml"
+       doc="DH table: frames from the paper's algorithm (DH mode); empty for URDF mode"/>
+  <arg name="rvizconfig" default="$(find lirl15)/rviz/render.rviz"
+       doc="RViz configuration; its Window Geometry sets the picture size"/>
+  <arg name="marker_rate" default="30"
+       doc="Hz at which the end-effector marker (magenta sphere) is published; 0: none"/>
+  <arg name="rviz_args" default=""
+       doc="more RViz options, e.g. --disable-anti-aliasing"/>
+
+  <param name="robot_description" textfile="$(arg model)"/>
+
+  <node name="dq_transform_publisher" pkg="lirl15" type="dq_transform_publisher"
+        output="screen" required="true">
+    <param name="dh_file" value="$(arg dh)"/>
+    <param name="print_rate" value="0"/>
+    <param name="marker_rate" value="$(arg marker_rate)"/>
+  </node>
+
+  <node name="rviz" pkg="rviz" type="rviz" required="true"
+        args="--fullscreen -d $(arg rvizconfig) $(arg rviz_args)"/>
+</launch>

@@ -1,0 +1,189 @@
+"""A picture of a trajectory without RViz: the tool path computed by batch FK.
+
+``plot_trajectory`` samples a joint-space trajectory (``JointTrajectory``) at
+evenly spaced times, evaluates the whole batch with one ``chain.fk`` call and
+draws, with matplotlib (the Agg backend: no display needed), four panels in
+one PNG:
+
+* the tool's path in 3D in the base frame, coloured by time, start and end
+  marked;
+* its position ``x, y, z`` (m) against time;
+* its orientation against time as the quaternion ``(w, x, y, z)`` of the
+  library, with the sign of each sample chosen to continue the previous one
+  (``q`` and ``-q`` are the same rotation; the plot shows one continuous
+  branch);
+* the same orientation as roll, pitch and yaw (deg, ROS's fixed-axis XYZ,
+  ``R = Rz(yaw) Ry(pitch) Rx(roll)``), unwrapped so that a turn through 180
+  degrees shows as a continuous curve instead of a jump. Where the pitch is
+  within ``GIMBAL_LOCK`` of +-90 degrees roll and yaw are not defined (only
+  their sum or difference is) and are left out of the plot.
+
+Joints of the chain that the trajectory does not name are held at zero, or
+at the nearest limit when zero is outside the limits, as the trajectory
+player does.
+"""
+
+import os
+import tempfile
+
+import numpy as np
+
+from .dual_quaternion import orientation, position
+from .errors import InputError
+from .quaternion import rpy_from_quat
+from .trajectory import JointTrajectory
+
+DEFAULT_SAMPLES = 500
+FIGURE_SIZE = (12.0, 8.0)     # inches
+DPI = 100
+# Roll and yaw are undefined this close (rad) to pitch +-90 degrees.
+GIMBAL_LOCK = np.radians(1.0)
+
+
+def sample_tool_poses(chain, trajectory, samples=DEFAULT_SAMPLES):
+    """Times ``(T,)`` s, joint values ``(T, n)``, tool poses ``(T, 8)``.
+
+    ``T = samples`` times evenly spaced from 0 to the trajectory's duration
+    (one time for a one-waypoint trajectory); the poses are the tool in the
+    base frame, from one batch ``chain.fk`` call.
+    """
+    if samples < 2:
+        raise InputError(f"samples: expected at least 2, got {samples}")
+    duration = trajectory.duration
+    times = np.linspace(0.0, duration, samples) if duration > 0 else np.zeros(1)
+    moving, _ = trajectory.sample(times)
+    q = full_configurations(chain, trajectory, moving)
+    return times, q, chain.fk(q)
+
+
+def full_configurations(chain, trajectory, values):
+    """``(..., chain.dof)`` joint values from the trajectory's ``(..., k)``."""
+    values = np.asarray(values, dtype=float)
+    columns = {name: i for i, name in enumerate(trajectory.joint_names)}
+    held = np.clip(0.0, chain.lower_limits, chain.upper_limits)
+    q = np.broadcast_to(held, values.shape[:-1] + (chain.dof,)).copy()
+    for index, name in enumerate(chain.joint_names):
+        if name in columns:
+            q[..., index] = values[..., columns[name]]
+    return q
+
+
+def continuous_quaternions(quaternions):
+    """Flip signs so each ``(w, x, y, z)`` is the nearer of ``q, -q`` to the last."""
+    quaternions = np.array(quaternions, dtype=float)
+    if len(quaternions) > 1:
+        dots = np.einsum("ij,ij->i", quaternions[1:], quaternions[:-1])
+        flips = np.concatenate([[1.0], np.cumprod(np.where(dots < 0, -1.0, 1.0))])
+        quaternions *= flips[:, None]
+    return quaternions
+
+
+def unwrapped_rpy(quaternions):
+    """``(T, 3)`` roll, pitch, yaw (rad), each stretch unwrapped; roll and yaw
+    NaN where the pitch is within ``GIMBAL_LOCK`` of +-90 degrees."""
+    rpy = rpy_from_quat(quaternions)
+    locked = np.abs(np.abs(rpy[:, 1]) - 0.5 * np.pi) < GIMBAL_LOCK
+    rpy[locked, 0] = rpy[locked, 2] = np.nan
+    edges = np.flatnonzero(np.diff(np.concatenate([[1], locked, [1]]).astype(int)))
+    for start, stop in zip(edges[::2], edges[1::2]):   # stretches not locked
+        rpy[start:stop] = np.unwrap(rpy[start:stop], axis=0)
+    return rpy
+
+
+def plot_trajectory(chain, trajectory, output, samples=DEFAULT_SAMPLES,
+                    title=None):
+    """Draw the tool path of ``trajectory`` and write it as a PNG to ``output``.
+
+    Returns a dict with the sample count, the path length (m) and the
+    position range, for the command's summary line.
+    """
+    from matplotlib.figure import Figure    # Agg: no display needed
+
+    times, q, dq_base_tool = sample_tool_poses(chain, trajectory, samples)
+    xyz = position(dq_base_tool)
+    quat = continuous_quaternions(orientation(dq_base_tool))
+    rpy = np.degrees(unwrapped_rpy(quat))
+    length = float(np.sum(np.linalg.norm(np.diff(xyz, axis=0), axis=1)))
+
+    figure = Figure(figsize=FIGURE_SIZE, dpi=DPI, constrained_layout=True)
+    figure.suptitle(title or (f"{chain.name}: tool path of "
+                              f"{os.path.basename(str(trajectory.source))} "
+                              f"({trajectory.interpolation}, "
+                              f"{trajectory.duration:g} s, path {length:.3f} m)"))
+    grid = figure.add_gridspec(3, 2, width_ratios=(1.15, 1.0))
+
+    path = figure.add_subplot(grid[:, 0], projection="3d")
+    points = path.scatter(xyz[:, 0], xyz[:, 1], xyz[:, 2], c=times, s=4,
+                          cmap="viridis", depthshade=False)
+    path.plot(xyz[:, 0], xyz[:, 1], xyz[:, 2], color="0.6", linewidth=0.6)
+    path.scatter(*xyz[0], color="tab:green", s=60, marker="o", label="start")
+    path.scatter(*xyz[-1], color="tab:red", s=60, marker="X", label="end")
+    path.scatter(0, 0, 0, color="black", s=30, marker="^",
+                 label="base_link origin")
+    _equal_axes(path, np.vstack([xyz, np.zeros((1, 3))]))
+    path.set_xlabel("x (m)")
+    path.set_ylabel("y (m)")
+    path.set_zlabel("z (m)")
+    path.set_title("tool position in the base frame")
+    path.legend(loc="upper left", fontsize="small")
+    colour_bar = figure.colorbar(points, ax=path, shrink=0.6, pad=0.08)
+    colour_bar.set_label("time (s)")
+
+    panels = [
+        (xyz, ("x", "y", "z"), "position (m)"),
+        (quat, ("w", "x", "y", "z"), "quaternion (w, x, y, z)"),
+        (rpy, ("roll", "pitch", "yaw"), "roll, pitch, yaw (deg)"),
+    ]
+    axes = None
+    for row, (values, names, label) in enumerate(panels):
+        axes = figure.add_subplot(grid[row, 1], sharex=axes)
+        for column, name in enumerate(names):
+            axes.plot(times, values[:, column], label=name, linewidth=1.4)
+        axes.set_ylabel(label)
+        if values is quat:
+            axes.set_ylim(-1.1, 1.1)
+        axes.grid(True, alpha=0.3)
+        axes.legend(loc="center left", bbox_to_anchor=(1.01, 0.5),
+                    fontsize="small", frameon=False)
+    axes.set_xlabel("time (s)")
+    _save_png(figure, output)
+    return {"samples": len(times), "length": length,
+            "lower": xyz.min(axis=0), "upper": xyz.max(axis=0)}
+
+
+def _equal_axes(axes, points):
+    """The same scale on x, y and z, so a circle looks round."""
+    lower, upper = points.min(axis=0), points.max(axis=0)
+    centre = 0.5 * (lower + upper)
+    half = 0.5 * max(float(np.max(upper - lower)), 0.1) * 1.05
+    axes.set_xlim(centre[0] - half, centre[0] + half)
+    axes.set_ylim(centre[1] - half, centre[1] + half)
+    axes.set_zlim(centre[2] - half, centre[2] + half)
+    axes.set_box_aspect((1, 1, 1))
+
+
+def _save_png(figure, output):
+    """Write the figure to ``output`` through a temporary file in its folder."""
+    folder = os.path.dirname(os.path.abspath(output))
+    try:
+        os.makedirs(folder, exist_ok=True)
+        handle, temporary = tempfile.mkstemp(prefix=".dq-fk-", suffix=".png",
+                                             dir=folder)
+        os.close(handle)
+    except OSError as error:
+        raise InputError(f"{output}: cannot write: {error.strerror}") from None
+    try:
+        figure.savefig(temporary, format="png")
+        os.chmod(temporary, 0o644)
+        os.replace(temporary, output)
+    except OSError as error:
+        os.unlink(temporary)
+        raise InputError(f"{output}: cannot write: {error.strerror}") from None
+    except BaseException:
+        os.unlink(temporary)
+        raise
+
+
+def load_trajectory_for_chain(path, chain):
+    """The trajectory in ``path`` checked against the chain's joints."""
+    return JointTrajectory.from_file(path, chain.joints)

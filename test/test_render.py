@@ -1,0 +1,414 @@
+"""RViz draws what the dual-quaternion FK computes: screenshots checked pixel by pixel.
+
+One RViz, full screen on a virtual display of its own (Xvfb, software
+OpenGL), started through launch/render.launch by ``dq_fk.rviz_render.Scene``
+with a ROS master of its own; joint_state_publisher holds one known
+configuration after another. At each:
+
+* the magenta sphere that the transform publisher places at the tool pose
+  computed by its dual-quaternion FK, published in base_link as a position
+  only (so no rotation and no TF of the tool reach it), shows on screen
+  within ``MARKER_TOLERANCE`` pixels of where the pinhole projection of
+  RViz's Orbit camera puts that pose, and within ``CAP_TOLERANCE`` of the
+  projection of its visible half (the other half is inside the flange).
+  The pose comes from an oracle that shares no code with dq_fk: the DH
+  table read here and multiplied out as 4x4 matrices (test/oracle.py);
+* the cyan flange disc of link_6, which RViz places through TF (every
+  joint's rotation, sent to RViz in ROS's (x, y, z, w) order), is drawn
+  inside the projection of the flange's triangles and covers most of it, so
+  the flange sits at the marker;
+* the colours of the links (orange link_1, amber link_3, green link_5, blue
+  link_6) show, each inside the projection of its own mesh.
+
+The next configuration moves all of these, and the same checks hold there.
+A swapped quaternion order at the ROS boundary, TF frames that disagree with
+the drawn arm, or an RViz that draws nothing fail it. The camera model
+itself is checked first, with RViz drawing the grid alone: where the grid's
+border lines are drawn against where the projection puts them.
+
+Nothing here uses dq_fk's algebra: mesh triangles come from the COLLADA
+files (xml.etree), poses from the oracle, the projection is written out
+below. ``DQ_FK_RENDER_TEST_IMAGES=<folder>`` keeps every screenshot.
+"""
+
+import math
+import os
+import re
+import shutil
+import subprocess
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
+import yaml
+
+from oracle import dh_matrix
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+DH_TABLE = os.path.join(ROOT, "config", "lirl15_dh.yaml")
+RVIZ_CONFIG = os.path.join(ROOT, "rviz", "render.rviz")
+MESHES = os.path.join(ROOT, "meshes", "visual")
+NS = {"c": "http://www.collada.org/2005/11/COLLADASchema"}
+
+SIZE = (640, 480)
+# The camera: an Orbit view, as project() below models it.
+CAMERA = dict(distance=1.9, yaw=0.45, pitch=0.35, focal=(0.45, 0.1, 0.8),
+              fov=0.785398)
+# Joint values (rad), each joint away from zero, the flange facing the camera.
+CONFIGURATIONS = {
+    "A": [0.3, 0.2, -0.4, 0.5, -0.9, 0.7],
+    "B": [math.pi / 4, math.pi / 6, -math.pi / 6, math.pi / 3, -math.pi / 4, math.pi / 2],
+    "C": [-0.4, -0.3, 0.2, -0.6, -0.8, -1.1],
+}
+JOINTS = [f"joint_{i}" for i in range(1, 7)]
+
+# Colours of the meshes and the marker (tests/test_meshes.py checks the meshes).
+FLANGE_CYAN = (0.0, 0.85, 0.85)
+MARKER_MAGENTA = (1.0, 0.0, 1.0)
+LINK_COLOURS = {"link_1": (0.95, 0.45, 0.05), "link_3": (0.95, 0.65, 0.10),
+                "link_5": (0.20, 0.55, 0.30), "link_6": (0.10, 0.35, 0.80)}
+CHROMA_TOLERANCE = math.radians(4.0)   # angle between a pixel's RGB and the colour's
+MIN_BRIGHTNESS = 40                    # shadows darker than this are not classified
+BACKGROUND = (48, 48, 48)              # rviz/render.rviz's Background Color
+
+MARKER_RADIUS = 0.02        # m, the node's sphere (0.04 m across)
+MARKER_TOLERANCE = 3.0      # px, marker centre against the projected FK pose
+CAP_TOLERANCE = 1.5         # px, ... against the projected visible half of the sphere
+FLANGE_TOLERANCE = 4.0      # px, cyan centre against the projected flange disc
+INSIDE = 0.95               # share of a colour's pixels inside its own mesh's projection
+COVERED = 0.6               # share of the flange's projection drawn cyan (or marker)
+MIN_PIXELS = 15             # a colour counts as shown with this many pixels
+MARGIN = 2                  # px grown round each projected silhouette
+GRID_TOLERANCE = 2.0        # px, grid corner against its projection
+
+STARTUP_DEADLINE = 60.0     # s for RViz to come up (two tries inside Scene.start)
+CONFIGURATION_DEADLINE = 30.0
+
+
+# ------------------------------------------------------------ the oracle side
+
+_PI = re.compile(r"([+-]?)(\d+(?:\.\d*)?)?\*?pi(?:/(\d+(?:\.\d*)?))?")
+
+
+def _number(value):
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        return float(value)
+    match = _PI.fullmatch(str(value).replace(" ", ""))
+    if not match:
+        return float(value)
+    sign, factor, divisor = match.groups()
+    result = float(factor or 1.0) * math.pi / float(divisor or 1.0)
+    return -result if sign == "-" else result
+
+
+def link_poses(q):
+    """4x4 pose of base_link, link_1 .. link_6 (the DH frames) in base_link."""
+    with open(DH_TABLE, encoding="utf-8") as stream:
+        table = yaml.safe_load(stream)
+    assert table["convention"] == "standard"
+    assert table["units"] == {"length": "m", "angle": "rad"}
+    poses = {"base_link": np.eye(4)}
+    pose = np.eye(4)
+    for i, (row, value) in enumerate(zip(table["joints"], q), start=1):
+        assert row["type"] == "revolute"
+        pose = pose @ dh_matrix(_number(row["theta_offset"]) + value, _number(row["d"]),
+                                _number(row["a"]), _number(row["alpha"]))
+        poses[f"link_{i}"] = pose
+    poses["tool0"] = pose          # the URDF fixes tool0 to link_6 at identity
+    return poses
+
+
+def mesh_triangles(body, colour=None):
+    """(t, 3, 3) triangle corners of a visual mesh in its link frame."""
+    root = ET.parse(os.path.join(MESHES, f"{body}.dae")).getroot()
+    ids = {e.get("id"): e for e in root.iter() if e.get("id")}
+    for matrix in root.iter(f"{{{NS['c']}}}matrix"):
+        assert np.allclose(np.array(matrix.text.split(), float), np.eye(4).ravel())
+    colours = {}
+    for material in root.iterfind("c:library_materials/c:material", NS):
+        effect = ids[material.find("c:instance_effect", NS).get("url")[1:]]
+        rgb = effect.find(".//c:diffuse/c:color", NS).text.split()[:3]
+        colours[material.get("id")] = tuple(float(v) for v in rgb)
+    bindings = {b.get("symbol"): b.get("target")[1:]
+                for b in root.iter(f"{{{NS['c']}}}instance_material")}
+    chunks = []
+    for mesh in root.iter(f"{{{NS['c']}}}mesh"):
+        source = mesh.find("c:vertices/c:input[@semantic='POSITION']", NS).get("source")
+        points = np.array(ids[source[1:]].find("c:float_array", NS).text.split(),
+                          float).reshape(-1, 3)
+        for triangles in mesh.iterfind("c:triangles", NS):
+            material = bindings.get(triangles.get("material"), triangles.get("material"))
+            if colour is not None and not np.allclose(colours[material], colour, atol=1e-3):
+                continue
+            inputs = triangles.findall("c:input", NS)
+            stride = max(int(i.get("offset")) for i in inputs) + 1
+            offset = next(int(i.get("offset")) for i in inputs if i.get("semantic") == "VERTEX")
+            index = np.array(triangles.find("c:p", NS).text.split(), int).reshape(-1, stride)
+            chunks.append(points[index[:, offset]].reshape(-1, 3, 3))
+    assert chunks, f"{body}: no triangles of colour {colour}"
+    return np.concatenate(chunks)
+
+
+def project(points, camera=CAMERA, size=SIZE):
+    """Pixel coordinates (x right, y down; pixel centres at +0.5) of points
+    in base_link through RViz's Orbit camera: the eye at focal + distance *
+    (cos yaw cos pitch, sin yaw cos pitch, sin pitch), looking at the focal
+    point with z up, vertical field of view ``fov`` over the panel height."""
+    focal = np.array(camera["focal"], float)
+    yaw, pitch = camera["yaw"], camera["pitch"]
+    eye = focal + camera["distance"] * np.array([math.cos(yaw) * math.cos(pitch),
+                                                 math.sin(yaw) * math.cos(pitch),
+                                                 math.sin(pitch)])
+    forward = (focal - eye) / np.linalg.norm(focal - eye)
+    right = np.cross(forward, [0.0, 0.0, 1.0])
+    right /= np.linalg.norm(right)
+    up = np.cross(right, forward)
+    width, height = size
+    scale = 0.5 * height / math.tan(0.5 * camera["fov"])
+    v = np.asarray(points, float) - eye
+    depth = v @ forward
+    assert np.all(depth > 0.05), "a point behind the camera"
+    return np.stack([0.5 * width + scale * (v @ right) / depth,
+                     0.5 * height - scale * (v @ up) / depth], axis=-1)
+
+
+def silhouette(triangles_in_base, size=SIZE, margin=MARGIN):
+    """Boolean (h, w) mask of the projected triangles, grown by ``margin`` px."""
+    from PIL import Image, ImageDraw, ImageFilter
+    corners = project(triangles_in_base.reshape(-1, 3)).reshape(-1, 3, 2)
+    image = Image.new("L", size, 0)
+    draw = ImageDraw.Draw(image)
+    for triangle in corners:
+        draw.polygon([tuple(p) for p in triangle], fill=255)
+    if margin:
+        image = image.filter(ImageFilter.MaxFilter(2 * margin + 1))
+    return np.asarray(image) > 0
+
+
+def visible_cap_centre(pose_tool, count=6000):
+    """Projected centre of the part of the marker sphere (centred on the
+    tool origin) that the camera sees: the half in front of the flange face
+    (tool z >= 0; the other half is inside the flange disc), front-facing."""
+    golden = math.pi * (3.0 - math.sqrt(5.0))
+    k = np.arange(count) + 0.5
+    z = 1.0 - 2.0 * k / count
+    ring = np.sqrt(1.0 - z * z)
+    normals = np.stack([ring * np.cos(golden * k), ring * np.sin(golden * k), z], axis=-1)
+    centre_point = pose_tool[:3, 3]
+    points = centre_point + MARKER_RADIUS * normals
+    focal = np.array(CAMERA["focal"], float)
+    yaw, pitch = CAMERA["yaw"], CAMERA["pitch"]
+    eye = focal + CAMERA["distance"] * np.array([math.cos(yaw) * math.cos(pitch),
+                                                 math.sin(yaw) * math.cos(pitch),
+                                                 math.sin(pitch)])
+    facing = np.einsum("ij,ij->i", normals, eye - points) > 0
+    outside = (points - centre_point) @ pose_tool[:3, 2] >= 0
+    pixels = np.unique(np.floor(project(points[facing & outside])).astype(int), axis=0)
+    return pixels.mean(axis=0) + 0.5
+
+
+def in_base(pose, triangles):
+    return triangles @ pose[:3, :3].T + pose[:3, 3]
+
+
+def colour_mask(pixels, rgb):
+    """Pixels whose colour points the way of ``rgb`` (any brightness)."""
+    colour = np.array(rgb, float) / np.linalg.norm(rgb)
+    values = pixels.astype(float)
+    norm = np.linalg.norm(values, axis=-1)
+    cosine = (values @ colour) / np.maximum(norm, 1e-9)
+    return (norm >= MIN_BRIGHTNESS) & (cosine >= math.cos(CHROMA_TOLERANCE))
+
+
+def centre(mask):
+    ys, xs = np.nonzero(mask)
+    return np.array([xs.mean() + 0.5, ys.mean() + 0.5])
+
+
+# ------------------------------------------------------------ RViz
+
+@pytest.fixture(scope="module")
+def scene(tmp_path_factory):
+    if shutil.which("rospack") is None or subprocess.run(
+            ["rospack", "find", "lirl15"], capture_output=True, timeout=60).returncode:
+        pytest.skip("needs the catkin workspace: run through ./run test")
+    from dq_fk import rviz_render
+    missing = rviz_render.missing_programs()
+    assert not missing, rviz_render.missing_message(missing)
+    base = rviz_render.load_rviz_config(RVIZ_CONFIG)
+    view = rviz_render.OrbitView(distance=CAMERA["distance"], yaw=CAMERA["yaw"],
+                                 pitch=CAMERA["pitch"], focal=CAMERA["focal"],
+                                 fov=CAMERA["fov"])
+    config = rviz_render.configure(base, view, SIZE, {"TF": False, "Grid": True},
+                                   trail=False)
+    grid_only = rviz_render.configure(base, view, SIZE, {
+        "TF": False, "Grid": True, "RobotModel": False, "EndEffectorMarker": False},
+        trail=False)
+    work = str(tmp_path_factory.mktemp("rviz"))
+    with rviz_render.Scene(config, SIZE, anti_aliasing=False, work_dir=work) as running:
+        try:
+            running.start(timeout=STARTUP_DEADLINE)
+        except rviz_render.RenderError as error:
+            pytest.fail(f"RViz did not start: {error} (logs: {running.log_dir})")
+        running.shown = None
+        running.arm_config, running.grid_config = config, grid_only
+        yield running
+
+
+def keep(image, name):
+    folder = os.environ.get("DQ_FK_RENDER_TEST_IMAGES")
+    if folder:
+        os.makedirs(folder, exist_ok=True)
+        image.save(os.path.join(folder, f"{name}.png"))
+
+
+def show(scene, name, q):
+    """Hold ``q`` and return the first steady screenshot that shows the
+    marker and differs from the previous configuration's."""
+    from dq_fk import rviz_render
+    previous = None
+    if scene.shown is None or list(q) != scene.shown[0]:
+        scene.hold(JOINTS, q)
+        previous = scene.shown and scene.shown[1]
+
+    def drawn(image):
+        marker = colour_mask(np.asarray(image), MARKER_MAGENTA).sum() >= MIN_PIXELS
+        return marker and (previous is None or
+                           np.any(np.asarray(image) != np.asarray(previous)))
+    try:
+        image = scene.wait_for(drawn, CONFIGURATION_DEADLINE, f"configuration {name}")
+    except rviz_render.RenderError as error:
+        last = scene.grab()
+        keep(last, f"configuration_{name}_timeout")
+        pytest.fail(f"configuration {name}: {error}; RViz drew nothing like it "
+                    f"(magenta pixels: {colour_mask(np.asarray(last), MARKER_MAGENTA).sum()})")
+    scene.shown = (list(q), image)
+    keep(image, f"configuration_{name}")
+    return np.asarray(image)
+
+
+def grid_pixels(pixels):
+    """Pixels of the grid's lines: all that is not background when RViz draws
+    the grid alone."""
+    return np.any(pixels != np.array(BACKGROUND, np.uint8), axis=-1)
+
+
+def test_the_camera_model_puts_the_grid_where_rviz_draws_it(scene):
+    """The projection used below, checked on something that needs no FK: the
+    grid alone (RViz reloaded without the arm and the marker; 12 cells of
+    0.25 m in base_link's xy plane) has its outer lines at x, y = +-1.5 m.
+    Each point where a grid line meets the border, if on screen, has a line
+    pixel within GRID_TOLERANCE px of its projection, and a point 0.2 m
+    further out has none within 3 px."""
+    from dq_fk import rviz_render
+    scene.load_config(scene.grid_config)
+    try:
+        image = scene.wait_for(
+            lambda image: grid_pixels(np.asarray(image)).sum() > 2000 and not colour_mask(
+                np.asarray(image), LINK_COLOURS["link_1"]).any(),
+            CONFIGURATION_DEADLINE, "the grid alone")
+    except rviz_render.RenderError as error:
+        pytest.fail(f"RViz did not draw the grid alone: {error}")
+    finally:
+        scene.load_config(scene.arm_config)
+        scene.shown = None
+    keep(image, "grid")
+    lines = grid_pixels(np.asarray(image))
+    ys, xs = np.nonzero(lines)
+    ticks = np.arange(-1.5, 1.51, 0.25)
+    border = [(x, y) for x in (-1.5, 1.5) for y in ticks] + \
+             [(x, y) for y in (-1.5, 1.5) for x in ticks[1:-1]]
+    checked, worst = 0, 0.0
+    for x, y in border:
+        outward = np.array([x, y]) / np.abs([x, y]).max() * 0.2 * (np.abs([x, y]) == 1.5)
+        (u, v), (uo, vo) = project([(x, y, 0.0), (x + outward[0], y + outward[1], 0.0)])
+        if not (4 <= u < SIZE[0] - 4 and 4 <= v < SIZE[1] - 4 and
+                4 <= uo < SIZE[0] - 4 and 4 <= vo < SIZE[1] - 4):
+            continue
+        near = np.hypot(xs + 0.5 - u, ys + 0.5 - v).min()
+        beyond = np.hypot(xs + 0.5 - uo, ys + 0.5 - vo).min()
+        assert near <= GRID_TOLERANCE, (
+            f"grid border point ({x}, {y}): nearest line pixel {near:.1f} px from its "
+            f"projection ({u:.1f}, {v:.1f})")
+        assert beyond > 3.0, (
+            f"a grid line drawn 0.2 m outside the grid at ({x}, {y}): the camera "
+            f"model is off")
+        checked, worst = checked + 1, max(worst, near)
+    assert checked >= 5, f"only {checked} grid border points on screen: the camera moved?"
+    print(f"grid: {checked} border points, worst {worst:.2f} px")
+
+
+@pytest.mark.parametrize("name", list(CONFIGURATIONS))
+def test_rviz_draws_the_arm_where_the_fk_puts_it(scene, name):
+    q = CONFIGURATIONS[name]
+    pixels = show(scene, name, q)
+    poses = link_poses(q)
+    failures, report = [], []
+
+    # The marker: the FK tool position, projected.
+    marker = colour_mask(pixels, MARKER_MAGENTA)
+    expected = project(poses["tool0"][:3, 3])
+    if marker.sum() < MIN_PIXELS:
+        failures.append("no magenta marker on screen")
+    else:
+        drawn = centre(marker)
+        marker_error = float(np.linalg.norm(drawn - expected))
+        cap = visible_cap_centre(poses["tool0"])
+        cap_error = float(np.linalg.norm(drawn - cap))
+        report.append(f"marker {marker_error:.2f} px (its visible half {cap_error:.2f} px)")
+        if marker_error > MARKER_TOLERANCE:
+            failures.append(f"marker drawn at {drawn.round(1)}, the FK pose projects to "
+                            f"{expected.round(1)}: {marker_error:.1f} px apart")
+        if cap_error > CAP_TOLERANCE:
+            failures.append(f"marker drawn at {drawn.round(1)}, its visible half (outside "
+                            f"the flange) projects to {cap.round(1)}: {cap_error:.1f} px "
+                            f"apart")
+
+    # The flange: drawn through TF, inside its projection, covering it.
+    flange = colour_mask(pixels, FLANGE_CYAN)
+    disc = in_base(poses["link_6"], mesh_triangles("link_6", FLANGE_CYAN))
+    region, tight = silhouette(disc), silhouette(disc, margin=0)
+    if flange.sum() < MIN_PIXELS:
+        failures.append("no cyan flange on screen")
+    else:
+        inside = float((flange & region).sum() / flange.sum())
+        covered = float(((flange | marker) & tight).sum() / tight.sum())
+        flange_error = float(np.linalg.norm(centre(flange) - centre(tight)))
+        report.append(f"flange centre {flange_error:.2f} px, {inside:.0%} of it inside "
+                      f"the projection, covering {covered:.0%}")
+        if inside < INSIDE or covered < COVERED or flange_error > FLANGE_TOLERANCE:
+            failures.append(
+                f"{inside:.0%} of the cyan pixels lie in the flange's projection (want "
+                f"{INSIDE:.0%}), {covered:.0%} of it is drawn (want {COVERED:.0%}); cyan "
+                f"centre {centre(flange).round(1)}, projected {centre(tight).round(1)}, "
+                f"{flange_error:.1f} px apart (want {FLANGE_TOLERANCE:g})")
+
+    # The links' colours, each inside its own mesh's projection. A link may
+    # hide behind others; all but one must show.
+    shares = {}
+    for body, rgb in LINK_COLOURS.items():
+        mask = colour_mask(pixels, rgb)
+        if mask.sum() >= MIN_PIXELS:
+            shape = in_base(poses[body], mesh_triangles(body, rgb))
+            shares[body] = float((mask & silhouette(shape)).sum() / mask.sum())
+    report.append("links inside their projection: "
+                  + ", ".join(f"{b} {s:.0%}" for b, s in shares.items()))
+    if len(shares) < len(LINK_COLOURS) - 1:
+        failures.append(f"only {', '.join(shares) or 'no'} link colours show")
+    bad = {body: share for body, share in shares.items() if share < INSIDE}
+    if bad:
+        failures.append("colour drawn outside its link's projection: "
+                        + ", ".join(f"{b} {s:.0%} inside" for b, s in bad.items()))
+    print(f"{name}: " + "; ".join(report))
+    assert not failures, f"configuration {name} {q}: " + "; ".join(failures)
+
+
+def test_the_configurations_are_far_apart():
+    """Each configuration moves the tool by many pixels from the others, so
+    passing at one cannot be passing at another by accident."""
+    points = {name: project(link_poses(q)["tool0"][:3, 3])
+              for name, q in CONFIGURATIONS.items()}
+    names = list(points)
+    for i, first in enumerate(names):
+        for second in names[i + 1:]:
+            assert np.linalg.norm(points[first] - points[second]) > 40

@@ -1,0 +1,160 @@
+"""dq-fk plot: the batch FK behind it against the matrix oracle, and the PNG it writes."""
+
+import math
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from oracle import chain_matrices
+
+from dq_fk import load_dh_table, orientation, position
+from dq_fk.trajectory import JointTrajectory
+from dq_fk.trajectory_plot import (continuous_quaternions, full_configurations,
+                                   sample_tool_poses, unwrapped_rpy)
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+DH = os.path.join(ROOT, "config", "lirl15_dh.yaml")
+TRAJECTORIES = os.path.join(ROOT, "config", "trajectories")
+LIRL15_ROWS = [("revolute", 0, 0.45, 0.15, -math.pi / 2),
+               ("revolute", -math.pi / 2, 0, 0.61, 0),
+               ("revolute", 0, 0, 0.11, -math.pi / 2),
+               ("revolute", 0, 0.66, 0, math.pi / 2),
+               ("revolute", 0, 0, 0, -math.pi / 2),
+               ("revolute", 0, 0.1, 0, 0)]
+
+
+@pytest.fixture(scope="module")
+def chain():
+    return load_dh_table(DH)
+
+
+def dq_fk(*args, cwd=None):
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join(
+        [os.path.join(ROOT, "src")] + [p for p in [env.get("PYTHONPATH")] if p])
+    return subprocess.run([sys.executable, "-m", "dq_fk", *args], env=env, cwd=cwd,
+                          capture_output=True, text=True, timeout=120)
+
+
+@pytest.mark.parametrize("name", ["circle.yaml", "pick_and_place.yaml", "wave.csv"])
+def test_batch_tool_poses_match_the_matrix_oracle(chain, name):
+    trajectory = JointTrajectory.from_file(os.path.join(TRAJECTORIES, name), chain.joints)
+    times, q, dq_base_tool = sample_tool_poses(chain, trajectory, samples=50)
+    assert times.shape == (50,) and q.shape == (50, 6) and dq_base_tool.shape == (50, 8)
+    assert times[0] == 0 and times[-1] == trajectory.duration
+    for k in range(0, 50, 7):
+        expected, _ = trajectory.sample(times[k])
+        np.testing.assert_allclose(q[k], expected, atol=1e-12)
+        m = chain_matrices(LIRL15_ROWS, q[k])[-1]
+        np.testing.assert_allclose(position(dq_base_tool[k]), m[:3, 3], atol=1e-12)
+        w, x, y, z = orientation(dq_base_tool[k])
+        rotation = np.array([
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+        np.testing.assert_allclose(rotation, m[:3, :3], atol=1e-12)
+
+
+def test_the_circle_is_a_circle(chain):
+    trajectory = JointTrajectory.from_file(os.path.join(TRAJECTORIES, "circle.yaml"),
+                                           chain.joints)
+    _, _, dq_base_tool = sample_tool_poses(chain, trajectory, samples=400)
+    xyz = position(dq_base_tool)
+    radius = np.hypot(xyz[:, 0] - 0.85, xyz[:, 1])
+    np.testing.assert_allclose(radius, 0.2, atol=1e-3)
+    np.testing.assert_allclose(xyz[:, 2], 0.35, atol=1e-3)
+
+
+def test_joints_the_file_leaves_out_are_held_at_zero_or_the_nearest_limit(chain, tmp_path):
+    path = tmp_path / "two.yaml"
+    path.write_text("joint_names: [joint_3, joint_1]\nunits: {angle: rad, length: m}\n"
+                    "waypoints:\n  - {time_from_start: 0, positions: [0.5, -0.25]}\n"
+                    "  - {time_from_start: 1, positions: [0.1, 0.2]}\n")
+    trajectory = JointTrajectory.from_file(str(path), chain.joints)
+    q = full_configurations(chain, trajectory, np.array([[0.5, -0.25], [0.1, 0.2]]))
+    np.testing.assert_array_equal(q, [[-0.25, 0, 0.5, 0, 0, 0], [0.2, 0, 0.1, 0, 0, 0]])
+
+    class Chain:   # joints whose ranges leave zero out
+        joint_names = ["a", "b"]
+        dof = 2
+        lower_limits = np.array([0.3, -1.0])
+        upper_limits = np.array([1.0, -0.5])
+
+    class Only:
+        joint_names = []
+    np.testing.assert_array_equal(full_configurations(Chain, Only, np.zeros((1, 0))),
+                                  [[0.3, -0.5]])
+
+
+def test_continuous_quaternions_never_flip_and_keep_the_rotation():
+    rng = np.random.default_rng(7)
+    q = rng.normal(size=(200, 4))
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    q = np.cumsum(q * 0.05, axis=0) + [1, 0, 0, 0]
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    signs = rng.choice([-1.0, 1.0], size=(200, 1))
+    out = continuous_quaternions(q * signs)
+    assert np.all(np.einsum("ij,ij->i", out[1:], out[:-1]) >= 0)
+    np.testing.assert_allclose(np.abs(np.einsum("ij,ij->i", out, q)), 1.0, atol=1e-12)
+
+
+def test_unwrapped_rpy_is_continuous_and_blank_at_gimbal_lock():
+    angles = np.linspace(0, 4 * math.pi, 200)
+    # a turn about z, twice round: yaw runs on past +-180 degrees
+    q = np.stack([np.cos(angles / 2), 0 * angles, 0 * angles, np.sin(angles / 2)], axis=-1)
+    rpy = unwrapped_rpy(continuous_quaternions(q))
+    np.testing.assert_allclose(rpy[:, 2], angles, atol=1e-9)
+    # pitch exactly +90 degrees: roll and yaw undefined
+    half = math.sqrt(0.5)
+    locked = unwrapped_rpy(np.array([[half, 0, half, 0], [1, 0, 0, 0]]))
+    assert np.isnan(locked[0, 0]) and np.isnan(locked[0, 2])
+    np.testing.assert_allclose(locked[0, 1], math.pi / 2)
+    np.testing.assert_allclose(locked[1], 0, atol=1e-12)
+
+
+def test_dq_fk_plot_writes_a_png(tmp_path):
+    from PIL import Image
+    output = tmp_path / "plots" / "circle.png"
+    result = dq_fk("plot", "--dh", DH, "--trajectory",
+                   os.path.join(TRAJECTORIES, "circle.yaml"), "-o", str(output))
+    assert result.returncode == 0, result.stderr
+    assert "tool path 1.256 m" in result.stdout
+    with Image.open(output) as image:
+        assert image.format == "PNG" and image.size == (1200, 800)
+        pixels = np.asarray(image.convert("RGB"))
+    assert len(np.unique(pixels.reshape(-1, 3), axis=0)) > 50, "an empty picture"
+    assert sorted(os.listdir(output.parent)) == ["circle.png"], "a temporary file left"
+
+
+def test_dq_fk_plot_names_its_output_after_the_trajectory(tmp_path):
+    result = dq_fk("plot", "--dh", DH, "--trajectory",
+                   os.path.join(TRAJECTORIES, "wave.csv"), "--samples", "50", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert os.path.isfile(tmp_path / "wave_plot.png")
+
+
+@pytest.mark.parametrize("make, expected", [
+    (lambda d: d / "missing.yaml", "cannot read"),
+    (lambda d: (d / "bad.yaml", (d / "bad.yaml").write_text(
+        "joint_names: [joint_9]\nunits: {angle: rad, length: m}\n"
+        "waypoints:\n  - {time_from_start: 0, positions: [0]}\n"))[0], "joint_9"),
+])
+def test_dq_fk_plot_bad_trajectory_is_one_line_and_exit_2(tmp_path, make, expected):
+    path = make(tmp_path)
+    result = dq_fk("plot", "--dh", DH, "--trajectory", str(path), "-o",
+                   str(tmp_path / "x.png"))
+    assert result.returncode == 2
+    assert len(result.stderr.splitlines()) == 1 and expected in result.stderr
+    assert not os.path.exists(tmp_path / "x.png")
+
+
+def test_dq_fk_plot_unwritable_output_is_one_line_and_exit_2(tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    result = dq_fk("plot", "--dh", DH, "--trajectory",
+                   os.path.join(TRAJECTORIES, "circle.yaml"), "-o", str(blocker / "x.png"))
+    assert result.returncode == 2
+    assert len(result.stderr.splitlines()) == 1 and "cannot write" in result.stderr
