@@ -10,8 +10,13 @@ trajectory file.
 """
 
 import sys
+import threading
+import time
 
+import rosgraph
 import rospy
+from rospy.impl.registration import (RegManager, get_registration_listeners,
+                                     get_service_manager, get_topic_manager)
 import tf2_ros
 from sensor_msgs.msg import JointState
 from visualization_msgs.msg import Marker
@@ -53,6 +58,53 @@ class RateLimitedWarnings:
         rospy.logwarn(message + (f" ({more} more like it since)" if more else ""))
 
 
+class MasterWatchdog:
+    """Registers the node again when the master restarts (its pid changes).
+
+    rospy registers with the master once, at start: a node that outlives its
+    master keeps its connections, but the new master does not know it, so no
+    node that starts later finds it, and the parameters are gone. This puts
+    back the parameters the node read (``keys`` and its private ones) where
+    the new master lacks them, then registers every publisher, subscriber and
+    service of the node, as rospy's RegManager did at start. On the wall
+    clock, so that it runs even when /clock stops.
+    """
+
+    def __init__(self, keys=(), period=1.0):
+        self._master = rosgraph.Master(rospy.get_name())
+        self._pid = self._master.getPid()
+        keys = [rospy.resolve_name(k) for k in keys if k] + [rospy.get_name()]
+        self._params = {k: rospy.get_param(k) for k in keys if rospy.has_param(k)}
+        threading.Thread(target=self._watch, args=(period,), daemon=True).start()
+
+    def _watch(self, period):
+        while not rospy.is_shutdown():
+            time.sleep(period)
+            try:
+                pid = self._master.getPid()
+                if pid != self._pid:
+                    rospy.logwarn(f"{rospy.get_name()}: the master restarted (pid "
+                                  f"{self._pid} -> {pid}): registering again")
+                    self._register()
+                    self._pid = pid
+            except (OSError, rosgraph.MasterException):   # down: try again later
+                continue
+
+    def _register(self):
+        for key, value in self._params.items():
+            if not self._master.hasParam(key):
+                self._master.setParam(key, value)
+        manager = next(m for m in get_registration_listeners().listeners
+                       if isinstance(m, RegManager))
+        for topic, data_type in get_topic_manager().get_publications():
+            self._master.registerPublisher(topic, data_type, manager.uri)
+        for topic, data_type in get_topic_manager().get_subscriptions():
+            publishers = self._master.registerSubscriber(topic, data_type, manager.uri)
+            manager.publisher_update(topic, publishers)   # connects to them
+        for service, service_uri in get_service_manager().get_services():
+            self._master.registerService(service, service_uri, manager.uri)
+
+
 def _fail(message):
     rospy.logfatal(message)
     sys.exit(1)
@@ -91,6 +143,7 @@ class TransformPublisherNode:
             tree.link_index(self.print_frame)
         except InputError as error:
             _fail(f"dq_transform_publisher: {error}")
+        self.shared_params = [description_key, prefix_key]   # for MasterWatchdog
         self.warn = RateLimitedWarnings()
         self.broadcaster = tf2_ros.TransformBroadcaster()
         self._publish_fixed(frequency)
@@ -209,8 +262,11 @@ class TrajectoryPlayerNode:
         self.held = np.array([min(max(0.0, j.lower), j.upper) for j in held])
         self.period = 1.0 / rate
         self.subscribers = int(rospy.get_param("~subscribers", 1))
+        self.shared_params = [description_key]   # for MasterWatchdog
+        # 100 ms of messages: a subscriber stalled for less loses none.
         self.publisher = rospy.Publisher("joint_states", JointState,
-                                         queue_size=10, tcp_nodelay=True)
+                                         queue_size=max(10, int(rate // 10)),
+                                         tcp_nodelay=True)
         rospy.loginfo(f"trajectory_player: {path}: {len(self.trajectory.times)} "
                       f"waypoints, {self.trajectory.duration:.3f} s, "
                       f"{self.trajectory.interpolation}, "
@@ -244,6 +300,8 @@ def run(node_class, name):
     """``init_node``, build the node, run it; what every script in scripts/ does."""
     rospy.init_node(name)
     try:
-        node_class().spin()
+        node = node_class()
+        MasterWatchdog(node.shared_params)   # a thread of its own
+        node.spin()
     except rospy.ROSInterruptException:
         pass

@@ -1,0 +1,196 @@
+"""The demo's graph when the master stops and comes back.
+
+A master of its own on loopback (``roscore``, as a user starts it in a
+terminal of its own), ``roslaunch lirl15 display.launch rviz:=false`` on it,
+and a subscriber to /tf that is up before the fault (``rostopic hz``, as an
+RViz would be). Then the master is stopped (SIGINT), and started again on
+the same port two seconds later. A rostest cannot do this: rostest owns its
+master.
+
+What holds (README, "Reliability"): roslaunch does not notice; the
+connections made before the restart keep working, so the subscriber that was
+there keeps getting /tf at the full rate; the nodes keep their pids.
+
+What ROS 1 does not do by itself, and the nodes' MasterWatchdog does:
+rospy registers with the master only once, so the new master would know no
+node, no topic and no parameter, and a subscriber that starts after the
+restart (a new RViz) would find no /tf and no /tf_static. The watchdog
+notices the new master's pid, puts back the parameters the node read and
+registers its topics again; the last test checks it.
+"""
+
+import os
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import threading
+import time
+
+import pytest
+
+DEADLINE = 30.0     # seconds to wait for any one thing
+DOWN = 2.0          # seconds the master is away
+AFTER = 4.0         # seconds watched after it is back
+
+
+def free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+class Processes:
+    """Started in their own process groups; stopped by id, in reverse order."""
+
+    def __init__(self, env):
+        self.env = env
+        self.running = []
+
+    def start(self, *argv, **kwargs):
+        process = subprocess.Popen(argv, env=self.env, stdin=subprocess.DEVNULL,
+                                   start_new_session=True, **kwargs)
+        self.running.append(process)
+        return process
+
+    def stop(self, process):
+        for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
+            if process.poll() is not None:
+                break
+            try:
+                os.killpg(process.pid, sig)
+            except ProcessLookupError:
+                break
+            try:
+                process.wait(10)
+            except subprocess.TimeoutExpired:
+                continue
+        if process in self.running:
+            self.running.remove(process)
+
+    def stop_all(self):
+        for process in reversed(list(self.running)):
+            self.stop(process)
+
+
+class Lines:
+    """A process's stdout, line by line, with the time each line came."""
+
+    def __init__(self, process):
+        self.lines = []
+        threading.Thread(target=self._read, args=(process.stdout,), daemon=True).start()
+
+    def _read(self, stream):
+        for line in stream:
+            self.lines.append((time.monotonic(), line.strip()))
+
+    def since(self, t):
+        return [line for when, line in list(self.lines) if when >= t]
+
+
+def run(env, *argv, timeout=DEADLINE):
+    try:
+        return subprocess.run(argv, env=env, capture_output=True, text=True,
+                              timeout=timeout, stdin=subprocess.DEVNULL)
+    except subprocess.TimeoutExpired:
+        return None
+
+
+def wait_until(condition, what, deadline=DEADLINE, step=0.2):
+    end = time.monotonic() + deadline
+    while True:
+        result = condition()
+        if result:
+            return result
+        assert time.monotonic() < end, f"timed out after {deadline:g} s waiting for {what}"
+        time.sleep(step)
+
+
+def master_pid(env):
+    result = run(env, sys.executable, "-c",
+                 "import rosgraph; print(rosgraph.Master('/test').getPid())", timeout=10)
+    return int(result.stdout) if result and result.returncode == 0 else None
+
+
+def node_pids(env):
+    """{node: pid} of the demo's two nodes, from their own XML-RPC servers."""
+    code = ("import rosgraph, xmlrpc.client\n"
+            "m = rosgraph.Master('/test')\n"
+            "for n in ('/dq_transform_publisher', '/trajectory_player'):\n"
+            "    print(n, xmlrpc.client.ServerProxy(m.lookupNode(n)).getPid('/test')[2])\n")
+    result = run(env, sys.executable, "-c", code, timeout=10)
+    if not result or result.returncode:
+        return None
+    return dict(line.split() for line in result.stdout.splitlines())
+
+
+@pytest.fixture(scope="module")
+def restarted(tmp_path_factory):
+    """Runs the whole scenario once; the tests read what was seen."""
+    if shutil.which("roslaunch") is None or subprocess.run(
+            ["rospack", "find", "lirl15"], capture_output=True).returncode != 0:
+        pytest.skip("needs the catkin workspace: run through ./run test")
+    port = free_port()
+    logs = tmp_path_factory.mktemp("master_restart")
+    env = dict(os.environ, ROS_MASTER_URI=f"http://127.0.0.1:{port}", ROS_IP="127.0.0.1",
+               ROS_LOG_DIR=str(logs), PYTHONUNBUFFERED="1")
+    env.pop("ROS_HOSTNAME", None)
+    processes = Processes(env)
+    seen = {}
+    try:
+        def roscore(name):
+            core = processes.start("roscore", "-p", str(port),
+                                   stdout=open(logs / f"{name}.log", "w"),
+                                   stderr=subprocess.STDOUT)
+            return core, wait_until(lambda: core.poll() is None and master_pid(env),
+                                    "the master")
+        core, seen["master_before"] = roscore("roscore")
+        launch = processes.start("roslaunch", "lirl15", "display.launch", "rviz:=false",
+                                 "print_rate:=0", stdout=open(logs / "roslaunch.log", "w"),
+                                 stderr=subprocess.STDOUT)
+        seen["pids_before"] = wait_until(lambda: node_pids(env), "the demo's nodes")
+        hz = processes.start("rostopic", "hz", "/tf", stdout=subprocess.PIPE,
+                             stderr=subprocess.STDOUT, text=True)
+        hz_lines = Lines(hz)
+        wait_until(lambda: any("average rate" in line for line in hz_lines.since(0)),
+                   "/tf at the old subscriber")
+
+        processes.stop(core)                      # the master stops ...
+        time.sleep(DOWN)
+        core, seen["master_after"] = roscore("roscore_again")   # ... and comes back
+        back = time.monotonic()
+        time.sleep(AFTER)
+        seen["old_subscriber"] = hz_lines.since(back + 1.0)
+        seen["launch_running"] = launch.poll() is None
+        seen["pids_now"] = {name: os.path.exists(f"/proc/{pid}")
+                            for name, pid in seen["pids_before"].items()}
+        echo = run(env, "rostopic", "echo", "-n", "1", "/tf/transforms[0]/header/frame_id",
+                   timeout=6)
+        seen["new_subscriber"] = echo.stdout if echo else ""
+        echo = run(env, "rostopic", "echo", "-n", "1",
+                   "/tf_static/transforms[0]/child_frame_id", timeout=6)
+        seen["new_static_subscriber"] = echo.stdout if echo else ""
+        description = run(env, "rosparam", "get", "/robot_description", timeout=10)
+        seen["robot_description"] = bool(description and description.returncode == 0)
+        yield seen
+    finally:
+        processes.stop_all()
+
+
+def test_roslaunch_and_the_nodes_carry_on(restarted):
+    assert restarted["master_after"] != restarted["master_before"]
+    assert restarted["launch_running"]
+    assert all(restarted["pids_now"].values()), restarted["pids_now"]
+
+
+def test_a_subscriber_from_before_keeps_getting_tf(restarted):
+    lines = restarted["old_subscriber"]
+    assert any(line.startswith("average rate") for line in lines), lines
+    assert not any("no new messages" in line for line in lines), lines
+
+
+def test_a_subscriber_from_after_gets_tf_tf_static_and_robot_description(restarted):
+    assert "link" in restarted["new_subscriber"]
+    assert "link" in restarted["new_static_subscriber"]   # latched, sent again
+    assert restarted["robot_description"]
