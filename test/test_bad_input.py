@@ -138,3 +138,9 @@ def test_bad_joint_definitions():
         dq_fk.DHJoint("x", "revolute", 0, math.nan, 0, 0)
     with pytest.raises(InputError, match="base: not a unit dual quaternion"):
         DHChain([dq_fk.DHJoint("x", "revolute", 0, 0, 0, 0)], base=np.ones(8))
+
+
+def test_exponents_without_a_dot_are_numbers(tmp_path):
+    # YAML 1.1 reads 1e-3 as a string; a DH table means a number by it.
+    chain = load_dh_table(write(tmp_path, GOOD.replace("d: 0.1", "d: 1e-1")))
+    assert chain.joints[0].d == 0.1

@@ -4,12 +4,13 @@ import argparse
 import json
 import math
 import os
+import re
 import sys
 
 import numpy as np
 
 from .dh import REVOLUTE
-from .dh_table import load_dh_table
+from .dh_table import load_dh_table, one_line, shown
 from .dual_quaternion import orientation, position
 from .errors import InputError
 from .model_check import compare
@@ -19,6 +20,8 @@ from .urdf_model import KinematicTree
 
 # The generated URDF must reproduce its DH table to rounding.
 GENERATOR_TOLERANCE = 1e-12
+# A robot name that may become a file name: no folders, no "..".
+SAFE_FILE_NAME = re.compile(r"(?!\.\.?$)[A-Za-z0-9_.-]+")
 
 EXIT_USAGE = 2
 
@@ -257,6 +260,9 @@ def command_fk(args):
 
 def command_urdf(args):
     chain = load_dh_table(args.dh)
+    if args.output is None and not SAFE_FILE_NAME.fullmatch(chain.name):
+        raise InputError(f"{args.dh}: robot: {shown(chain.name)} cannot name "
+                         f"a file in urdf/; give --output")
     output = args.output or os.path.join("urdf", f"{chain.name}.urdf")
     search = [os.getcwd()] + ([os.path.dirname(os.path.abspath(output))]
                               if output != "-" else [])
@@ -380,7 +386,7 @@ def main(argv=None):
                 "check": command_check, "render": command_render,
                 "plot": command_plot}[args.command](args)
     except InputError as error:
-        print(f"dq-fk: error: {error}", file=sys.stderr)
+        print(f"dq-fk: error: {one_line(str(error))}", file=sys.stderr)
         return EXIT_USAGE
     except BrokenPipeError:
         return 0

@@ -10,19 +10,29 @@ from sensor_msgs.msg import JointState
 from visualization_msgs.msg import Marker
 
 from .dual_quaternion import position
-from .quaternion import xyzw_from_wxyz
+from .quaternion import hamilton
 
 
 def transform_stamped(parent, child, dq_parent_child, stamp):
-    """The pose of ``child`` in ``parent`` at ``stamp`` (a ``rospy.Time``)."""
+    """The pose of ``child`` in ``parent`` at ``stamp`` (a ``rospy.Time``).
+
+    ``dq_parent_child`` is 8 floats, an array or a sequence. On Python
+    floats, since the node calls this for every joint of every message:
+    the translation is ``position``'s ``2 d r*`` (eq. 19) with the same
+    arithmetic (``hamilton``), and the rotation fields take ``r`` by name.
+    """
+    if hasattr(dq_parent_child, "tolist"):
+        dq_parent_child = dq_parent_child.tolist()
+    rw, rx, ry, rz, dw, dx, dy, dz = dq_parent_child
     message = TransformStamped()
     message.header.stamp = stamp
     message.header.frame_id = parent
     message.child_frame_id = child
+    _, x, y, z = hamilton(dw, dx, dy, dz, rw, -rx, -ry, -rz)
     t = message.transform.translation
-    t.x, t.y, t.z = position(dq_parent_child).tolist()
+    t.x, t.y, t.z = 2.0 * x, 2.0 * y, 2.0 * z
     r = message.transform.rotation
-    r.x, r.y, r.z, r.w = xyzw_from_wxyz(dq_parent_child[:4]).tolist()
+    r.w, r.x, r.y, r.z = rw, rx, ry, rz
     return message
 
 

@@ -135,6 +135,8 @@ class TransformPublisherNode:
             tree = KinematicTree.from_urdf_string(
                 rospy.get_param(description_key),
                 source=rospy.resolve_name(description_key))
+            for note in tree.urdf_warnings:
+                rospy.logwarn(f"dq_transform_publisher: {note}")
             chain = load_dh_table(_resolved_path(dh_file)) if dh_file else None
             self.core = TransformPublisher(tree, chain, frequency,
                                            ignore_timestamp, str(tf_prefix))

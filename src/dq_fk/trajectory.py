@@ -51,10 +51,17 @@ import re
 
 import numpy as np
 
-from .dh_table import ANGLE_UNITS, LENGTH_UNITS, FieldReader, read_yaml
+from .dh_table import (ANGLE_UNITS, LENGTH_UNITS, MIB, FieldReader, one_line,
+                       read_text, read_yaml, shown)
 from .errors import InputError
 
 INTERPOLATIONS = ("quintic", "linear")
+
+# The largest trajectory files read, which bounds the time a read takes:
+# PyYAML reads about 0.25 MB/s of waypoints (2 MiB: ~20,000 waypoints,
+# ~8 s), CSV about 2.5 MB/s (32 MiB: ~1,000,000 waypoints, ~13 s).
+MAX_YAML_BYTES = 2 * MIB
+MAX_CSV_BYTES = 32 * MIB
 
 # Joint types of a DH table and of a URDF: which unit table applies.
 _UNITS_BY_JOINT_TYPE = {"revolute": ANGLE_UNITS, "continuous": ANGLE_UNITS,
@@ -79,14 +86,14 @@ class JointTrajectory:
         if not self.joint_names or not all(
                 isinstance(n, str) and n for n in self.joint_names):
             raise self._error("joint_names", f"expected non-empty strings, "
-                                             f"got {self.joint_names!r}")
+                                             f"got {shown(self.joint_names)}")
         repeated = sorted({n for n in self.joint_names
                            if self.joint_names.count(n) > 1})
         if repeated:
             raise self._error("joint_names",
                               f"repeated: {', '.join(repeated)}")
         if interpolation not in INTERPOLATIONS:
-            raise self._error("interpolation", f"{interpolation!r} is not one "
+            raise self._error("interpolation", f"{shown(interpolation)} is not one "
                                                f"of {', '.join(INTERPOLATIONS)}")
         self.interpolation = interpolation
         self.times = self._array(times, "times")
@@ -167,7 +174,7 @@ class JointTrajectory:
             t = np.asarray(t, dtype=float)
         except (TypeError, ValueError):
             raise self._error("t", f"expected times in seconds, "
-                                   f"got {t!r}") from None
+                                   f"got {shown(t)}") from None
         if not np.all(np.isfinite(t)):
             raise self._error("t", "contains NaN or Inf")
         if len(self.times) == 1:
@@ -197,19 +204,21 @@ class JointTrajectory:
             return np.array(value, dtype=float)
         except (TypeError, ValueError):
             raise self._error(field, f"expected numbers, "
-                                     f"got {value!r}") from None
+                                     f"got {shown(value)}") from None
 
     def _error(self, field, message):
-        return InputError(f"{self.source}: {field}: {message}")
+        return InputError(one_line(f"{self.source}: {field}: {message}"))
 
 
 def _parse_yaml(reader, joints):
-    content = reader.mapping(read_yaml(reader.path), "top level", _TOP_FIELDS,
+    document = read_yaml(reader.path, MAX_YAML_BYTES,
+                         "YAML trajectory (write a longer one as CSV)")
+    content = reader.mapping(document, "top level", _TOP_FIELDS,
                              required=("joint_names", "units", "waypoints"))
     raw_names = content["joint_names"]
     if not isinstance(raw_names, list) or not raw_names:
         reader.fail("joint_names", f"expected a non-empty list, got "
-                                   f"{raw_names!r}")
+                                   f"{shown(raw_names)}")
     names = [reader.text(n, f"joint_names[{i}]")
              for i, n in enumerate(raw_names)]
     columns = _robot_joints(reader, names, joints, "joint_names")
@@ -225,7 +234,7 @@ def _parse_yaml(reader, joints):
     waypoints = content["waypoints"]
     if not isinstance(waypoints, list) or not waypoints:
         reader.fail("waypoints", f"expected a non-empty list, got "
-                                 f"{waypoints!r}")
+                                 f"{shown(waypoints)}")
     times, values = [], []
     for k, raw in enumerate(waypoints):
         field = f"waypoints[{k}]"
@@ -237,24 +246,21 @@ def _parse_yaml(reader, joints):
         if not isinstance(row, list) or len(row) != len(names):
             reader.fail(f"{field}.positions",
                         f"expected a list of {len(names)} numbers "
-                        f"({', '.join(names)}), got {row!r}")
+                        f"({', '.join(names)}), got {shown(row)}")
         values.append([reader.number(v, f"{field}.positions ({n})")
                        for n, v in zip(names, row)])
     return columns, column_units, times, values, interpolation
 
 
 def _parse_csv(reader, joints):
-    try:
-        with open(reader.path, encoding="utf-8", newline="") as stream:
-            lines = stream.read().splitlines()
-    except OSError as error:
-        raise InputError(f"{reader.path}: cannot read: "
-                         f"{error.strerror}") from None
-    except UnicodeDecodeError:
-        raise InputError(f"{reader.path}: not UTF-8 text") from None
-    rows = [(number, next(csv.reader([line])))
-            for number, line in enumerate(lines, start=1)
-            if line.strip() and not line.lstrip().startswith("#")]
+    lines = read_text(reader.path, MAX_CSV_BYTES, "CSV trajectory").splitlines()
+    rows = []
+    for number, line in enumerate(lines, start=1):
+        if line.strip() and not line.lstrip().startswith("#"):
+            try:
+                rows.append((number, next(csv.reader([line]))))
+            except csv.Error as error:   # e.g. a cell over the field size limit
+                reader.fail(f"line {number}", f"not CSV: {error}")
     if not rows:
         reader.fail("header", "missing: expected a row like "
                               "'time_from_start [s],joint_1 [deg]'")
@@ -264,12 +270,12 @@ def _parse_csv(reader, joints):
         match = _HEADER_CELL.match(cell)
         if not match:
             reader.fail(f"line {header_line}, column {index + 1}",
-                        f"{cell.strip()!r} does not state its unit in "
+                        f"{shown(cell.strip())} does not state its unit in "
                         f"brackets, like 'joint_1 [deg]'")
         cells.append(match.groups())
     if cells[0] != ("time_from_start", "s"):
         reader.fail(f"line {header_line}, column 1", f"expected "
-                    f"'time_from_start [s]', got {header[0].strip()!r}")
+                    f"'time_from_start [s]', got {shown(header[0].strip())}")
     if len(cells) < 2:
         reader.fail(f"line {header_line}", "no joint columns")
     names, units = zip(*cells[1:])
@@ -299,9 +305,9 @@ def _csv_number(reader, cell, field):
     except ValueError:
         value = None
     if value is None:
-        reader.fail(field, f"expected a number, got {cell.strip()!r}")
+        reader.fail(field, f"expected a number, got {shown(cell.strip())}")
     if not math.isfinite(value):
-        reader.fail(field, f"{cell.strip()!r} is not finite")
+        reader.fail(field, f"{shown(cell.strip())} is not finite")
     return value
 
 

@@ -4,19 +4,22 @@
 returns the transforms to broadcast, as ``robot_state_publisher`` would, and
 refuses what would put invalid data on ``/tf``:
 
-* a message whose names and positions differ in length, or that is empty,
-  is dropped; unknown joints are ignored; a joint named twice, or whose
-  value is NaN or Inf, is left out of the message;
+* a message whose names and positions differ in length, that is empty, or
+  whose stamp is not finite, is dropped; unknown joints are ignored; a joint
+  named twice, or whose value is NaN or Inf, is left out of the message;
 * a joint is published only when its stamp is later than the one it was last
   published with (so tf2 never sees TF_REPEATED_DATA) and, unless
-  ``ignore_timestamp``, at least ``1 / publish_frequency`` later;
+  ``ignore_timestamp``, at least ``1 / publish_frequency`` later; a mimic
+  joint follows its master under the same rule (masters first, whatever the
+  URDF's order), and not when its value overflows;
 * a zero stamp is replaced by the current time; when the clock jumps
   backwards (a bag or simulation restarted) the stamps are forgotten;
 * a value outside the joint's limits is published (the robot is where it
   says) with a warning; a transform that is not finite is never published.
 
 Every problem becomes a warning whose key names the joint, for the node to
-rate-limit. Two models: a URDF tree, or a DH chain whose frames come from the
+rate-limit; the joints a robot does not have share one key, and one warning
+per message, however many there are. Two models: a URDF tree, or a DH chain whose frames come from the
 paper's factors ``h_z`` (eq. 10, moving) and ``h_x`` (eq. 12, fixed), with the
 frame names of the URDF that ``dq-fk urdf`` writes for it.
 """
@@ -58,7 +61,12 @@ class TransformPublisher:
             else 1.0 / publish_frequency
         self.prefix = tf_prefix.strip("/")
         self._joint_index = {n: i for i, n in enumerate(tree.movable_joint_names)}
-        self._mimics = {j.name: j.mimic for j in tree.movable_joints if j.mimic}
+        mimics = {j.name: j.mimic for j in tree.movable_joints if j.mimic}
+
+        def depth(name):   # (the tree refused cycles)
+            return 1 + depth(mimics[name][0]) if name in mimics else 0
+        # masters before the mimics that follow them, whatever the URDF's order
+        self._mimics = dict(sorted(mimics.items(), key=lambda m: depth(m[0])))
         self._frames = [(self.frame(j.parent), self.frame(j.child))
                         for j in tree.movable_joints]
         self._last_stamp = {}
@@ -103,6 +111,9 @@ class TransformPublisher:
                   "published so far"))
             self._last_stamp.clear()
         self._last_now = now
+        if not math.isfinite(stamp):
+            warn(("stamp", f"ignored a JointState stamped {stamp}"))
+            return result
         if stamp == 0.0:
             warn(("zero stamp", "a JointState has stamp 0; using the current time"))
             stamp = result.stamp = now
@@ -111,8 +122,14 @@ class TransformPublisher:
         due = {name: v for name, v in values.items()
                if self._due(name, stamp)}
         for mimic, (master, multiplier, offset) in self._mimics.items():
-            if mimic not in values and master in due:
-                due[mimic] = multiplier * due[master] + offset
+            if mimic not in values and master in due and \
+                    self._due(mimic, stamp):
+                value = multiplier * due[master] + offset
+                if math.isfinite(value):   # (a huge master can overflow it)
+                    due[mimic] = value
+                else:
+                    warn((f"nan {mimic}", f"ignored mimic joint {mimic!r}: "
+                          f"its position {value} is not finite"))
         if not due:
             return result
         result.transforms = self._transforms(due, warn)
@@ -123,14 +140,13 @@ class TransformPublisher:
 
     def _valid_values(self, names, positions, warn):
         counts = Counter(names)
-        values = {}
+        values, unknown = {}, []
         for name, value in zip(names, positions):
             if counts[name] > 1:
                 continue
             index = self._joint_index.get(name)
             if index is None:
-                warn((f"unknown {name}", f"ignored joint {name!r}: not a "
-                      f"movable joint of {self.tree.name}"))
+                unknown.append(name)
                 continue
             try:
                 value = float(value)
@@ -145,6 +161,13 @@ class TransformPublisher:
                 warn((f"limits {name}", f"joint {name!r} at {value:.6g} is "
                       f"outside its limits [{joint.lower:.6g}, {joint.upper:.6g}]"))
             values[name] = value
+        if unknown:
+            # One warning, whatever the count: a key per name would make a
+            # JointState of thousands of strangers thousands of log lines
+            # (seconds of work) and grow the node's rate limiter for ever.
+            count = f" ({len(unknown)} names)" if len(unknown) > 5 else ""
+            warn(("unknown", f"ignored {_listed(unknown)}{count}: not a "
+                  f"movable joint of {self.tree.name}"))
         for name in sorted(n for n, c in counts.items() if c > 1):
             warn((f"twice {name}", f"ignored joint {name!r}: named "
                   f"{counts[name]} times in one JointState"))
@@ -155,24 +178,29 @@ class TransformPublisher:
         return last is None or (stamp > last and stamp - last >= self.interval)
 
     def _transforms(self, due, warn):
-        """``(parent, child, dq)`` of the joints in ``due`` (name -> value)."""
-        movable = np.zeros(len(self._frames))
-        for name, value in due.items():
-            movable[self._joint_index[name]] = value
-        dqs = self.tree.joint_transforms(movable)
-        if self.chain is not None:
-            from_dh = [n for n in due if n in self._dh_rows]
-            for name, dq in zip(from_dh, self._dh_moving(from_dh, due)):
-                dqs[self._joint_index[name]] = dq
+        """``(parent, child, dq)`` of the joints in ``due`` (name -> value).
+
+        Each ``dq`` is 8 Python floats: a handful of transforms per message
+        costs less on floats than in numpy.
+        """
+        dqs = self._dh_moving(due) if self.chain is not None else {}
+        if len(dqs) < len(due):   # joints the DH table does not give
+            movable = [0.0] * len(self._frames)
+            for name, value in due.items():
+                movable[self._joint_index[name]] = value
+            from_tree = self.tree.joint_transforms(movable).tolist()
+            for name in due:
+                if name not in dqs:
+                    dqs[name] = from_tree[self._joint_index[name]]
         transforms = []
+        isfinite = math.isfinite
         for name in due:
-            index = self._joint_index[name]
-            dq = dqs[index]
-            if not np.all(np.isfinite(dq)):
+            dq = dqs[name]
+            if not all(map(isfinite, dq)):
                 warn((f"overflow {name}", f"ignored joint {name!r}: its "
                       f"transform is not finite"))
                 continue
-            parent, child = self._frames[index]
+            parent, child = self._frames[self._joint_index[name]]
             transforms.append((parent, child, dq))
         return transforms
 
@@ -221,15 +249,28 @@ class TransformPublisher:
             return h_z(joint.theta_offset + q, joint.d)
         return h_z(joint.theta_offset, joint.d + q)
 
-    def _dh_moving(self, names, values):
-        """``h_z(theta_i, d_i)`` (eq. 10) of the DH joints ``names``."""
-        theta, d = [], []
-        for name in names:
-            joint, value = self._dh_rows[name], values[name]
+    def _dh_moving(self, due):
+        """``h_z(theta_i, d_i)`` (eq. 10) of the DH joints in ``due``, 8 floats each.
+
+        The arithmetic of ``dh.h_z``: numpy's cos and sin on one array of
+        the half angles (so the same values to the bit), the rest on floats.
+        """
+        names, theta, d = [], [], []
+        for name, value in due.items():
+            joint = self._dh_rows.get(name)
+            if joint is None:
+                continue
             revolute = joint.type == REVOLUTE
+            names.append(name)
             theta.append(joint.theta_offset + (value if revolute else 0.0))
             d.append(joint.d + (0.0 if revolute else value))
-        return h_z(np.array(theta), np.array(d))
+        if not names:
+            return {}
+        half = 0.5 * np.array(theta)
+        # Real part (c, 0, 0, s); dual part 0.5 * (0, 0, 0, d) * real part.
+        return {name: (c, 0.0, 0.0, s, -0.5 * d_i * s, 0.0, 0.0, 0.5 * d_i * c)
+                for name, c, s, d_i in zip(names, np.cos(half).tolist(),
+                                           np.sin(half).tolist(), d)}
 
     # -- the printed pose ----------------------------------------------------
 

@@ -104,9 +104,11 @@ def write_atomically(path, text):
             stream.write(text)
         os.chmod(temporary, 0o644)
         os.replace(temporary, path)
-    except OSError as error:
+    except BaseException as error:   # Ctrl-C too: never leave the temp file
         os.unlink(temporary)
-        raise InputError(f"{path}: cannot write: {error.strerror}") from None
+        if isinstance(error, OSError):
+            raise InputError(f"{path}: cannot write: {error.strerror}") from None
+        raise
 
 
 def _tree_comment(chain, source, modified):

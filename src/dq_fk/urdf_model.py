@@ -9,6 +9,11 @@ refused. ``fk`` gives every link's pose in the root link.
 The independent variables (``joint_names``) are the movable joints that
 mimic no other joint; a mimic joint's value is ``multiplier * q + offset``
 of the joint it mimics.
+
+A URDF file may be at most ``MAX_URDF_BYTES`` long, no origin offset beyond
+``dh_table.MAX_LENGTH`` metres. Every problem is one ``InputError`` on one
+line that starts with the source; what urdf_parser_py would print on stderr
+(unknown tags and attributes) is kept in ``urdf_warnings`` instead.
 """
 
 import math
@@ -19,6 +24,7 @@ import numpy as np
 
 from . import kernel_codegen
 from ._checks import joint_values
+from .dh_table import MAX_LENGTH, MIB, has_control, one_line, read_limited
 from .dual_quaternion import dq_from_rotation_translation
 from .errors import InputError
 from .quaternion import quat_from_rpy
@@ -26,6 +32,9 @@ from .quaternion import quat_from_rpy
 FIXED = "fixed"
 MOVABLE_TYPES = ("revolute", "continuous", "prismatic")
 ROTATING_TYPES = ("revolute", "continuous")
+# Real robots' URDFs are well under 1 MB; the cap bounds the time a read
+# takes (urdf_parser_py reads about 1 MB/s of joints).
+MAX_URDF_BYTES = 8 * MIB
 
 
 @dataclass(frozen=True)
@@ -58,6 +67,7 @@ class KinematicTree:
         self._mimic_rows = _mimic_rows(self.movable_joints, self.joint_names,
                                        source)
         self._kernels = {}
+        self.urdf_warnings = []
 
     @classmethod
     def from_urdf_string(cls, xml, source="robot_description",
@@ -67,32 +77,51 @@ class KinematicTree:
         With ``mesh_search_from`` (folders to look for ``package://``
         packages from), a mesh file that does not exist is an error too.
         """
+        from urdf_parser_py import xml_reflection
         from urdf_parser_py.urdf import URDF
+        # urdf_parser_py writes what it skips to stderr, through a module
+        # global that its package re-exports: keep those lines instead.
+        notes, report = [], (xml_reflection.on_error,
+                             xml_reflection.core.on_error)
+        xml_reflection.on_error = xml_reflection.core.on_error = notes.append
         try:
             robot = URDF.from_xml_string(xml)
         except Exception as error:  # lxml and urdf_parser_py raise many kinds
-            text = " ".join(str(error).split())
+            text = one_line(" ".join(str(error).split()))
             raise InputError(f"{source}: not a valid URDF: {text}") from None
-        if mesh_search_from is not None:
-            missing = missing_meshes(robot, mesh_search_from)
-            if missing:
-                listed = "; ".join(f"link {link!r}: {uri}" for link, uri in missing)
-                raise InputError(f"{source}: mesh files do not exist: {listed}")
-        return cls.from_urdf_robot(robot, source)
+        finally:
+            xml_reflection.on_error, xml_reflection.core.on_error = report
+        try:
+            if mesh_search_from is not None:
+                missing = missing_meshes(robot, mesh_search_from)
+                if missing:
+                    listed = "; ".join(f"link {link!r}: {uri}"
+                                       for link, uri in missing)
+                    raise InputError(f"{source}: mesh files do not exist: "
+                                     f"{listed}")
+            tree = cls.from_urdf_robot(robot, source)
+        except InputError as error:   # names from the file may hold line breaks
+            raise InputError(one_line(str(error))) from None
+        tree.urdf_warnings = notes
+        return tree
 
     @classmethod
     def from_file(cls, path, check_meshes=False):
-        try:
-            with open(path, "rb") as stream:
-                xml = stream.read()
-        except OSError as error:
-            raise InputError(f"{path}: cannot read: {error.strerror}") from None
+        xml = read_limited(path, MAX_URDF_BYTES, "URDF")
         search = [os.path.dirname(os.path.abspath(path))] if check_meshes else None
         return cls.from_urdf_string(xml, source=str(path),
                                     mesh_search_from=search)
 
     @classmethod
     def from_urdf_robot(cls, robot, source):
+        names = [("robot", robot.name)] + \
+            [("link", link.name) for link in robot.links] + \
+            [("joint", joint.name) for joint in robot.joints]
+        for kind, name in names:
+            if not isinstance(name, str) or not name or has_control(name):
+                raise InputError(f"{source}: {kind} name {name!r}: expected a "
+                                 f"name without control characters or line "
+                                 f"breaks")
         joints = [_tree_joint(j, source) for j in robot.joints]
         return cls(robot.name, [link.name for link in robot.links], joints,
                    source)
@@ -146,6 +175,9 @@ class KinematicTree:
         shape = values.shape[:-1]
         if values.ndim == 1:
             out = np.array(self._kernel(output, "scalar")(*values.tolist()))
+        elif not self.movable_joints:   # a batch kernel without inputs
+            out = np.tile(self._kernel(output, "scalar")(),
+                          (int(np.prod(shape)), 1))
         else:
             out = kernel_codegen.run_batch(
                 self._kernel(output, "numpy"),
@@ -204,15 +236,21 @@ def _tree_joint(joint, source):
     origin = joint.origin
     xyz = list(origin.xyz) if origin is not None and origin.xyz else [0.0] * 3
     rpy = list(origin.rpy) if origin is not None and origin.rpy else [0.0] * 3
+    if len(xyz) != 3 or len(rpy) != 3:
+        raise InputError(f"{where}: origin needs 3 numbers in xyz and in rpy")
     values = np.array(xyz + rpy, dtype=float)
     if not np.all(np.isfinite(values)):
         raise InputError(f"{where}: origin is not finite")
+    if np.max(np.abs(values[:3])) > MAX_LENGTH:
+        raise InputError(f"{where}: origin xyz is beyond {MAX_LENGTH:g} m")
     pose = dq_from_rotation_translation(quat_from_rpy(values[3:]), values[:3])
     axis = (1.0, 0.0, 0.0)
     lower, upper = -math.inf, math.inf
     if joint.type != FIXED:
         if joint.axis is not None:
             axis = np.asarray(joint.axis, dtype=float)
+            if axis.shape != (3,):
+                raise InputError(f"{where}: axis needs 3 numbers")
             norm = np.linalg.norm(axis)
             if not math.isfinite(norm) or norm == 0.0:
                 raise InputError(f"{where}: axis {list(axis)} has no direction")
@@ -221,10 +259,18 @@ def _tree_joint(joint, source):
             if joint.limit is None:
                 raise InputError(f"{where}: {joint.type} joint has no <limit>")
             lower, upper = float(joint.limit.lower or 0.0), float(joint.limit.upper or 0.0)
+            if math.isnan(lower) or math.isnan(upper):
+                raise InputError(f"{where}: a limit is not a number")
     mimic = None
     if joint.mimic is not None:
-        mimic = (joint.mimic.joint, float(joint.mimic.multiplier or 1.0),
-                 float(joint.mimic.offset or 0.0))
+        # (an explicit multiplier="0" is zero, not the default 1)
+        multiplier, offset = joint.mimic.multiplier, joint.mimic.offset
+        mimic = (joint.mimic.joint,
+                 1.0 if multiplier is None else float(multiplier),
+                 0.0 if offset is None else float(offset))
+        if not (math.isfinite(mimic[1]) and math.isfinite(mimic[2])):
+            raise InputError(f"{where}: mimic multiplier and offset must be "
+                             f"finite")
     return TreeJoint(joint.name, joint.type, joint.parent, joint.child, pose,
                      axis, lower, upper, mimic)
 
@@ -293,6 +339,9 @@ def _mimic_rows(movable, independent, source):
             # value = multiplier * current + offset, current = m * master + o
             multiplier, offset = multiplier * m, multiplier * o + offset
             current = by_name[master]
+        if not (math.isfinite(multiplier) and math.isfinite(offset)):
+            raise InputError(f"{source}: joint {joint.name!r}: the mimic "
+                             f"multipliers and offsets of its chain overflow")
         weights[row, column[current.name]] = multiplier
         offsets[row] = offset
     return weights, offsets
