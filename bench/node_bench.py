@@ -37,14 +37,11 @@ robot_state_publisher plus master.
 """
 
 import argparse
-import ctypes
 import math
 import os
 import shutil
 import signal
-import socket
 import struct
-import subprocess
 import sys
 import tempfile
 import time
@@ -56,14 +53,15 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, "src"))
 
 from dq_fk.urdf_model import KinematicTree  # noqa: E402
+from bench_processes import (  # noqa: E402  (bench/, beside this file)
+    DEADLINE, BenchError, Processes, cpu_seconds, free_port, machine_cpu_seconds,
+    parent_pid, rss_mib, sharpen_timers, wait_until)
 
 URDF = os.path.join(ROOT, "urdf", "lirl15.urdf")
 DH_FILE = os.path.join(ROOT, "config", "lirl15_dh.yaml")
 TARGET_RATE = 1000       # the rate the targets are about
 DELIVERY_TARGET = 99.9   # per cent of messages, our node
 LATENCY_TARGET = 0.7     # our p50 at most this multiple of robot_state_publisher's
-DEADLINE = 30.0          # seconds for any one thing to start or stop
-CLOCK_TICKS = os.sysconf("SC_CLK_TCK")
 # A serialised TFMessage starts: len(transforms), then the first transform's
 # header.seq, stamp.secs, stamp.nsecs (uint32 each, little-endian).
 TF_HEAD = struct.Struct("<I4xII")
@@ -77,111 +75,6 @@ PUBLISHERS = {
 }
 MODES = {"dh": "dq DH mode", "urdf": "dq URDF mode"}
 RSP = "robot_state_publisher"
-
-
-class BenchError(Exception):
-    pass
-
-
-# -- processes -----------------------------------------------------------------
-
-class Processes:
-    """Every process this run starts, each in its own process group, stopped
-    by its id (SIGINT, then SIGTERM, then SIGKILL) however the run ends."""
-
-    def __init__(self, env, log_dir):
-        self.env = env
-        self.log_dir = log_dir
-        self.running = []
-
-    def start(self, name, argv):
-        log = open(os.path.join(self.log_dir, f"{name}.log"), "wb")
-        process = subprocess.Popen(argv, env=self.env, stdin=subprocess.DEVNULL,
-                                   stdout=log, stderr=subprocess.STDOUT,
-                                   start_new_session=True)
-        log.close()
-        process.bench_name = name
-        self.running.append(process)
-        return process
-
-    def log_tail(self, process, lines=15):
-        path = os.path.join(self.log_dir, f"{process.bench_name}.log")
-        with open(path, errors="replace") as stream:
-            return "".join(stream.readlines()[-lines:])
-
-    def stop(self, process):
-        for sig, wait in ((signal.SIGINT, 10.0), (signal.SIGTERM, 5.0),
-                          (signal.SIGKILL, 5.0)):
-            if process.poll() is not None:
-                break
-            try:
-                os.killpg(process.pid, sig)   # its own group: rosrun, roscore's children
-            except ProcessLookupError:
-                break
-            try:
-                process.wait(wait)
-            except subprocess.TimeoutExpired:
-                continue
-        if process in self.running:
-            self.running.remove(process)
-
-    def stop_all(self):
-        for process in reversed(list(self.running)):
-            self.stop(process)
-
-
-def free_port(port=0):
-    """``port`` (any free one if 0) on 127.0.0.1, checked to be free."""
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as probe:
-        try:
-            probe.bind(("127.0.0.1", port))
-        except OSError as error:
-            raise BenchError(f"port {port} on 127.0.0.1: {error.strerror}") from None
-        return probe.getsockname()[1]
-
-
-def parent_pid(pid):
-    with open(f"/proc/{pid}/stat") as stream:
-        return int(stream.read().rsplit(")", 1)[1].split()[1])
-
-
-def cpu_seconds(pid):
-    """utime + stime of a process (all its threads), in seconds."""
-    with open(f"/proc/{pid}/stat") as stream:
-        fields = stream.read().rsplit(")", 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / CLOCK_TICKS
-
-
-def machine_cpu_seconds():
-    """Busy CPU seconds of the whole machine, all cores (``/proc/stat``)."""
-    with open("/proc/stat") as stream:
-        fields = [int(v) for v in stream.readline().split()[1:]]
-    # user nice system idle iowait irq softirq steal (guest is inside user)
-    return (sum(fields[:8]) - fields[3] - fields[4]) / CLOCK_TICKS
-
-
-def rss_mib(pid):
-    with open(f"/proc/{pid}/status") as stream:
-        for line in stream:
-            if line.startswith("VmRSS:"):
-                return int(line.split()[1]) / 1024.0
-    return math.nan
-
-
-def wait_until(condition, what, deadline=DEADLINE, step=0.02):
-    end = time.monotonic() + deadline
-    while not condition():
-        if time.monotonic() > end:
-            raise BenchError(f"timed out after {deadline:g} s waiting for {what}")
-        time.sleep(step)
-
-
-def sharpen_timers():
-    """1 us timer slack for this thread, so sleeps end when asked (Linux)."""
-    try:
-        ctypes.CDLL(None, use_errno=True).prctl(29, 1000, 0, 0, 0)  # PR_SET_TIMERSLACK
-    except (OSError, AttributeError):
-        pass
 
 
 # -- the probe -----------------------------------------------------------------

@@ -43,21 +43,22 @@ the machine shows in them (the load average is printed at start and end).
 
 import argparse
 import collections
-import ctypes
 import json
 import math
 import os
 import shutil
 import signal
-import socket
 import struct
-import subprocess
 import sys
 import tempfile
 import time
 import xmlrpc.client
 
 import numpy as np
+
+from bench_processes import (  # noqa: E402  (bench/, beside this file)
+    BenchError, Processes, cpu_seconds, free_port, rss_mib, sharpen_timers,
+    wait_until)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 URDF = os.path.join(ROOT, "urdf", "lirl15.urdf")
@@ -68,106 +69,11 @@ DELIVERY_TARGET = 99.9    # per cent of joint states delivered on /tf
 MEMORY_TARGET = 1.0       # MiB of RSS growth after warm-up
 P50_DRIFT = 0.25          # last interval's p50 within this fraction of the first's
 P50_DRIFT_FLOOR = 0.05    # ... or within this many ms, whichever is larger
-DEADLINE = 30.0           # seconds for any one thing to start or stop
 FREQUENCY_FACTOR = 100.0  # the node's publish_frequency = this x the rate
-CLOCK_TICKS = os.sysconf("SC_CLK_TCK")
 # JointState: header.seq, stamp.secs, stamp.nsecs; TFMessage: the array's
 # length, then the first TransformStamped's header.seq, stamp.secs, stamp.nsecs
 JOINT_STATE_STAMP = struct.Struct("<4xII")
 TF_STAMP = struct.Struct("<8xII")
-
-
-class SoakError(Exception):
-    pass
-
-
-# -- processes -----------------------------------------------------------------
-
-class Processes:
-    """Every process this run starts, each in its own process group, stopped
-    by its id (SIGINT, then SIGTERM, then SIGKILL) however the run ends."""
-
-    def __init__(self, env, log_dir):
-        self.env = env
-        self.log_dir = log_dir
-        self.running = []
-
-    def start(self, name, argv):
-        log = open(os.path.join(self.log_dir, f"{name}.log"), "wb")
-        process = subprocess.Popen(argv, env=self.env, stdin=subprocess.DEVNULL,
-                                   stdout=log, stderr=subprocess.STDOUT,
-                                   start_new_session=True)
-        log.close()
-        process.soak_name = name
-        self.running.append(process)
-        return process
-
-    def log_tail(self, process, lines=15):
-        path = os.path.join(self.log_dir, f"{process.soak_name}.log")
-        with open(path, errors="replace") as stream:
-            return "".join(stream.readlines()[-lines:])
-
-    def check(self, process):
-        if process.poll() is not None:
-            raise SoakError(f"{process.soak_name} exited ({process.returncode}):\n"
-                            f"{self.log_tail(process)}")
-
-    def stop(self, process):
-        for sig, wait in ((signal.SIGINT, 10.0), (signal.SIGTERM, 5.0),
-                          (signal.SIGKILL, 5.0)):
-            if process.poll() is not None:
-                break
-            try:
-                os.killpg(process.pid, sig)   # its own group: roscore's children too
-            except ProcessLookupError:
-                break
-            try:
-                process.wait(wait)
-            except subprocess.TimeoutExpired:
-                continue
-        if process in self.running:
-            self.running.remove(process)
-
-    def stop_all(self):
-        for process in reversed(list(self.running)):
-            self.stop(process)
-
-
-def free_port():
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as probe:
-        probe.bind(("127.0.0.1", 0))
-        return probe.getsockname()[1]
-
-
-def cpu_seconds(pid):
-    """utime + stime of a process (all its threads), in seconds."""
-    with open(f"/proc/{pid}/stat") as stream:
-        fields = stream.read().rsplit(")", 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / CLOCK_TICKS
-
-
-def rss_mib(pid):
-    with open(f"/proc/{pid}/status") as stream:
-        for line in stream:
-            if line.startswith("VmRSS:"):
-                return int(line.split()[1]) / 1024.0
-    return math.nan
-
-
-def wait_until(condition, what, deadline=DEADLINE, step=0.05):
-    end = time.monotonic() + deadline
-    while not condition():
-        if time.monotonic() > end:
-            raise SoakError(f"timed out after {deadline:g} s waiting for {what}")
-        time.sleep(step)
-
-
-def sharpen_timers():
-    """1 us timer slack for this thread, so sleeps end when asked (Linux)."""
-    try:
-        ctypes.CDLL(None, use_errno=True).prctl(29, 1000, 0, 0, 0)  # PR_SET_TIMERSLACK
-    except (OSError, AttributeError):
-        pass
 
 
 def node_pid(master, name):
@@ -269,7 +175,7 @@ def plan(args):
     """Duration, interval, sample period and warm-up, in seconds."""
     duration = args.minutes * 60.0
     if duration <= 0:
-        raise SoakError("--minutes must be above 0")
+        raise BenchError("--minutes must be above 0")
     interval = args.interval or min(60.0, duration / 3.0)
     intervals = max(1, int(round(duration / interval)))
     interval = duration / intervals
@@ -327,7 +233,7 @@ def soak(args, processes, log):
             "player": node_pid(master, "/soak_player"),
             "master": master.getPid(), "monitor": os.getpid()}
     if None in pids.values():
-        raise SoakError(f"could not find the pid of every node: {pids}")
+        raise BenchError(f"could not find the pid of every node: {pids}")
 
     load_start = os.getloadavg()
     log(f"soak: LIRL15 DH mode, {os.path.relpath(args.trajectory, ROOT)} looping at "
@@ -525,7 +431,7 @@ def main(argv=None):
         if args.json:
             with open(args.json, "w") as stream:
                 json.dump(summary, stream, indent=1)
-    except SoakError as error:
+    except BenchError as error:
         print(f"soak: {error} (logs: {log_dir})", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
