@@ -92,6 +92,32 @@ class SameFramesAsRobotStatePublisher(unittest.TestCase):
         wait_for(lambda: cls.ours.subscriber.get_num_connections() > 0 and
                  cls.theirs.subscriber.get_num_connections() > 0,
                  "the connections of both tf topics")
+        cls.warm_up()
+
+    @classmethod
+    def warm_up(cls):
+        """Send joint states until both publishers have answered one.
+
+        Seen on a loaded machine: the first message after the connections
+        came up was lost on the way. The comparison starts once both data
+        paths are known to carry messages, with stamps after these.
+        """
+        joints = [j for j in cls.robot.joints
+                  if j.type in ("revolute", "continuous", "prismatic") and j.mimic is None]
+        start = rospy.Time.now()
+        deadline = rospy.get_time() + DEADLINE
+        k = 0
+        while not (cls.ours.by_stamp and cls.theirs.by_stamp):
+            if rospy.get_time() > deadline or rospy.is_shutdown():
+                raise AssertionError("no publisher answered a joint state")
+            k += 1
+            message = JointState(name=[j.name for j in joints], position=[0.0] * len(joints))
+            message.header.stamp = start + rospy.Duration(0, 1_000_000 * k)
+            cls.publisher.publish(message)
+            rospy.sleep(0.1)
+        rospy.sleep(0.5)   # the answers to the last warm-up messages
+        cls.ours.by_stamp.clear()
+        cls.theirs.by_stamp.clear()
 
     def frame(self, link):
         return f"{self.prefix}/{link}" if self.prefix else link
