@@ -134,3 +134,16 @@ def test_bad_configurations_name_the_joint():
         tree.fk([0.0] * 5)
     with pytest.raises(InputError, match="joint 'left_elbow' is NaN or Inf"):
         tree.fk([0, 0, 0, float("inf"), 0, 0])
+
+
+def test_a_tree_of_fixed_joints_only_single_and_batch():
+    text = ('<robot name="x"><link name="a"/><link name="b"/><joint name="f" type="fixed">'
+            '<parent link="a"/><child link="b"/><origin xyz="1 2 3" rpy="0 0 0.5"/></joint>'
+            '</robot>')
+    tree = KinematicTree.from_urdf_string(text)
+    expected = MatrixURDF(text).link_poses({})["b"]
+    np.testing.assert_allclose(matrix_of_dq(tree.fk([])[1]), expected, atol=TOL)
+    batch = tree.fk(np.zeros((4, 0)))
+    assert batch.shape == (4, 2, 8)
+    for pose in batch[:, 1]:
+        np.testing.assert_allclose(matrix_of_dq(pose), expected, atol=TOL)

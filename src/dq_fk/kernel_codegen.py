@@ -293,7 +293,8 @@ def render_numpy(program, name):
     unpack = (f"    {', '.join(f'b{i}' for i in range(buffers))}, s = buffers\n"
               if buffers else "    s = buffers[0]\n")
     body = "".join(f"    {line}\n" for line in lines)
-    source = (f"def {name}({', '.join(program.inputs)}, out, buffers):\n"
+    arguments = ", ".join(program.inputs + ["out", "buffers"])
+    source = (f"def {name}({arguments}):\n"
               f"{unpack}{body}")
     function = _compile(source, name, {
         "cos": np.cos, "sin": np.sin, "multiply": np.multiply, "add": np.add,

@@ -175,13 +175,11 @@ class KinematicTree:
         shape = values.shape[:-1]
         if values.ndim == 1:
             out = np.array(self._kernel(output, "scalar")(*values.tolist()))
-        elif not self.movable_joints:   # a batch kernel without inputs
-            out = np.tile(self._kernel(output, "scalar")(),
-                          (int(np.prod(shape)), 1))
         else:
             out = kernel_codegen.run_batch(
                 self._kernel(output, "numpy"),
-                values.reshape(-1, len(self.movable_joints)), width)
+                values.reshape(int(np.prod(shape)), len(self.movable_joints)),
+                width)
         return out.reshape(shape + (width // 8, 8))
 
     def _kernel(self, output, backend):
