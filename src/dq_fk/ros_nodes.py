@@ -110,6 +110,21 @@ def _fail(message):
     sys.exit(1)
 
 
+def _robot_model(node):
+    """``(parameter name, KinematicTree)`` of ``robot_description``, or exit."""
+    key = rospy.search_param("robot_description") or "robot_description"
+    if not rospy.has_param(key):
+        _fail(f"{node}: no URDF: parameter {rospy.resolve_name(key)} is not set")
+    try:
+        tree = KinematicTree.from_urdf_string(rospy.get_param(key),
+                                              source=rospy.resolve_name(key))
+    except InputError as error:
+        _fail(f"{node}: {error}")
+    for note in tree.urdf_warnings:
+        rospy.logwarn(f"{node}: {note}")
+    return key, tree
+
+
 def _resolved_path(path):
     """A ``package://`` or plain path, without any shell evaluation."""
     resolved = resolve_resource(path)
@@ -127,16 +142,8 @@ class TransformPublisherNode:
         prefix_key = rospy.search_param("tf_prefix")
         tf_prefix = rospy.get_param(prefix_key, "") if prefix_key else ""
         dh_file = rospy.get_param("~dh_file", "")
-        description_key = rospy.search_param("robot_description") or "robot_description"
-        if not rospy.has_param(description_key):
-            _fail(f"dq_transform_publisher: no URDF: parameter "
-                  f"{rospy.resolve_name(description_key)} is not set")
+        description_key, tree = _robot_model("dq_transform_publisher")
         try:
-            tree = KinematicTree.from_urdf_string(
-                rospy.get_param(description_key),
-                source=rospy.resolve_name(description_key))
-            for note in tree.urdf_warnings:
-                rospy.logwarn(f"dq_transform_publisher: {note}")
             chain = load_dh_table(_resolved_path(dh_file)) if dh_file else None
             self.core = TransformPublisher(tree, chain, frequency,
                                            ignore_timestamp, str(tf_prefix))
@@ -242,19 +249,13 @@ class TrajectoryPlayerNode:
         rate = float(rospy.get_param("~rate", 100.0))
         self.loop = bool(rospy.get_param("~loop", False))
         interpolation = rospy.get_param("~interpolation", "") or None
-        description_key = rospy.search_param("robot_description") or "robot_description"
         if not path:
             _fail("trajectory_player: parameter ~trajectory (a trajectory file) is not set")
         if not rate > 0:
             _fail(f"trajectory_player: ~rate must be above 0, got {rate}")
-        if not rospy.has_param(description_key):
-            _fail(f"trajectory_player: no URDF: parameter "
-                  f"{rospy.resolve_name(description_key)} is not set")
+        description_key, tree = _robot_model("trajectory_player")
+        joints = [tree.joints_by_name[n] for n in tree.joint_names]
         try:
-            tree = KinematicTree.from_urdf_string(
-                rospy.get_param(description_key),
-                source=rospy.resolve_name(description_key))
-            joints = [tree.joints_by_name[n] for n in tree.joint_names]
             self.trajectory = JointTrajectory.from_file(
                 _resolved_path(path), joints, interpolation)
         except InputError as error:
