@@ -69,17 +69,29 @@ def _hamilton(p, q):
                      w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2])
 
 
-def matrix_of_dq(dq):
-    """The 4x4 matrix of a unit dual quaternion ``(real wxyz, dual wxyz)``."""
-    dq = np.asarray(dq, dtype=float)
-    w, x, y, z = dq[:4]
+def matrix_of_pose(translation, quaternion_xyzw):
+    """The 4x4 matrix of a ROS pose: a translation and a quaternion (x, y, z, w)."""
+    x, y, z, w = quaternion_xyzw
     m = np.eye(4)
     m[:3, :3] = [[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
                  [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
                  [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]]
-    conj = dq[:4] * np.array([1, -1, -1, -1])
-    m[:3, 3] = 2 * _hamilton(dq[4:], conj)[1:]
+    m[:3, 3] = translation
     return m
+
+
+def matrix_of_transform(transform):
+    """The 4x4 matrix of a ``geometry_msgs/Transform``."""
+    t, r = transform.translation, transform.rotation
+    return matrix_of_pose((t.x, t.y, t.z), (r.x, r.y, r.z, r.w))
+
+
+def matrix_of_dq(dq):
+    """The 4x4 matrix of a unit dual quaternion ``(real wxyz, dual wxyz)``."""
+    dq = np.asarray(dq, dtype=float)
+    w, x, y, z = dq[:4]
+    conj = dq[:4] * np.array([1, -1, -1, -1])
+    return matrix_of_pose(2 * _hamilton(dq[4:], conj)[1:], (x, y, z, w))
 
 
 def chain_matrices(rows, q, convention="standard"):

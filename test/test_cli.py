@@ -9,7 +9,7 @@ import sys
 import numpy as np
 import pytest
 
-from oracle import chain_matrices
+from oracle import chain_matrices, matrix_of_pose
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 LIRL15 = os.path.join(ROOT, "config", "lirl15_dh.yaml")
@@ -41,10 +41,7 @@ def test_json_pose_matches_the_matrix_oracle():
         np.testing.assert_allclose(pose["position"], m[:3, 3], atol=1e-12)
         w, x, y, z = pose["quaternion_wxyz"]
         assert pose["quaternion_xyzw"] == [x, y, z, w]
-        rotation = np.array([
-            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+        rotation = matrix_of_pose((0, 0, 0), pose["quaternion_xyzw"])[:3, :3]
         np.testing.assert_allclose(rotation, m[:3, :3], atol=1e-12)
         roll, pitch, yaw = pose["rpy"]
         np.testing.assert_allclose(math.atan2(m[2, 1], m[2, 2]), roll, atol=1e-9)

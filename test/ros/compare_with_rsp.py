@@ -21,7 +21,7 @@ from tf2_msgs.msg import TFMessage
 from urdf_parser_py.urdf import URDF
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from oracle import chain_matrices  # noqa: E402  (test/oracle.py)
+from oracle import chain_matrices, matrix_of_pose  # noqa: E402  (test/oracle.py)
 
 TOLERANCE = 1e-9
 DEADLINE = 10.0     # seconds to wait for any one thing
@@ -30,16 +30,6 @@ DEADLINE = 10.0     # seconds to wait for any one thing
 def vector(transform):
     t, r = transform.translation, transform.rotation
     return np.array([t.x, t.y, t.z, r.x, r.y, r.z, r.w])
-
-
-def matrix(pose):
-    x, y, z, w = pose[3:]
-    m = np.eye(4)
-    m[:3, :3] = [[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-                 [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-                 [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]]
-    m[:3, 3] = pose[:3]
-    return m
 
 
 def same_pose(a, b):
@@ -131,7 +121,7 @@ class SameFramesAsRobotStatePublisher(unittest.TestCase):
             link, m = self.frame(f"link_{i}"), np.eye(4)
             while link != self.frame("base_link"):
                 link, pose = parent_of[link]
-                m = matrix(pose) @ m
+                m = matrix_of_pose(pose[:3], pose[3:]) @ m
             self.assertLess(np.abs(m - expected).max(), TOLERANCE, f"joint state {k}, link_{i}")
 
     def test_static_frames_match(self):

@@ -40,7 +40,7 @@ from tf2_msgs.msg import TFMessage
 from urdf_parser_py.urdf import URDF
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from oracle import chain_matrices  # noqa: E402  (test/oracle.py)
+from oracle import chain_matrices, matrix_of_transform  # noqa: E402  (test/oracle.py)
 
 NODE = "/dq_transform_publisher"
 PLAYER = "/trajectory_player"
@@ -48,17 +48,6 @@ TOLERANCE = 1e-9
 DEADLINE = 30.0      # seconds to wait for any one thing
 SILENCE = 3.0        # seconds the joint-state source is stopped
 CHECKED = 10         # /tf messages checked against the oracle after each fault
-
-
-def matrix(transform):
-    t, r = transform.translation, transform.rotation
-    x, y, z, w = r.x, r.y, r.z, r.w
-    m = np.eye(4)
-    m[:3, :3] = [[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-                 [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-                 [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]]
-    m[:3, 3] = (t.x, t.y, t.z)
-    return m
 
 
 def wait_for(condition, what, deadline=DEADLINE):
@@ -153,7 +142,7 @@ class Faults(unittest.TestCase):
             expected = chain_matrices(self.dh_rows, [q[f"joint_{i}"] for i in range(1, 7)])[5]
             got = self.buffer.lookup_transform("base_link", "link_6", rospy.Time(0, stamp),
                                                rospy.Duration(DEADLINE))
-            self.assertLess(np.abs(matrix(got.transform) - expected).max(), TOLERANCE,
+            self.assertLess(np.abs(matrix_of_transform(got.transform) - expected).max(), TOLERANCE,
                             f"base_link -> link_6 at {stamp} {what}")
         return stamps
 

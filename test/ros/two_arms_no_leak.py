@@ -32,24 +32,14 @@ from tf2_msgs.msg import TFMessage
 from urdf_parser_py.urdf import URDF
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from oracle import chain_matrices, rot_x, rot_y, rot_z, trans  # noqa: E402
+from oracle import (chain_matrices, matrix_of_transform, rot_x, rot_y, rot_z,  # noqa: E402
+                    trans)
 
 ARMS = ("left", "right")
 TOLERANCE = 1e-9
 DEADLINE = 30.0      # seconds to wait for any one thing
 COLLECT = 3.0        # seconds of /tf collected once every publisher was heard
 SAMPLES = 20         # joint states of each arm checked against the oracle
-
-
-def matrix(transform):
-    t, r = transform.translation, transform.rotation
-    x, y, z, w = r.x, r.y, r.z, r.w
-    m = np.eye(4)
-    m[:3, :3] = [[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-                 [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-                 [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]]
-    m[:3, 3] = (t.x, t.y, t.z)
-    return m
 
 
 def placement(args):
@@ -139,7 +129,7 @@ class TwoArmsNoLeak(unittest.TestCase):
             base = self.buffer.lookup_transform("world", f"{arm}/base_link", rospy.Time(0),
                                                 rospy.Duration(DEADLINE))
             expected_base = placement(rospy.get_param(f"~{arm}_base"))
-            self.assertLess(np.abs(matrix(base.transform) - expected_base).max(), TOLERANCE)
+            self.assertLess(np.abs(matrix_of_transform(base.transform) - expected_base).max(), TOLERANCE)
             messages = list(self.joint_states[arm])[-SAMPLES - 20:-20]   # not the newest
             self.assertEqual(len(messages), SAMPLES, f"{arm}: joint states")
             for message in messages:
@@ -149,7 +139,7 @@ class TwoArmsNoLeak(unittest.TestCase):
                 got = self.buffer.lookup_transform("world", f"{arm}/link_6",
                                                    message.header.stamp,
                                                    rospy.Duration(DEADLINE))
-                self.assertLess(np.abs(matrix(got.transform) - expected).max(), TOLERANCE,
+                self.assertLess(np.abs(matrix_of_transform(got.transform) - expected).max(), TOLERANCE,
                                 f"{arm} at {message.header.stamp.to_sec():.6f}")
         # the two placements differ, so the two arms' bases do
         left, right = (placement(rospy.get_param(f"~{arm}_base")) for arm in ARMS)
