@@ -52,7 +52,7 @@ import numpy as np
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, "src"))
 
-from dq_fk.urdf_model import KinematicTree  # noqa: E402
+from dq_fk import KinematicTree  # noqa: E402
 from bench_processes import (  # noqa: E402  (bench/, beside this file)
     DEADLINE, BenchError, Processes, cpu_seconds, free_port, machine_cpu_seconds,
     parent_pid, rss_mib, sharpen_timers, wait_until)

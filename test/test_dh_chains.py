@@ -9,6 +9,7 @@ from hypothesis import given, strategies as st
 
 import dq_fk
 from dq_fk import DHChain, DHJoint, ModifiedDHChain
+from dq_fk.kinematics.kernels.numpy_backend import BATCH_CHUNK
 from oracle import (chain_matrices, dh_matrix, matrix_of_dq, mdh_matrix,
                     rot_x, rot_y, rot_z, trans)
 
@@ -177,10 +178,10 @@ def test_batch_equals_loop_of_single_calls_any_leading_shape():
 
 def test_batch_spans_several_chunks_and_a_partial_one():
     chain = DHChain.from_yaml(os.path.join(CONFIG, "ur5_dh.yaml"))
-    count = 2 * dq_fk.kernel_codegen.BATCH_CHUNK + 17
+    count = 2 * BATCH_CHUNK + 17
     q = np.random.default_rng(5).uniform(-6, 6, (count, 6))
     tool = chain.fk(q)
-    for k in (0, dq_fk.kernel_codegen.BATCH_CHUNK - 1, dq_fk.kernel_codegen.BATCH_CHUNK, count - 1):
+    for k in (0, BATCH_CHUNK - 1, BATCH_CHUNK, count - 1):
         np.testing.assert_allclose(tool[k], chain.fk(q[k]), atol=1e-14)
     assert chain.fk(q[:0]).shape == (0, 8)
 

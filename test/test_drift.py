@@ -3,7 +3,7 @@
 import numpy as np
 
 import dq_fk
-from dq_fk.dual_quaternion import RENORMALIZE_EVERY
+from dq_fk.algebra.dual_quaternion import RENORMALIZE_EVERY
 
 STEPS = 1_000_000
 CYCLE = 64

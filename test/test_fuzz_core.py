@@ -39,8 +39,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from dq_fk import load_dh_table
-from dq_fk.transform_publisher import TransformPublisher
-from dq_fk.urdf_model import KinematicTree
+from dq_fk.ros.transform_publisher import TransformPublisher
+from dq_fk import KinematicTree
 from oracle import matrix_of_dq
 from urdf_oracle import MatrixURDF
 

@@ -55,10 +55,11 @@ from hypothesis import strategies as st
 from lxml import etree as lxml_etree
 
 from dq_fk import InputError, load_dh_table
-from dq_fk.dh_table import MAX_LENGTH
-from dq_fk.model_check import compare
-from dq_fk.trajectory import LIMIT_SLACK, JointTrajectory
-from dq_fk.urdf_model import KinematicTree
+from dq_fk.description.files import MAX_LENGTH
+from dq_fk.description.model_check import compare
+from dq_fk import JointTrajectory
+from dq_fk.description.trajectory_files import LIMIT_SLACK
+from dq_fk import KinematicTree
 from oracle import chain_matrices, matrix_of_dq
 from urdf_oracle import MatrixURDF
 
@@ -880,15 +881,15 @@ def test_cli_urdf_output_that_cannot_be_written(folder):
 
 
 def test_write_atomically_leaves_the_old_file_when_the_rename_fails(folder, monkeypatch):
-    from dq_fk import urdf_from_dh
+    from dq_fk.description import files
     output = folder / "atomic.urdf"
     output.write_text(OLD)
 
     def refuse(*_args):
         raise OSError(28, "No space left on device")
-    monkeypatch.setattr(urdf_from_dh.os, "replace", refuse)
+    monkeypatch.setattr(files.os, "replace", refuse)
     with pytest.raises(InputError, match="No space left"):
-        urdf_from_dh.write_atomically(str(output), "<robot/>\n")
+        files.write_atomically(str(output), "<robot/>\n")
     assert output.read_text() == OLD and _leftovers(folder) == []
 
 

@@ -232,7 +232,7 @@ def scene(tmp_path_factory):
     if shutil.which("rospack") is None or subprocess.run(
             ["rospack", "find", "lirl15"], capture_output=True, timeout=60).returncode:
         pytest.skip("needs the catkin workspace: run through ./run test")
-    from dq_fk import rviz_render
+    from dq_fk.render import rviz_render
     missing = rviz_render.missing_programs()
     assert not missing, rviz_render.missing_message(missing)
     base = rviz_render.load_rviz_config(RVIZ_CONFIG)
@@ -265,7 +265,7 @@ def keep(image, name):
 def show(scene, name, q):
     """Hold ``q`` and return the first steady screenshot that shows the
     marker and differs from the previous configuration's."""
-    from dq_fk import rviz_render
+    from dq_fk.render import rviz_render
     previous = None
     if scene.shown is None or list(q) != scene.shown[0]:
         scene.hold(JOINTS, q)
@@ -300,7 +300,7 @@ def test_the_camera_model_puts_the_grid_where_rviz_draws_it(scene):
     Each point where a grid line meets the border, if on screen, has a line
     pixel within GRID_TOLERANCE px of its projection, and a point 0.2 m
     further out has none within 3 px."""
-    from dq_fk import rviz_render
+    from dq_fk.render import rviz_render
     scene.load_config(scene.grid_config)
     try:
         image = scene.wait_for(

@@ -10,8 +10,9 @@ import time
 import numpy as np
 import pytest
 
-from dq_fk import processes, rviz_render
-from dq_fk.errors import InputError
+from dq_fk.render import rviz_render
+from dq_fk.system import processes
+from dq_fk import InputError
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 RENDER_RVIZ = os.path.join(ROOT, "rviz", "render.rviz")
@@ -184,8 +185,8 @@ def test_write_mp4_makes_an_h264_video(tmp_path):
 
 
 def test_tool_path_follows_the_circle_from_its_first_waypoint():
-    from dq_fk.trajectory import JointTrajectory
-    from dq_fk.urdf_model import KinematicTree
+    from dq_fk import JointTrajectory
+    from dq_fk import KinematicTree
     tree = KinematicTree.from_file(os.path.join(ROOT, "urdf", "lirl15.urdf"))
     joints = [tree.joints_by_name[n] for n in tree.joint_names]
     trajectory = JointTrajectory.from_file(

@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 from dq_fk import DHChain, DHJoint, InputError, position
-from dq_fk.trajectory import JointTrajectory
+from dq_fk import JointTrajectory
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 LIRL15 = DHChain.from_yaml(os.path.join(ROOT, "config", "lirl15_dh.yaml"))

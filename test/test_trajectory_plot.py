@@ -10,10 +10,8 @@ import pytest
 
 from oracle import chain_matrices
 
-from dq_fk import load_dh_table, orientation, position
-from dq_fk.trajectory import JointTrajectory
-from dq_fk.trajectory_plot import (continuous_quaternions, full_configurations,
-                                   sample_tool_poses, unwrapped_rpy)
+from dq_fk import DHJoint, JointTrajectory, load_dh_table, orientation, position
+from dq_fk.render.plot import continuous_quaternions, sample_tool_poses, unwrapped_rpy
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DH = os.path.join(ROOT, "config", "lirl15_dh.yaml")
@@ -74,19 +72,17 @@ def test_joints_the_file_leaves_out_are_held_at_zero_or_the_nearest_limit(chain,
                     "waypoints:\n  - {time_from_start: 0, positions: [0.5, -0.25]}\n"
                     "  - {time_from_start: 1, positions: [0.1, 0.2]}\n")
     trajectory = JointTrajectory.from_file(str(path), chain.joints)
-    q = full_configurations(chain, trajectory, np.array([[0.5, -0.25], [0.1, 0.2]]))
-    np.testing.assert_array_equal(q, [[-0.25, 0, 0.5, 0, 0, 0], [0.2, 0, 0.1, 0, 0, 0]])
+    q, qdot = trajectory.sample_joints(chain.joints, [0.0, 1.0])
+    np.testing.assert_allclose(q, [[-0.25, 0, 0.5, 0, 0, 0], [0.2, 0, 0.1, 0, 0, 0]],
+                               rtol=0, atol=1e-15)   # the end of a quintic segment
+    np.testing.assert_array_equal(qdot, np.zeros((2, 6)))
 
-    class Chain:   # joints whose ranges leave zero out
-        joint_names = ["a", "b"]
-        dof = 2
-        lower_limits = np.array([0.3, -1.0])
-        upper_limits = np.array([1.0, -0.5])
-
-    class Only:
-        joint_names = []
-    np.testing.assert_array_equal(full_configurations(Chain, Only, np.zeros((1, 0))),
-                                  [[0.3, -0.5]])
+    # joints whose ranges leave zero out are held at the nearest limit
+    joints = list(chain.joints) + [
+        DHJoint("a", "revolute", 0, 0, 0, 0, lower=0.3, upper=1.0),
+        DHJoint("b", "prismatic", 0, 0, 0, 0, lower=-1.0, upper=-0.5)]
+    q, _ = trajectory.sample_joints(joints, 0.5)
+    np.testing.assert_array_equal(q[-2:], [0.3, -0.5])
 
 
 def test_continuous_quaternions_never_flip_and_keep_the_rotation():

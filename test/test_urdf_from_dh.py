@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 import dq_fk
-from dq_fk.urdf_from_dh import urdf_from_dh
-from dq_fk.urdf_model import KinematicTree
+from dq_fk.description.urdf_from_dh import urdf_from_dh
+from dq_fk import KinematicTree
 from oracle import matrix_of_dq
 from urdf_oracle import MatrixURDF
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from dq_fk import InputError
-from dq_fk.urdf_model import KinematicTree
+from dq_fk import KinematicTree
 from oracle import matrix_of_dq
 from urdf_oracle import MatrixURDF
 

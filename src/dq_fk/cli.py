@@ -9,14 +9,17 @@ import sys
 
 import numpy as np
 
-from .dh import REVOLUTE
-from .dh_table import load_dh_table, one_line, shown
-from .dual_quaternion import orientation, position
-from .errors import InputError
-from .model_check import compare
-from .quaternion import rpy_from_quat, xyzw_from_wxyz
-from .urdf_from_dh import urdf_from_dh, write_atomically
-from .urdf_model import KinematicTree
+from .algebra.dual_quaternion import orientation, position
+from .algebra.errors import InputError, one_line, shown
+from .algebra.quaternion import rpy_from_quat, xyzw_from_wxyz
+from .description.dh_yaml import load_dh_table
+from .description.files import write_atomically
+from .description.model_check import compare
+from .description.resources import resolve_resource
+from .description.urdf_from_dh import urdf_from_dh
+from .kinematics.dh_convention import REVOLUTE
+from .kinematics.kinematic_tree import KinematicTree
+from .kinematics.trajectory import JointTrajectory
 
 # The generated URDF must reproduce its DH table to rounding.
 GENERATOR_TOLERANCE = 1e-12
@@ -309,7 +312,6 @@ def command_check(args):
 
 def _package_path(path):
     """A ``package://`` default resolved through ROS's package path."""
-    from .urdf_model import resolve_resource
     resolved = resolve_resource(path, [os.path.dirname(os.path.abspath(__file__))])
     if resolved is None:
         raise InputError(f"{path}: package not found (source "
@@ -318,7 +320,7 @@ def _package_path(path):
 
 
 def command_render(args):
-    from . import rviz_render
+    from .render import rviz_render
     trajectory = _package_path(args.trajectory)
     rvizconfig = _package_path(args.rvizconfig)
     config = rviz_render.load_rviz_config(rvizconfig)
@@ -365,9 +367,9 @@ def command_render(args):
 
 
 def command_plot(args):
-    from .trajectory_plot import load_trajectory_for_chain, plot_trajectory
+    from .render.plot import plot_trajectory
     chain = load_dh_table(args.dh)
-    trajectory = load_trajectory_for_chain(args.trajectory, chain)
+    trajectory = JointTrajectory.from_file(args.trajectory, chain.joints)
     output = args.output or (os.path.splitext(os.path.basename(args.trajectory))[0]
                              + "_plot.png")
     summary = plot_trajectory(chain, trajectory, output, samples=args.samples)

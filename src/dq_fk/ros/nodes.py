@@ -1,4 +1,4 @@
-"""The ROS nodes: the only module that talks to rospy.
+"""The ROS nodes: the module that talks to rospy (its internals: ``master_watchdog``).
 
 ``TransformPublisherNode`` is the dual quaternion transform publisher, a
 drop-in for robot_state_publisher with the same topics and private
@@ -10,25 +10,21 @@ trajectory file.
 """
 
 import sys
-import threading
-import time
 
-import rosgraph
 import rospy
-from rospy.impl.registration import (RegManager, get_registration_listeners,
-                                     get_service_manager, get_topic_manager)
 import tf2_ros
 from sensor_msgs.msg import JointState
 from visualization_msgs.msg import Marker
 
-import numpy as np
 
-from .dh_table import load_dh_table
-from .errors import InputError
-from .ros_messages import joint_state, sphere_marker, transform_stamped
-from .trajectory import JointTrajectory
+from ..algebra.errors import InputError
+from ..description.dh_yaml import load_dh_table
+from ..description.resources import resolve_resource
+from ..kinematics.kinematic_tree import KinematicTree
+from ..kinematics.trajectory import JointTrajectory
+from .master_watchdog import MasterWatchdog
+from .messages import joint_state, sphere_marker, transform_stamped
 from .transform_publisher import TransformPublisher, pose_header, pose_line
-from .urdf_model import KinematicTree, resolve_resource
 
 # A warning with the same key is logged at most once in this many seconds.
 WARNING_PERIOD = 10.0
@@ -56,53 +52,6 @@ class RateLimitedWarnings:
         more = self._suppressed.pop(key, 0)
         self._last[key] = now
         rospy.logwarn(message + (f" ({more} more like it since)" if more else ""))
-
-
-class MasterWatchdog:
-    """Registers the node again when the master restarts (its pid changes).
-
-    rospy registers with the master once, at start: a node that outlives its
-    master keeps its connections, but the new master does not know it, so no
-    node that starts later finds it, and the parameters are gone. This puts
-    back the parameters the node read (``keys`` and its private ones) where
-    the new master lacks them, then registers every publisher, subscriber and
-    service of the node, as rospy's RegManager did at start. On the wall
-    clock, so that it runs even when /clock stops.
-    """
-
-    def __init__(self, keys=(), period=1.0):
-        self._master = rosgraph.Master(rospy.get_name())
-        self._pid = self._master.getPid()
-        keys = [rospy.resolve_name(k) for k in keys if k] + [rospy.get_name()]
-        self._params = {k: rospy.get_param(k) for k in keys if rospy.has_param(k)}
-        threading.Thread(target=self._watch, args=(period,), daemon=True).start()
-
-    def _watch(self, period):
-        while not rospy.is_shutdown():
-            time.sleep(period)
-            try:
-                pid = self._master.getPid()
-                if pid != self._pid:
-                    rospy.logwarn(f"{rospy.get_name()}: the master restarted (pid "
-                                  f"{self._pid} -> {pid}): registering again")
-                    self._register()
-                    self._pid = pid
-            except (OSError, rosgraph.MasterException):   # down: try again later
-                continue
-
-    def _register(self):
-        for key, value in self._params.items():
-            if not self._master.hasParam(key):
-                self._master.setParam(key, value)
-        manager = next(m for m in get_registration_listeners().listeners
-                       if isinstance(m, RegManager))
-        for topic, data_type in get_topic_manager().get_publications():
-            self._master.registerPublisher(topic, data_type, manager.uri)
-        for topic, data_type in get_topic_manager().get_subscriptions():
-            publishers = self._master.registerSubscriber(topic, data_type, manager.uri)
-            manager.publisher_update(topic, publishers)   # connects to them
-        for service, service_uri in get_service_manager().get_services():
-            self._master.registerService(service, service_uri, manager.uri)
 
 
 def _fail(message):
@@ -260,9 +209,7 @@ class TrajectoryPlayerNode:
                 _resolved_path(path), joints, interpolation)
         except InputError as error:
             _fail(f"trajectory_player: {error}")
-        held = [j for j in joints if j.name not in self.trajectory.joint_names]
-        self.names = self.trajectory.joint_names + [j.name for j in held]
-        self.held = np.array([min(max(0.0, j.lower), j.upper) for j in held])
+        self.joints = joints
         self.period = 1.0 / rate
         self.subscribers = int(rospy.get_param("~subscribers", 1))
         self.shared_params = [description_key]   # for MasterWatchdog
@@ -289,10 +236,10 @@ class TrajectoryPlayerNode:
             if start is None or now < start:   # (or the clock jumped back)
                 start = now
             elapsed = (now - start).to_sec()
-            positions, velocities = self.trajectory.sample(elapsed, loop=self.loop)
+            positions, velocities = self.trajectory.sample_joints(
+                self.joints, elapsed, loop=self.loop)
             self.publisher.publish(joint_state(
-                self.names, np.concatenate([positions, self.held]),
-                np.concatenate([velocities, np.zeros_like(self.held)]), now))
+                [j.name for j in self.joints], positions, velocities, now))
             if not self.loop and elapsed >= self.trajectory.duration:
                 rospy.loginfo("trajectory_player: trajectory done")
                 return

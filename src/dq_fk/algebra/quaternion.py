@@ -1,7 +1,9 @@
 """Quaternions as ``(..., 4)`` arrays, scalar first: ``(w, x, y, z)``.
 
-Every function broadcasts over leading axes. The conversion to the ROS
-order ``(x, y, z, w)`` lives here and nowhere else.
+Every function broadcasts over leading axes. ``xyzw_from_wxyz`` and
+``wxyz_from_xyzw`` reorder arrays to and from ROS's ``(x, y, z, w)``; the
+ROS messages themselves are filled field by field, by name, in
+``dq_fk.ros.messages``.
 """
 
 import numpy as np

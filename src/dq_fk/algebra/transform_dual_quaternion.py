@@ -19,7 +19,7 @@ import numpy as np
 
 from . import dual_quaternion as dqm
 from . import quaternion as qm
-from ._checks import as_array
+from .checks import as_array
 
 
 class _Wrapped:

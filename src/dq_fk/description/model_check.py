@@ -11,12 +11,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .dh import PRISMATIC
-from .dual_quaternion import dq_multiply, dq_quaternion_conjugate, position
-from .errors import InputError
-from .urdf_from_dh import TOOL_LINK, link_name
+from ..algebra.dual_quaternion import dq_multiply, dq_quaternion_conjugate, position
+from ..algebra.errors import InputError
+from ..kinematics.dh_convention import PRISMATIC
+from .dh_urdf_names import TOOL_LINK, link_name
 
-# Joints without finite limits are sampled over one turn either way.
+# Joints without finite limits are sampled over half a turn either way
+# (-pi..pi: one whole turn in all).
 _UNBOUNDED = math.pi
 
 

@@ -20,20 +20,16 @@ single rotation about one axis, so the numbers in the file are exact.
 
 import math
 import os
-import tempfile
 import xml.etree.ElementTree as ElementTree
 
 import numpy as np
 
-from .dh import PRISMATIC, ModifiedDHChain
-from .dual_quaternion import IDENTITY, dq_equal, matrix_from_dq, position
-from .errors import InputError
-from .quaternion import rpy_from_quat
-from .urdf_model import resolve_resource
-
-BASE_LINK = "base_link"
-TOOL_LINK = "tool0"
-ROOT_LINK = "base"          # only when the DH table places frame 0 by ``base``
+from ..algebra.dual_quaternion import IDENTITY, dq_equal, matrix_from_dq, position
+from ..algebra.errors import InputError
+from ..algebra.quaternion import rpy_from_quat
+from ..kinematics.dh_convention import MODIFIED, PRISMATIC
+from .dh_urdf_names import BASE_LINK, FIXED_SUFFIX, ROOT_LINK, TOOL_LINK, link_name
+from .resources import resolve_resource
 
 # URDF needs an effort and a velocity limit; a DH table has neither.
 DEFAULT_LIMITS = {"revolute": (150.0, 2.5), "prismatic": (1000.0, 0.5)}
@@ -47,17 +43,13 @@ MIN_LINK_MASS = 1.0
 _COLLADA = "{http://www.collada.org/2005/11/COLLADASchema}"
 
 
-def link_name(index):
-    return BASE_LINK if index == 0 else f"link_{index}"
-
-
 def urdf_from_dh(chain, source, mesh_uri=None, search_from=()):
     """URDF text for ``chain``; meshes ``<mesh_uri>/{visual,collision}/<link>.dae``.
 
     Without ``mesh_uri`` the links carry inertials but no geometry. A mesh
     that cannot be found locally is an ``InputError`` naming the file.
     """
-    modified = isinstance(chain, ModifiedDHChain)
+    modified = chain.convention == MODIFIED
     robot = ElementTree.Element("robot", name=chain.name)
     robot.append(ElementTree.Comment(_tree_comment(chain, source, modified)))
     frames = _frames_at_zero(chain)
@@ -78,37 +70,17 @@ def urdf_from_dh(chain, source, mesh_uri=None, search_from=()):
         _add_link(robot, middle)
         hx = _origin_pose(xyz=(joint.a, 0.0, 0.0), rpy=(joint.alpha, 0.0, 0.0))
         if modified:
-            _add_fixed_joint(robot, f"{joint.name}_hx", parent, middle, hx)
+            _add_fixed_joint(robot, f"{joint.name}{FIXED_SUFFIX}", parent, middle, hx)
             _add_moving_joint(robot, joint, middle, child)
         else:
             _add_moving_joint(robot, joint, parent, middle)
-            _add_fixed_joint(robot, f"{joint.name}_hx", middle, child, hx)
+            _add_fixed_joint(robot, f"{joint.name}{FIXED_SUFFIX}", middle, child, hx)
     _add_link(robot, TOOL_LINK)
     _add_fixed_joint(robot, f"{TOOL_LINK}_joint", link_name(chain.dof),
                      TOOL_LINK, chain.tool)
     ElementTree.indent(robot, space="  ")
     return ('<?xml version="1.0"?>\n'
             + ElementTree.tostring(robot, encoding="unicode") + "\n")
-
-
-def write_atomically(path, text):
-    """Write ``text`` to ``path`` so that readers see the old or the new file."""
-    folder = os.path.dirname(os.path.abspath(path))
-    try:
-        os.makedirs(folder, exist_ok=True)
-        handle, temporary = tempfile.mkstemp(prefix=".dq-fk-", dir=folder)
-    except OSError as error:
-        raise InputError(f"{path}: cannot write: {error.strerror}") from None
-    try:
-        with os.fdopen(handle, "w", encoding="utf-8") as stream:
-            stream.write(text)
-        os.chmod(temporary, 0o644)
-        os.replace(temporary, path)
-    except BaseException as error:   # Ctrl-C too: never leave the temp file
-        os.unlink(temporary)
-        if isinstance(error, OSError):
-            raise InputError(f"{path}: cannot write: {error.strerror}") from None
-        raise
 
 
 def _tree_comment(chain, source, modified):

@@ -47,8 +47,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 import yaml
 
-from .errors import InputError
-from .processes import Children, die_with_parent, log_tail
+from ..algebra.errors import InputError
+from ..system.processes import Children, die_with_parent, log_tail
 
 # Exit statuses of `dq-fk render` besides 0 and 2 (bad input).
 EXIT_FAILED = 1
@@ -811,15 +811,15 @@ class Progress:
 
 def render(job, progress=None):
     """Run the render; returns ``{kind: path}`` of the files written."""
-    from .trajectory import JointTrajectory
-    from .urdf_model import KinematicTree
+    from ..kinematics.kinematic_tree import KinematicTree
+    from ..kinematics.trajectory import JointTrajectory
 
     progress = progress or Progress()
     tree = KinematicTree.from_file(job.model, check_meshes=True)
     joints = [tree.joints_by_name[n] for n in tree.joint_names]
     trajectory = JointTrajectory.from_file(job.trajectory, joints)
     if job.dh:
-        from .dh_table import load_dh_table
+        from ..description.dh_yaml import load_dh_table
         load_dh_table(job.dh)
     base = load_rviz_config(job.rvizconfig)
     view = (job.view or OrbitView.from_config(base)).check()
@@ -887,7 +887,7 @@ def tool_path(tree, trajectory, times):
     """Joint values ``(T, n)`` of the tree's joints along the trajectory (the
     joints it leaves out held at zero or the nearest limit, as the player
     holds them) and the tool's positions ``(T, 3)`` in the root link."""
-    from .dual_quaternion import position
+    from ..algebra.dual_quaternion import position
     values, _ = trajectory.sample(np.asarray(times, dtype=float))
     columns = {name: i for i, name in enumerate(trajectory.joint_names)}
     q = np.empty((len(values), len(tree.joint_names)))

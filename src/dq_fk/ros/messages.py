@@ -9,8 +9,8 @@ from geometry_msgs.msg import TransformStamped
 from sensor_msgs.msg import JointState
 from visualization_msgs.msg import Marker
 
-from .dual_quaternion import position
-from .quaternion import hamilton
+from ..algebra.dual_quaternion import position
+from ..algebra.quaternion import hamilton
 
 
 def transform_stamped(parent, child, dq_parent_child, stamp):

@@ -18,20 +18,18 @@ one PNG:
   within ``GIMBAL_LOCK`` of +-90 degrees roll and yaw are not defined (only
   their sum or difference is) and are left out of the plot.
 
-Joints of the chain that the trajectory does not name are held at zero, or
-at the nearest limit when zero is outside the limits, as the trajectory
-player does.
+Joints of the chain that the trajectory does not name are held as the
+trajectory player holds them (``JointTrajectory.sample_joints``).
 """
 
 import os
-import tempfile
 
 import numpy as np
 
-from .dual_quaternion import orientation, position
-from .errors import InputError
-from .quaternion import rpy_from_quat
-from .trajectory import JointTrajectory
+from ..algebra.dual_quaternion import orientation, position
+from ..algebra.errors import InputError
+from ..algebra.quaternion import rpy_from_quat
+from ..description.files import atomic_output
 
 DEFAULT_SAMPLES = 500
 FIGURE_SIZE = (12.0, 8.0)     # inches
@@ -51,21 +49,8 @@ def sample_tool_poses(chain, trajectory, samples=DEFAULT_SAMPLES):
         raise InputError(f"samples: expected at least 2, got {samples}")
     duration = trajectory.duration
     times = np.linspace(0.0, duration, samples) if duration > 0 else np.zeros(1)
-    moving, _ = trajectory.sample(times)
-    q = full_configurations(chain, trajectory, moving)
+    q, _ = trajectory.sample_joints(chain.joints, times)
     return times, q, chain.fk(q)
-
-
-def full_configurations(chain, trajectory, values):
-    """``(..., chain.dof)`` joint values from the trajectory's ``(..., k)``."""
-    values = np.asarray(values, dtype=float)
-    columns = {name: i for i, name in enumerate(trajectory.joint_names)}
-    held = np.clip(0.0, chain.lower_limits, chain.upper_limits)
-    q = np.broadcast_to(held, values.shape[:-1] + (chain.dof,)).copy()
-    for index, name in enumerate(chain.joint_names):
-        if name in columns:
-            q[..., index] = values[..., columns[name]]
-    return q
 
 
 def continuous_quaternions(quaternions):
@@ -163,27 +148,5 @@ def _equal_axes(axes, points):
 
 
 def _save_png(figure, output):
-    """Write the figure to ``output`` through a temporary file in its folder."""
-    folder = os.path.dirname(os.path.abspath(output))
-    try:
-        os.makedirs(folder, exist_ok=True)
-        handle, temporary = tempfile.mkstemp(prefix=".dq-fk-", suffix=".png",
-                                             dir=folder)
-        os.close(handle)
-    except OSError as error:
-        raise InputError(f"{output}: cannot write: {error.strerror}") from None
-    try:
+    with atomic_output(output, suffix=".png") as temporary:
         figure.savefig(temporary, format="png")
-        os.chmod(temporary, 0o644)
-        os.replace(temporary, output)
-    except OSError as error:
-        os.unlink(temporary)
-        raise InputError(f"{output}: cannot write: {error.strerror}") from None
-    except BaseException:
-        os.unlink(temporary)
-        raise
-
-
-def load_trajectory_for_chain(path, chain):
-    """The trajectory in ``path`` checked against the chain's joints."""
-    return JointTrajectory.from_file(path, chain.joints)

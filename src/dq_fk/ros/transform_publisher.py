@@ -19,9 +19,10 @@ refuses what would put invalid data on ``/tf``:
 
 Every problem becomes a warning whose key names the joint, for the node to
 rate-limit; the joints a robot does not have share one key, and one warning
-per message, however many there are. Two models: a URDF tree, or a DH chain whose frames come from the
-paper's factors ``h_z`` (eq. 10, moving) and ``h_x`` (eq. 12, fixed), with the
-frame names of the URDF that ``dq-fk urdf`` writes for it.
+per message, however many there are. Two models: a URDF tree, or a DH chain
+whose frames come from the paper's factors ``h_z`` (eq. 10, moving) and
+``h_x`` (eq. 12, fixed), with the frame names of the URDF that ``dq-fk urdf``
+writes for it (``description.dh_urdf_names``).
 """
 
 import math
@@ -30,11 +31,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .dh import REVOLUTE, h_x, h_z
-from .dual_quaternion import dq_equal, orientation, position
-from .errors import InputError
-from .model_check import compare, default_frames
-from .quaternion import rpy_from_quat
+from ..algebra.dual_quaternion import dq_equal, orientation, position
+from ..algebra.errors import InputError
+from ..algebra.quaternion import rpy_from_quat
+from ..description.dh_urdf_names import FIXED_SUFFIX, TOOL_LINK, dh_frame_index
+from ..description.model_check import compare, default_frames
+from ..kinematics.dh_convention import h_x, moved, screw, screw_components, z_screw
 
 # The node refuses a DH table and URDF that disagree by more than this.
 AGREEMENT_TOLERANCE = 1e-9
@@ -72,7 +74,7 @@ class TransformPublisher:
         self._last_stamp = {}
         self._last_now = -math.inf
         if chain is not None:
-            self._dh_rows = self._dh_mode_rows(chain, tree)
+            self._dh_joints = self._dh_mode_joints(chain, tree)
         self.latest_positions = {}
 
     def frame(self, link):
@@ -206,8 +208,8 @@ class TransformPublisher:
 
     # -- DH mode -------------------------------------------------------------
 
-    def _dh_mode_rows(self, chain, tree):
-        """Check the DH table against the URDF; map DH rows to URDF joints.
+    def _dh_mode_joints(self, chain, tree):
+        """Check the DH table against the URDF; ``{URDF joint name: DHJoint}``.
 
         Raises ``InputError`` naming the first frame that disagrees.
         """
@@ -218,22 +220,23 @@ class TransformPublisher:
                     f"the DH table and the URDF disagree at frame "
                     f"{error.frame}: position {error.position_error:.3g} m, "
                     f"rotation {error.rotation_error:.3g} rad")
-        rows = {}
+        joints = {}
         self._dh_fixed = {}
         q = np.random.default_rng(0).uniform(-1.0, 1.0, (8, chain.dof))
         for i, joint in enumerate(chain.joints):
-            rows[joint.name] = joint
+            joints[joint.name] = joint
             urdf_joint = tree.joints_by_name[joint.name]
             movable = np.zeros((len(q), len(tree.movable_joints)))
             movable[:, self._joint_index[joint.name]] = q[:, i]
             urdf = tree.joint_transforms(movable)[:, self._joint_index[joint.name]]
-            if not np.all(dq_equal(self._h_z(joint, q[:, i]), urdf,
+            h_z = screw("z", *moved(z_screw(joint), q[:, i]))
+            if not np.all(dq_equal(h_z, urdf,
                                    AGREEMENT_TOLERANCE)):
                 raise InputError(
                     f"URDF joint {joint.name!r} (child frame {urdf_joint.child}) "
                     f"is not h_z of DH row {i + 1}; was the URDF written by "
                     f"dq-fk urdf for this table?")
-            fixed = tree.joints_by_name.get(f"{joint.name}_hx")
+            fixed = tree.joints_by_name.get(f"{joint.name}{FIXED_SUFFIX}")
             if fixed is not None:
                 factor = h_x(joint.a, joint.alpha)
                 if not dq_equal(factor, fixed.origin, AGREEMENT_TOLERANCE):
@@ -241,34 +244,28 @@ class TransformPublisher:
                         f"URDF joint {fixed.name!r} (child frame {fixed.child}) "
                         f"is not h_x of DH row {i + 1}")
                 self._dh_fixed[fixed.name] = factor
-        return rows
-
-    @staticmethod
-    def _h_z(joint, q):
-        if joint.type == REVOLUTE:
-            return h_z(joint.theta_offset + q, joint.d)
-        return h_z(joint.theta_offset, joint.d + q)
+        return joints
 
     def _dh_moving(self, due):
         """``h_z(theta_i, d_i)`` (eq. 10) of the DH joints in ``due``, 8 floats each.
 
-        The arithmetic of ``dh.h_z``: numpy's cos and sin on one array of
-        the half angles (so the same values to the bit), the rest on floats.
+        The arithmetic of ``dh_convention.screw``: numpy's cos and sin on one
+        array of the half angles (so the same values to the bit), the rest
+        on floats.
         """
         names, theta, d = [], [], []
         for name, value in due.items():
-            joint = self._dh_rows.get(name)
+            joint = self._dh_joints.get(name)
             if joint is None:
                 continue
-            revolute = joint.type == REVOLUTE
+            angle, distance = moved(z_screw(joint), value)
             names.append(name)
-            theta.append(joint.theta_offset + (value if revolute else 0.0))
-            d.append(joint.d + (0.0 if revolute else value))
+            theta.append(angle)
+            d.append(distance)
         if not names:
             return {}
         half = 0.5 * np.array(theta)
-        # Real part (c, 0, 0, s); dual part 0.5 * (0, 0, 0, d) * real part.
-        return {name: (c, 0.0, 0.0, s, -0.5 * d_i * s, 0.0, 0.0, 0.5 * d_i * c)
+        return {name: screw_components("z", c, s, d_i)
                 for name, c, s, d_i in zip(names, np.cos(half).tolist(),
                                            np.sin(half).tolist(), d)}
 
@@ -276,8 +273,8 @@ class TransformPublisher:
 
     def default_print_frame(self):
         """``tool0`` if the URDF has it, else the last DH frame or leaf link."""
-        if "tool0" in self.tree.link_names:
-            return "tool0"
+        if TOOL_LINK in self.tree.link_names:
+            return TOOL_LINK
         if self.chain is not None:
             return f"link_{self.chain.dof}"
         return self.tree.link_names[-1]
@@ -291,11 +288,11 @@ class TransformPublisher:
         latest = self.latest_positions
         if self.chain is not None:
             q = [latest.get(n, 0.0) for n in self.chain.joint_names]
-            if link == "tool0":
+            if link == TOOL_LINK:
                 return self.chain.fk(q)
-            if link.startswith("link_") and link[5:].isdigit() and \
-                    1 <= int(link[5:]) <= self.chain.dof:
-                return self.chain.fk_all(q)[int(link[5:]) - 1]
+            index = dh_frame_index(link, self.chain.dof)
+            if index is not None:
+                return self.chain.fk_all(q)[index - 1]
         q = [latest.get(n, 0.0) for n in self.tree.joint_names]
         return self.tree.fk(q)[self.tree.link_index(link)]
 

@@ -1,0 +1,38 @@
+"""The one exception type the library raises for bad input, and its messages.
+
+Every message is one line: ``one_line`` escapes line breaks and control
+characters that a file or a message brought in, and ``shown`` quotes a value
+shortened (a YAML alias bomb quoted in full would take minutes and
+gigabytes).
+"""
+
+import reprlib
+import unicodedata
+
+
+class InputError(ValueError):
+    """Bad input: the message names the file, field, joint or argument."""
+
+
+_SHOWN = reprlib.Repr()
+_SHOWN.maxstring = _SHOWN.maxother = 80
+_SHOWN.maxlist = _SHOWN.maxtuple = _SHOWN.maxdict = 8
+_SHOWN.maxlevel = 3
+
+
+def shown(value):
+    """``repr(value)``, shortened, for a message."""
+    return _SHOWN.repr(value)
+
+
+def has_control(text):
+    """Does ``text`` hold a control character or a line break?"""
+    return not text.isprintable() and any(
+        unicodedata.category(c) in ("Cc", "Zl", "Zp") for c in text)
+
+
+def one_line(text):
+    """``text`` with control characters and line breaks escaped (``\\n``)."""
+    if text.isprintable():
+        return text
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)

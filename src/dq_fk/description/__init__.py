@@ -1,0 +1,16 @@
+"""The description room: robot and motion files in, robot descriptions out.
+
+Holds the file toolkit every reader shares (``files``: size caps, the field
+reader that names file and field in each error, the atomic write),
+``package://`` resolution (``resources``), DH tables in YAML (``dh_yaml``),
+URDF reading (``urdf_reader``), trajectory files (``trajectory_files``), the
+URDF written from a DH table (``urdf_from_dh``, with its frame names in
+``dh_urdf_names``) and the comparison of a URDF with a DH table
+(``model_check``).
+
+Imports: ``dq_fk.algebra`` and ``dq_fk.kinematics``, never ROS. Importing
+this room registers its readers with ``kinematics.file_readers``. A new file
+format, or a new way of checking one model against another, goes here.
+"""
+
+from . import dh_yaml, trajectory_files, urdf_reader  # noqa: F401  (registration)

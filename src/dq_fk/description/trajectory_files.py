@@ -1,0 +1,217 @@
+"""Trajectory files: joint-space waypoints in YAML or CSV.
+
+YAML (``.yaml``, ``.yml``)::
+
+    joint_names: [joint_1, joint_2]
+    units: {angle: deg, length: m}   # angle rad | deg, length m | mm
+    interpolation: quintic           # optional: quintic | linear
+    waypoints:
+      - {time_from_start: 0.0, positions: [0, 0]}
+      - {time_from_start: 2.0, positions: [30, -10]}
+
+CSV (``.csv``): ``#`` lines are comments; the header names every column with
+its unit in brackets, time first::
+
+    time_from_start [s],joint_1 [deg],slider [mm]
+    0.0,0,0
+    2.0,30,150
+
+A file may name any subset of the robot's joints, in any order; the
+trajectory carries exactly those. Every problem is an ``InputError`` whose
+message starts with the file, then the field (``waypoints[2].positions
+(joint_3)``; a CSV message also gives the line).
+
+``JointTrajectory.from_file`` calls ``read_trajectory`` (registered with
+``kinematics.file_readers``).
+"""
+
+
+import csv
+import math
+import os
+import re
+
+import numpy as np
+
+from ..algebra.errors import InputError, shown
+from ..kinematics import file_readers
+from ..kinematics.trajectory import INTERPOLATIONS, JointTrajectory
+from .files import (ANGLE_UNITS, LENGTH_UNITS, MIB, FieldReader, read_text,
+                    read_yaml)
+
+# The largest trajectory files read, which bounds the time a read takes:
+# PyYAML reads about 0.25 MB/s of waypoints (2 MiB: ~20,000 waypoints,
+# ~8 s), CSV about 2.5 MB/s (32 MiB: ~1,000,000 waypoints, ~13 s).
+MAX_YAML_BYTES = 2 * MIB
+MAX_CSV_BYTES = 32 * MIB
+
+# Joint types of a DH table and of a URDF: which unit table applies.
+_UNITS_BY_JOINT_TYPE = {"revolute": ANGLE_UNITS, "continuous": ANGLE_UNITS,
+                        "prismatic": LENGTH_UNITS}
+
+# Limits are compared in radians and metres; a waypoint written exactly at a
+# limit in other units (90 deg against pi/2 rad) may land an ulp outside it.
+LIMIT_SLACK = 1e-9
+
+_TOP_FIELDS = {"joint_names", "units", "interpolation", "waypoints"}
+_WAYPOINT_FIELDS = {"time_from_start", "positions"}
+_HEADER_CELL = re.compile(r"^\s*([^\s\[\]]+)\s*\[\s*([^\s\[\]]+)\s*\]\s*$")
+
+
+def read_trajectory(path, joints, interpolation=None):
+    """The ``JointTrajectory`` in a YAML or CSV file, checked against the robot.
+
+    ``joints`` are the robot's commandable joints: objects with ``name``,
+    ``type`` (revolute, continuous or prismatic), ``lower`` and ``upper``
+    (rad or m), such as ``DHChain.joints``. The file's values are converted
+    by joint type and must lie within the limits. ``interpolation``, if
+    given, overrides the file's.
+    """
+    reader = FieldReader(path)
+    extension = os.path.splitext(str(path))[1].lower()
+    if extension in (".yaml", ".yml"):
+        columns, units, times, values, in_file = _parse_yaml(reader, joints)
+    elif extension == ".csv":
+        columns, units, times, values = _parse_csv(reader, joints)
+        in_file = None
+    else:
+        raise InputError(f"{path}: unknown trajectory format "
+                         f"{extension or '(no extension)'!r}; expected "
+                         f".yaml, .yml or .csv")
+    scales = np.array([_UNITS_BY_JOINT_TYPE[joint.type][unit]
+                       for joint, unit in zip(columns, units)])
+    trajectory = JointTrajectory([joint.name for joint in columns], times,
+                     np.array(values) * scales,
+                     interpolation or in_file or "quintic", source=path)
+    _check_limits(reader, columns, units, scales, values)
+    return trajectory
+
+
+def _parse_yaml(reader, joints):
+    document = read_yaml(reader.path, MAX_YAML_BYTES,
+                         "YAML trajectory (write a longer one as CSV)")
+    content = reader.mapping(document, "top level", _TOP_FIELDS,
+                             required=("joint_names", "units", "waypoints"))
+    raw_names = content["joint_names"]
+    if not isinstance(raw_names, list) or not raw_names:
+        reader.fail("joint_names", f"expected a non-empty list, got "
+                                   f"{shown(raw_names)}")
+    names = [reader.text(n, f"joint_names[{i}]")
+             for i, n in enumerate(raw_names)]
+    columns = _robot_joints(reader, names, joints, "joint_names")
+    units = reader.mapping(content["units"], "units", {"angle", "length"},
+                           required=("angle", "length"))
+    angle = reader.text(units["angle"], "units.angle", tuple(ANGLE_UNITS))
+    length = reader.text(units["length"], "units.length", tuple(LENGTH_UNITS))
+    column_units = [angle if _UNITS_BY_JOINT_TYPE[j.type] is ANGLE_UNITS
+                    else length for j in columns]
+    interpolation = content.get("interpolation")
+    if interpolation is not None:
+        reader.text(interpolation, "interpolation", INTERPOLATIONS)
+    waypoints = content["waypoints"]
+    if not isinstance(waypoints, list) or not waypoints:
+        reader.fail("waypoints", f"expected a non-empty list, got "
+                                 f"{shown(waypoints)}")
+    times, values = [], []
+    for k, raw in enumerate(waypoints):
+        field = f"waypoints[{k}]"
+        reader.mapping(raw, field, _WAYPOINT_FIELDS,
+                       required=sorted(_WAYPOINT_FIELDS))
+        times.append(reader.number(raw["time_from_start"],
+                                   f"{field}.time_from_start"))
+        row = raw["positions"]
+        if not isinstance(row, list) or len(row) != len(names):
+            reader.fail(f"{field}.positions",
+                        f"expected a list of {len(names)} numbers "
+                        f"({', '.join(names)}), got {shown(row)}")
+        values.append([reader.number(v, f"{field}.positions ({n})")
+                       for n, v in zip(names, row)])
+    return columns, column_units, times, values, interpolation
+
+
+def _parse_csv(reader, joints):
+    lines = read_text(reader.path, MAX_CSV_BYTES, "CSV trajectory").splitlines()
+    rows = []
+    for number, line in enumerate(lines, start=1):
+        if line.strip() and not line.lstrip().startswith("#"):
+            try:
+                rows.append((number, next(csv.reader([line]))))
+            except csv.Error as error:   # e.g. a cell over the field size limit
+                reader.fail(f"line {number}", f"not CSV: {error}")
+    if not rows:
+        reader.fail("header", "missing: expected a row like "
+                              "'time_from_start [s],joint_1 [deg]'")
+    header_line, header = rows[0]
+    cells = []
+    for index, cell in enumerate(header):
+        match = _HEADER_CELL.match(cell)
+        if not match:
+            reader.fail(f"line {header_line}, column {index + 1}",
+                        f"{shown(cell.strip())} does not state its unit in "
+                        f"brackets, like 'joint_1 [deg]'")
+        cells.append(match.groups())
+    if cells[0] != ("time_from_start", "s"):
+        reader.fail(f"line {header_line}, column 1", f"expected "
+                    f"'time_from_start [s]', got {shown(header[0].strip())}")
+    if len(cells) < 2:
+        reader.fail(f"line {header_line}", "no joint columns")
+    names, units = zip(*cells[1:])
+    columns = _robot_joints(reader, names, joints, f"line {header_line}")
+    for joint, unit in zip(columns, units):
+        table = _UNITS_BY_JOINT_TYPE[joint.type]
+        if unit not in table:
+            reader.fail(f"line {header_line}, {joint.name} [{unit}]",
+                        f"{joint.type} joint {joint.name} takes "
+                        f"{' or '.join(table)}")
+    if len(rows) == 1:
+        reader.fail("waypoints", "none after the header")
+    times, values = [], []
+    for k, (number, row) in enumerate(rows[1:]):
+        field = f"line {number}, waypoints[{k}]"
+        if len(row) != len(cells):
+            reader.fail(field, f"expected {len(cells)} values, got {len(row)}")
+        times.append(_csv_number(reader, row[0], f"{field}.time_from_start"))
+        values.append([_csv_number(reader, cell, f"{field}.positions ({n})")
+                       for n, cell in zip(names, row[1:])])
+    return columns, list(units), times, values
+
+
+def _csv_number(reader, cell, field):
+    try:
+        value = float(cell)
+    except ValueError:
+        value = None
+    if value is None:
+        reader.fail(field, f"expected a number, got {shown(cell.strip())}")
+    if not math.isfinite(value):
+        reader.fail(field, f"{shown(cell.strip())} is not finite")
+    return value
+
+
+def _robot_joints(reader, names, joints, field):
+    """The robot's joint of each name, or an error naming the strangers."""
+    robot = {joint.name: joint for joint in joints}
+    unknown = [n for n in names if n not in robot]
+    if unknown:
+        reader.fail(field, f"unknown joint(s) {', '.join(unknown)}; the "
+                           f"robot's joints are {', '.join(robot)}")
+    for name in names:
+        if robot[name].type not in _UNITS_BY_JOINT_TYPE:
+            reader.fail(field, f"joint {name} is {robot[name].type}; only "
+                               f"{', '.join(_UNITS_BY_JOINT_TYPE)} joints move")
+    return [robot[n] for n in names]
+
+
+def _check_limits(reader, columns, units, scales, values):
+    for k, row in enumerate(values):
+        for joint, unit, scale, value in zip(columns, units, scales, row):
+            field = f"waypoints[{k}].positions ({joint.name})"
+            if value * scale < joint.lower - LIMIT_SLACK:
+                reader.fail(field, f"{value:.10g} {unit} is below the lower "
+                                   f"limit {joint.lower / scale:.10g} {unit}")
+            if value * scale > joint.upper + LIMIT_SLACK:
+                reader.fail(field, f"{value:.10g} {unit} is above the upper "
+                                   f"limit {joint.upper / scale:.10g} {unit}")
+
+
+file_readers.register("trajectory", read_trajectory)

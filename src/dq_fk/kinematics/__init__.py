@@ -1,0 +1,14 @@
+"""The kinematics room: robot models and what is computed from them.
+
+Holds the DH conventions (``dh_convention``, defined once), DH chains
+(``dh_chain``), URDF-shaped kinematic trees (``kinematic_tree``), the
+kernels generated per model behind their forward kinematics (``kernels/``)
+and joint-space trajectories as sampled in time (``trajectory``).
+
+Imports: ``dq_fk.algebra`` and numpy, nothing else of ours. Kinematics knows
+no file format: ``dq_fk.description`` reads the files and plugs its readers
+into ``file_readers``, so ``DHChain.from_yaml`` and
+``KinematicTree.from_file`` work without an import upwards. A new model, a
+new kind of kernel or a new quantity computed from joint values (a Jacobian,
+inverse kinematics) goes here.
+"""

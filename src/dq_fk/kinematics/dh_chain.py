@@ -1,0 +1,222 @@
+"""Denavit-Hartenberg chains in unit dual quaternions (paper eqs. 9-18).
+
+``DHChain`` reads a standard DH table, ``ModifiedDHChain`` a modified
+(Craig) one; ``dh_convention`` says what either means. A chain is immutable:
+its joints, base and tool are fixed at construction, so the kernels it
+generates on first use never go stale.
+"""
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..algebra.checks import as_array, joint_values
+from ..algebra.dual_quaternion import IDENTITY, dq_multiply
+from ..algebra.errors import InputError
+from . import file_readers
+from .dh_convention import (AXIS_VECTORS, JOINT_TYPES, MODIFIED,
+                            SCREW_ELEMENTS, STANDARD, moved, row_screws,
+                            screw)
+from .kernels.kernel_set import KernelSet
+from .kernels.program import DualQuaternionState, Program
+
+
+
+
+@dataclass(frozen=True)
+class DHJoint:
+    """One row of a DH table: metres and radians."""
+
+    name: str
+    type: str
+    theta_offset: float
+    d: float
+    a: float
+    alpha: float
+    lower: float = -math.inf
+    upper: float = math.inf
+
+    def __post_init__(self):
+        if self.type not in JOINT_TYPES:
+            raise InputError(f"joint {self.name!r}: type {self.type!r} is "
+                             f"not one of {', '.join(JOINT_TYPES)}")
+        for field in ("theta_offset", "d", "a", "alpha"):
+            if not math.isfinite(getattr(self, field)):
+                raise InputError(f"joint {self.name!r}: {field} is not finite")
+        if not self.lower <= self.upper:
+            raise InputError(f"joint {self.name!r}: lower limit "
+                             f"{self.lower} is above upper limit {self.upper}")
+
+
+class DHChain:
+    """A serial chain described by a standard DH table.
+
+    ``base`` is the pose of DH frame 0 in the robot's base frame and ``tool``
+    the pose of the tool in DH frame n (unit dual quaternions, default
+    identity). ``fk`` gives the tool in the base frame; ``fk_all`` gives DH
+    frames 1..n in the base frame. ``joints``, ``base`` and ``tool`` cannot
+    be changed after construction (make a new chain instead).
+    """
+
+    convention = STANDARD
+
+    def __init__(self, joints, base=None, tool=None, name="", source=""):
+        self._joints = tuple(joints)
+        if not self._joints:
+            raise InputError(f"{source or 'DH chain'}: no joints")
+        names = [j.name for j in self._joints]
+        duplicated = sorted({n for n in names if names.count(n) > 1})
+        if duplicated:
+            raise InputError(f"{source or 'DH chain'}: joint names repeat: "
+                             f"{', '.join(duplicated)}")
+        self._base = self._pose_argument(base, "base")
+        self._tool = self._pose_argument(tool, "tool")
+        self.name = name
+        self.source = source
+        self.named_configurations = {}
+        self._kernels = KernelSet(self._program, f"{self.convention}_dh")
+
+    @classmethod
+    def from_yaml(cls, path):
+        """The chain of a DH table file (see ``config/lirl15_dh.yaml``)."""
+        return file_readers.read("DH table", path,
+                                 expected_convention=cls.convention)
+
+    @staticmethod
+    def _pose_argument(pose, what):
+        if pose is None:
+            pose = IDENTITY.copy()
+        else:
+            pose = np.array(as_array(pose, 8, what))
+            if pose.shape != (8,) or not np.all(np.isfinite(pose)):
+                raise InputError(f"{what}: expected 8 finite numbers")
+            if abs(np.linalg.norm(pose[:4]) - 1) > 1e-9 or \
+                    abs(np.dot(pose[:4], pose[4:])) > 1e-9:
+                raise InputError(f"{what}: not a unit dual quaternion")
+        pose.flags.writeable = False
+        return pose
+
+    @property
+    def joints(self):
+        return self._joints
+
+    @property
+    def base(self):
+        return self._base
+
+    @property
+    def tool(self):
+        return self._tool
+
+    @property
+    def dof(self):
+        return len(self._joints)
+
+    @property
+    def joint_names(self):
+        return [j.name for j in self._joints]
+
+    @property
+    def lower_limits(self):
+        return np.array([j.lower for j in self._joints])
+
+    @property
+    def upper_limits(self):
+        return np.array([j.upper for j in self._joints])
+
+    # -- the paper's algorithm, factor by factor ---------------------------
+
+    def links(self, q):
+        """``dq_{i-1,i}`` of every joint (eq. 17): ``(n, 8)`` or ``(N, n, 8)``.
+
+        The pose of DH frame ``i`` in DH frame ``i-1``; no base or tool.
+        """
+        q = self.check_configuration(q)
+        factors = ([], [])
+        for index, joint in enumerate(self._joints):
+            for order, row_screw in enumerate(row_screws(self.convention, joint)):
+                factors[order].append(screw(row_screw[0],
+                                            *moved(row_screw, q[..., index])))
+        factors = [np.stack(f, axis=-2) for f in factors]
+        return dq_multiply(*factors)
+
+    # -- generated kernels -------------------------------------------------
+
+    def _program(self, output):
+        """The program of ``output``: "dq", "pose" or "frames"."""
+        program = Program([f"q{i}" for i in range(self.dof)])
+        state = DualQuaternionState(program, self._base)
+        for index, joint in enumerate(self._joints):
+            q = (1.0, f"q{index}")
+            for axis, angle, distance, moving in row_screws(self.convention, joint):
+                rotation = _half_angle_rotation(
+                    program, axis, angle, q if moving == "angle" else None)
+                if moving == "distance":
+                    distance = program.add([q, distance])
+                translation = [0.0 if u == 0.0 else program.scale(distance, u)
+                               for u in AXIS_VECTORS[axis]]
+                for element in SCREW_ELEMENTS[axis]:
+                    if element == "rotate":
+                        state.rotate(rotation)
+                    else:
+                        state.translate(translation)
+            if output == "frames":
+                for value in state.components():
+                    program.output(value)
+        if output != "frames":
+            state.transform(self._tool)
+            values = (state.components() if output == "dq" else
+                      state.position() + state.rotation())
+            for value in values:
+                program.output(value)
+        return program
+
+    def fk(self, q):
+        """Tool pose in the base frame: ``(8,)`` for ``(n,)``, ``(N, 8)`` for ``(N, n)``."""
+        return self._kernels.evaluate("dq", self.check_configuration(q))
+
+    def fk_all(self, q):
+        """DH frames 1..n in the base frame: ``(n, 8)`` or ``(N, n, 8)``."""
+        frames = self._kernels.evaluate("frames", self.check_configuration(q))
+        return frames.reshape(frames.shape[:-1] + (self.dof, 8))
+
+    def pose(self, q):
+        """Tool position ``(x, y, z)`` and quaternion ``(w, x, y, z)``.
+
+        The fast single-configuration call: ``q`` is a sequence of ``n``
+        finite numbers, the result two tuples of floats.
+        """
+        try:
+            values = [float(v) for v in q]
+        except (TypeError, ValueError):
+            self.check_configuration(q)
+            raise
+        if len(values) != self.dof or not math.isfinite(sum(values)):
+            self.check_configuration(values)
+        out = self._kernels.kernel("pose", "python")(*values)
+        return out[:3], out[3:]
+
+    # -- input checks -------------------------------------------------------
+
+    def check_configuration(self, q):
+        """``q`` as a float array ``(..., n)``, or ``InputError`` naming the joint."""
+        return joint_values(q, self.joint_names)
+
+
+class ModifiedDHChain(DHChain):
+    """A serial chain described by a modified (Craig) DH table."""
+
+    convention = MODIFIED
+
+
+def _half_angle_rotation(program, axis, angle, q=None):
+    """The rotation quaternion by ``angle`` (+ the variable ``q``) about ``axis``."""
+    if q is None:
+        c, s = math.cos(0.5 * angle), math.sin(0.5 * angle)
+    else:
+        half = program.add([program.scale(q, 0.5), 0.5 * angle])
+        half = (1.0, program.materialize(half))
+        c, s = program.function("cos", half), program.function("sin", half)
+    return [c] + [0.0 if u == 0.0 else program.scale(s, u)
+                  for u in AXIS_VECTORS[axis]]

@@ -1,0 +1,9 @@
+"""Straight-line kernels generated per model, and the backends that run them.
+
+``program`` multiplies a model's dual-quaternion factors symbolically into a
+``Program``; ``python_backend`` renders it as code on floats (one
+configuration), ``numpy_backend`` as code on arrays (a batch); ``source``
+compiles the text so tracebacks show it; ``kernel_set`` keeps a model's
+kernels. A new backend is a module here with a ``render_<name>(program,
+name)`` function, listed in ``kernel_set.BACKENDS``.
+"""

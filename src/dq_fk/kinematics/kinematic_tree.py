@@ -1,0 +1,243 @@
+"""Kinematic trees in unit dual quaternions, shaped like URDF.
+
+Each URDF joint contributes ``origin * motion(q)``: the fixed pose of the
+joint frame in the parent link (``<origin xyz rpy>``, rotation ``Rz Ry Rx``)
+times the motion along or about ``<axis>``. Fixed, revolute, continuous,
+prismatic and mimic joints are supported; floating and planar joints are
+refused (by the URDF reader, ``dq_fk.description.urdf_reader``). ``fk``
+gives every link's pose in the root link.
+
+The independent variables (``joint_names``) are the movable joints that
+mimic no other joint; a mimic joint's value is ``multiplier * q + offset``
+of the joint it mimics.
+
+Every problem is one ``InputError`` on one line that starts with the source.
+"""
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..algebra.checks import joint_values
+from ..algebra.dual_quaternion import IDENTITY
+from ..algebra.errors import InputError
+from . import file_readers
+from .kernels.kernel_set import KernelSet
+from .kernels.program import DualQuaternionState, Program
+
+FIXED = "fixed"
+MOVABLE_TYPES = ("revolute", "continuous", "prismatic")
+ROTATING_TYPES = ("revolute", "continuous")
+
+
+@dataclass(frozen=True)
+class TreeJoint:
+    name: str
+    type: str
+    parent: str
+    child: str
+    origin: np.ndarray          # (8,) pose of the joint frame in the parent, read-only
+    axis: tuple = (1.0, 0.0, 0.0)
+    lower: float = -math.inf
+    upper: float = math.inf
+    mimic: tuple = None         # (joint mimicked, multiplier, offset)
+
+
+class KinematicTree:
+    """A tree of links joined by URDF-style joints, in dual quaternions.
+
+    ``joints`` keeps the order the joints were given in (the file's), as
+    ``movable_joints`` does; ``joints_parent_first`` is the order of
+    evaluation, every joint after the one that leads to its parent link.
+    ``link_names`` starts with the root, then follows that order. A tree is
+    immutable: read a file again for another one.
+    """
+
+    def __init__(self, name, links, joints, source="URDF"):
+        self.name = name
+        self.source = source
+        self.joints = tuple(joints)
+        self.root, self.joints_parent_first = _ordered_tree(links, self.joints,
+                                                            source)
+        self.link_names = [self.root] + [j.child for j in self.joints_parent_first]
+        self._link_index = {n: i for i, n in enumerate(self.link_names)}
+        self.movable_joints = [j for j in self.joints if j.type != FIXED]
+        self.movable_joint_names = [j.name for j in self.movable_joints]
+        self.joint_names = [j.name for j in self.movable_joints if not j.mimic]
+        self.joints_by_name = {j.name: j for j in self.joints}
+        self._mimic_rows = _mimic_rows(self.movable_joints, self.joint_names,
+                                       source)
+        self._kernels = KernelSet(self._program, "tree")
+        self.urdf_warnings = []
+
+    @classmethod
+    def from_file(cls, path, check_meshes=False):
+        """The tree of a URDF file (read by ``dq_fk.description``)."""
+        return file_readers.read("URDF file", path, check_meshes=check_meshes)
+
+    @classmethod
+    def from_urdf_string(cls, xml, source="robot_description",
+                         mesh_search_from=None):
+        """The tree of a URDF document given as text or bytes."""
+        return file_readers.read("URDF text", xml, source=source,
+                                 mesh_search_from=mesh_search_from)
+
+    @property
+    def lower_limits(self):
+        return np.array([self.joints_by_name[n].lower for n in self.joint_names])
+
+    @property
+    def upper_limits(self):
+        return np.array([self.joints_by_name[n].upper for n in self.joint_names])
+
+    def link_index(self, link):
+        try:
+            return self._link_index[link]
+        except KeyError:
+            raise InputError(f"{self.source}: no link {link!r}") from None
+
+    def movable_positions(self, q):
+        """Values of every movable joint ``(..., m)`` from ``joint_names`` values."""
+        q = self.check_configuration(q)
+        weights, offsets = self._mimic_rows
+        return q @ weights.T + offsets
+
+    def fk(self, q):
+        """Every link's pose in the root: ``(links, 8)`` or ``(N, links, 8)``.
+
+        ``q`` holds the values of ``joint_names``.
+        """
+        return self._evaluate("links", self.movable_positions(q))
+
+    def joint_transforms(self, movable_positions):
+        """Pose of each movable joint's child in its parent, ``(m, 8)`` / ``(N, m, 8)``.
+
+        Takes the values of every movable joint (``movable_joint_names``),
+        mimic joints included, as ``robot_state_publisher`` does.
+        """
+        return self._evaluate("moving", np.asarray(movable_positions, float))
+
+    def fixed_transforms(self):
+        """``[(joint, dq_parent_child)]`` of every fixed joint, in file order."""
+        return [(j, j.origin.copy()) for j in self.joints if j.type == FIXED]
+
+    def check_configuration(self, q):
+        """``q`` as a float array ``(..., n)`` of ``joint_names`` values."""
+        return joint_values(q, self.joint_names)
+
+    def _evaluate(self, output, values):
+        out = self._kernels.evaluate(output, values)
+        return out.reshape(out.shape[:-1] + (out.shape[-1] // 8, 8))
+
+    def _program(self, output):
+        """The program of ``output``: "links" (every link in the root) or
+        "moving" (each movable joint's child in its parent)."""
+        program = Program([f"q{i}" for i in range(len(self.movable_joints))])
+        variable = {j.name: (1.0, f"q{i}")
+                    for i, j in enumerate(self.movable_joints)}
+        if output == "links":
+            states = {self.root: DualQuaternionState(program, IDENTITY)}
+            for joint in self.joints_parent_first:
+                state = states[joint.parent].copy()
+                _apply_joint(program, state, joint, variable)
+                states[joint.child] = state
+            for link in self.link_names:
+                for value in states[link].components():
+                    program.output(value)
+        else:
+            for joint in self.movable_joints:
+                state = DualQuaternionState(program, IDENTITY)
+                _apply_joint(program, state, joint, variable)
+                for value in state.components():
+                    program.output(value)
+        return program
+
+
+def _apply_joint(program, state, joint, variable):
+    """Right-multiply ``state`` by ``origin * motion(q)`` of ``joint``."""
+    state.transform(joint.origin)
+    if joint.type == FIXED:
+        return
+    q = variable[joint.name]
+    if joint.type in ROTATING_TYPES:
+        half = (1.0, program.materialize(program.scale(q, 0.5)))
+        s = program.function("sin", half)
+        state.rotate([program.function("cos", half)] +
+                     [program.scale(s, u) for u in joint.axis])
+    else:
+        state.translate([program.scale(q, u) for u in joint.axis])
+
+
+def _ordered_tree(links, joints, source):
+    """The root link and the joints in parent-before-child order."""
+    names = set(links)
+    if len(names) != len(links):
+        repeated = sorted({n for n in links if links.count(n) > 1})
+        raise InputError(f"{source}: link names repeat: {', '.join(repeated)}")
+    joint_names = [j.name for j in joints]
+    repeated = sorted({n for n in joint_names if joint_names.count(n) > 1})
+    if repeated:
+        raise InputError(f"{source}: joint names repeat: {', '.join(repeated)}")
+    parent_joint = {}
+    for joint in joints:
+        for role, link in (("parent", joint.parent), ("child", joint.child)):
+            if link not in names:
+                raise InputError(f"{source}: joint {joint.name!r} names "
+                                 f"{role} link {link!r}, which does not exist")
+        if joint.child in parent_joint:
+            raise InputError(f"{source}: link {joint.child!r} is the child of "
+                             f"two joints: {parent_joint[joint.child].name!r} "
+                             f"and {joint.name!r}")
+        parent_joint[joint.child] = joint
+    roots = [n for n in links if n not in parent_joint]
+    if not roots:
+        raise InputError(f"{source}: no root link: the joints form a cycle")
+    if len(roots) > 1:
+        raise InputError(f"{source}: more than one root link: "
+                         f"{', '.join(roots)} (every link but one needs a "
+                         f"parent joint)")
+    children = {}
+    for joint in joints:
+        children.setdefault(joint.parent, []).append(joint)
+    ordered, frontier = [], [roots[0]]
+    while frontier:
+        link = frontier.pop(0)
+        for joint in children.get(link, []):
+            ordered.append(joint)
+            frontier.append(joint.child)
+    if len(ordered) != len(joints):
+        stranded = sorted(set(parent_joint) - {j.child for j in ordered})
+        raise InputError(f"{source}: the joints form a cycle through links "
+                         f"{', '.join(stranded)}")
+    return roots[0], ordered
+
+
+def _mimic_rows(movable, independent, source):
+    """``(weights (m, n), offsets (m,))``: movable values from independent ones."""
+    by_name = {j.name: j for j in movable}
+    column = {name: i for i, name in enumerate(independent)}
+    weights = np.zeros((len(movable), len(independent)))
+    offsets = np.zeros(len(movable))
+    for row, joint in enumerate(movable):
+        multiplier, offset, seen, current = 1.0, 0.0, [], joint
+        while current.mimic:
+            seen.append(current.name)
+            master, m, o = current.mimic
+            if master not in by_name:
+                raise InputError(f"{source}: joint {current.name!r} mimics "
+                                 f"{master!r}, which is not a movable joint")
+            if master in seen:
+                raise InputError(f"{source}: mimic joints form a cycle: "
+                                 f"{' -> '.join(seen + [master])}")
+            # value = multiplier * current + offset, current = m * master + o
+            multiplier, offset = multiplier * m, multiplier * o + offset
+            current = by_name[master]
+        if not (math.isfinite(multiplier) and math.isfinite(offset)):
+            raise InputError(f"{source}: joint {joint.name!r}: the mimic "
+                             f"multipliers and offsets of its chain overflow")
+        weights[row, column[current.name]] = multiplier
+        offsets[row] = offset
+    return weights, offsets
+
+

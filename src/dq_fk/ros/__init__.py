@@ -1,0 +1,13 @@
+"""The ROS room: the transform publisher and the trajectory player.
+
+``transform_publisher`` is what the node publishes, without ROS (tested
+without a master); ``messages`` is the one place that builds and reads ROS
+messages; ``nodes`` holds the nodes, the only code that talks to rospy's
+public API; ``master_watchdog`` is the only module that touches rospy's
+internals (checked against rospy 1.15).
+
+Imports: every room below (algebra, kinematics, description), rospy and
+the ROS message packages; importing this package itself imports nothing,
+so the core can be used where rospy is missing. A new node goes in
+``nodes``, its script in ``scripts/`` (a few lines, like the others).
+"""
