@@ -8,6 +8,16 @@ import math
 
 import numpy as np
 
+# The LIRL15 arm's DH table, (type, theta_offset, d, a, alpha) per joint in
+# metres and radians: written out here once, independently of
+# config/lirl15_dh.yaml, for every test that needs the arm's true geometry.
+LIRL15_ROWS = [("revolute", 0.0, 0.45, 0.15, -math.pi / 2),
+               ("revolute", -math.pi / 2, 0.0, 0.61, 0.0),
+               ("revolute", 0.0, 0.0, 0.11, -math.pi / 2),
+               ("revolute", 0.0, 0.66, 0.0, math.pi / 2),
+               ("revolute", 0.0, 0.0, 0.0, -math.pi / 2),
+               ("revolute", 0.0, 0.1, 0.0, 0.0)]
+
 
 def rot_x(angle):
     c, s = math.cos(angle), math.sin(angle)

@@ -9,16 +9,10 @@ import sys
 import numpy as np
 import pytest
 
-from oracle import chain_matrices, matrix_of_pose
+from oracle import LIRL15_ROWS, chain_matrices, matrix_of_pose
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 LIRL15 = os.path.join(ROOT, "config", "lirl15_dh.yaml")
-LIRL15_ROWS = [("revolute", 0, 0.45, 0.15, -math.pi / 2),
-               ("revolute", -math.pi / 2, 0, 0.61, 0),
-               ("revolute", 0, 0, 0.11, -math.pi / 2),
-               ("revolute", 0, 0.66, 0, math.pi / 2),
-               ("revolute", 0, 0, 0, -math.pi / 2),
-               ("revolute", 0, 0.1, 0, 0)]
 
 
 def dq_fk(*args):

@@ -8,7 +8,7 @@ import sys
 import numpy as np
 import pytest
 
-from oracle import chain_matrices
+from oracle import LIRL15_ROWS, chain_matrices
 
 from dq_fk import DHJoint, JointTrajectory, load_dh_table, orientation, position
 from dq_fk.render.plot import continuous_quaternions, sample_tool_poses, unwrapped_rpy
@@ -16,12 +16,6 @@ from dq_fk.render.plot import continuous_quaternions, sample_tool_poses, unwrapp
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DH = os.path.join(ROOT, "config", "lirl15_dh.yaml")
 TRAJECTORIES = os.path.join(ROOT, "config", "trajectories")
-LIRL15_ROWS = [("revolute", 0, 0.45, 0.15, -math.pi / 2),
-               ("revolute", -math.pi / 2, 0, 0.61, 0),
-               ("revolute", 0, 0, 0.11, -math.pi / 2),
-               ("revolute", 0, 0.66, 0, math.pi / 2),
-               ("revolute", 0, 0, 0, -math.pi / 2),
-               ("revolute", 0, 0.1, 0, 0)]
 
 
 @pytest.fixture(scope="module")

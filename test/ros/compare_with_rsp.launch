@@ -5,9 +5,9 @@
   <arg name="model" doc="URDF file"/>
   <arg name="dh" default="" doc="DH table for DH mode; empty for URDF mode"/>
   <arg name="samples" default="300" doc="random joint states to compare"/>
-  <arg name="dh_rows" default="[]"
-       doc="the DH table written out, [[type, theta_offset, d, a, alpha], ...]:
-            robot_state_publisher's link_i must then be DH frame i"/>
+  <arg name="dh_oracle" default=""
+       doc="lirl15: robot_state_publisher's link_i must then be DH frame i of
+            the table written out in test/oracle.py (LIRL15_ROWS)"/>
   <arg name="ns" default="/" doc="namespace of the robot"/>
   <arg name="tf_prefix" default="" doc="tf_prefix of both publishers"/>
   <group ns="$(arg ns)">
@@ -30,7 +30,7 @@
   <test test-name="same_frames_as_rsp_$(arg case)" pkg="lirl15"
         type="compare_with_rsp.py" time-limit="120">
     <param name="samples" value="$(arg samples)"/>
-    <rosparam param="dh_rows" subst_value="true">$(arg dh_rows)</rosparam>
+    <param name="dh_oracle" value="$(arg dh_oracle)"/>
     <param name="expected_prefix" value="$(arg tf_prefix)"/>
   </test>
   </group>

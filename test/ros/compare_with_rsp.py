@@ -21,7 +21,7 @@ from tf2_msgs.msg import TFMessage
 from urdf_parser_py.urdf import URDF
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from oracle import chain_matrices, matrix_of_pose  # noqa: E402  (test/oracle.py)
+from oracle import LIRL15_ROWS, chain_matrices, matrix_of_pose  # noqa: E402  (test/oracle.py)
 
 TOLERANCE = 1e-9
 DEADLINE = 10.0     # seconds to wait for any one thing
@@ -74,7 +74,7 @@ class SameFramesAsRobotStatePublisher(unittest.TestCase):
         cls.robot = URDF.from_xml_string(rospy.get_param("robot_description"))
         cls.prefix = rospy.get_param("~expected_prefix", "")
         cls.ours, cls.theirs = Collector("/dq"), Collector("/rsp")
-        cls.dh_rows = rospy.get_param("~dh_rows", [])
+        cls.dh_rows = LIRL15_ROWS if rospy.get_param("~dh_oracle", "") == "lirl15" else []
         cls.publisher = rospy.Publisher("joint_states", JointState, queue_size=100)
         wait_for(lambda: cls.publisher.get_num_connections() >= 2,
                  "both publishers to subscribe to /joint_states")

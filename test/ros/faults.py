@@ -40,7 +40,7 @@ from tf2_msgs.msg import TFMessage
 from urdf_parser_py.urdf import URDF
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from oracle import chain_matrices, matrix_of_transform  # noqa: E402  (test/oracle.py)
+from oracle import LIRL15_ROWS, chain_matrices, matrix_of_transform  # noqa: E402  (test/oracle.py)
 
 NODE = "/dq_transform_publisher"
 PLAYER = "/trajectory_player"
@@ -112,7 +112,6 @@ class Faults(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         rospy.init_node("faults")
-        cls.dh_rows = rospy.get_param("~dh_rows")
         robot = URDF.from_xml_string(rospy.get_param("/robot_description"))
         cls.fixed = len([j for j in robot.joints if j.type == "fixed"])
         cls.buffer = tf2_ros.Buffer(cache_time=rospy.Duration(120))
@@ -139,7 +138,7 @@ class Faults(unittest.TestCase):
         for stamp in stamps:
             q = wait_for(lambda: self.graph.joint_states.get(stamp),
                          f"the JointState of a /tf stamp {what}")
-            expected = chain_matrices(self.dh_rows, [q[f"joint_{i}"] for i in range(1, 7)])[5]
+            expected = chain_matrices(LIRL15_ROWS, [q[f"joint_{i}"] for i in range(1, 7)])[5]
             got = self.buffer.lookup_transform("base_link", "link_6", rospy.Time(0, stamp),
                                                rospy.Duration(DEADLINE))
             self.assertLess(np.abs(matrix_of_transform(got.transform) - expected).max(), TOLERANCE,

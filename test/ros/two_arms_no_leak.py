@@ -32,8 +32,8 @@ from tf2_msgs.msg import TFMessage
 from urdf_parser_py.urdf import URDF
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from oracle import (chain_matrices, matrix_of_transform, rot_x, rot_y, rot_z,  # noqa: E402
-                    trans)
+from oracle import (LIRL15_ROWS, chain_matrices, matrix_of_transform,  # noqa: E402
+                    rot_x, rot_y, rot_z, trans)
 
 ARMS = ("left", "right")
 TOLERANCE = 1e-9
@@ -121,7 +121,6 @@ class TwoArmsNoLeak(unittest.TestCase):
                 self.assertTrue(all(p.startswith(f"{arm}/") for p in path[:-1]), path)
 
     def test_both_trees_resolve_from_world_at_their_base_placement(self):
-        dh_rows = rospy.get_param("~dh_rows")
         for arm in ARMS:
             tool = self.buffer.lookup_transform("world", f"{arm}/tool0", rospy.Time(0),
                                                 rospy.Duration(DEADLINE))
@@ -135,7 +134,7 @@ class TwoArmsNoLeak(unittest.TestCase):
             for message in messages:
                 q = dict(zip(message.name, message.position))
                 expected = expected_base @ chain_matrices(
-                    dh_rows, [q[f"joint_{i}"] for i in range(1, 7)])[5]
+                    LIRL15_ROWS, [q[f"joint_{i}"] for i in range(1, 7)])[5]
                 got = self.buffer.lookup_transform("world", f"{arm}/link_6",
                                                    message.header.stamp,
                                                    rospy.Duration(DEADLINE))
