@@ -19,6 +19,8 @@ from rosgraph_msgs.msg import Clock, Log
 from sensor_msgs.msg import JointState
 from tf2_msgs.msg import TFMessage
 
+from ros_test_tools import transform_records, wait_for
+
 NODE = "/dq"
 JOINTS = [f"joint_{i}" for i in range(1, 7)]
 DEADLINE = 10.0     # wall seconds to wait for anything
@@ -50,10 +52,7 @@ class BadJointStates(unittest.TestCase):
 
     @classmethod
     def on_tf(cls, message):
-        for t in message.transforms:
-            tr, r = t.transform.translation, t.transform.rotation
-            cls.seen.append((t.header.stamp.to_nsec(), t.header.frame_id, t.child_frame_id,
-                             (tr.x, tr.y, tr.z), (r.x, r.y, r.z, r.w)))
+        cls.seen.extend(transform_records(message))
 
     @classmethod
     def on_log(cls, message):
@@ -62,11 +61,7 @@ class BadJointStates(unittest.TestCase):
 
     @staticmethod
     def wait_for(condition, what):
-        deadline = time.monotonic() + DEADLINE
-        while not condition():
-            if time.monotonic() > deadline:
-                raise AssertionError(f"timed out after {DEADLINE} s waiting for {what}")
-            time.sleep(0.01)
+        wait_for(condition, what, DEADLINE, step=0.01)
 
     def send(self, names, positions, stamp):
         """Publish one JointState; return the transforms it caused."""

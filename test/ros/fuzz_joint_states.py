@@ -40,6 +40,8 @@ from tf2_msgs.msg import TFMessage
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from test_fuzz_core import INTERVAL, expected_values, streams  # noqa: E402
+from oracle import matrix_of_pose  # noqa: E402
+from ros_test_tools import transform_records, wait_for  # noqa: E402
 from urdf_oracle import MatrixURDF  # noqa: E402
 
 DEADLINE = 20.0      # wall seconds to wait for any one thing
@@ -74,16 +76,6 @@ class Robot:
         message = JointState(name=list(names), position=list(positions))
         message.header.stamp = rospy.Time.from_sec(stamp)
         self.publisher.publish(message)
-
-
-def pose_matrix(translation, rotation):
-    x, y, z, w = rotation
-    m = np.eye(4)
-    m[:3, :3] = [[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-                 [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-                 [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]]
-    m[:3, 3] = translation
-    return m
 
 
 class FuzzJointStates(unittest.TestCase):
@@ -121,18 +113,11 @@ class FuzzJointStates(unittest.TestCase):
 
     @classmethod
     def on_tf(cls, message):
-        for t in message.transforms:
-            tr, r = t.transform.translation, t.transform.rotation
-            cls.seen.append((t.header.stamp.to_nsec(), t.header.frame_id, t.child_frame_id,
-                             (tr.x, tr.y, tr.z), (r.x, r.y, r.z, r.w)))
+        cls.seen.extend(transform_records(message))
 
     @staticmethod
     def wait_for(condition, what):
-        deadline = time.monotonic() + DEADLINE
-        while not condition():
-            if time.monotonic() > deadline:
-                raise AssertionError(f"timed out after {DEADLINE} s waiting for {what}")
-            time.sleep(0.005)
+        wait_for(condition, what, DEADLINE, step=0.005)
 
     # -- one stream ---------------------------------------------------------------
 
@@ -220,7 +205,7 @@ class FuzzJointStates(unittest.TestCase):
             robot = next(r for r in self.robots.values() if child in r.by_child)
             joint = robot.by_child[child]
             self.assertEqual(parent, robot.frame(joint["parent"]))
-            matrix = pose_matrix(translation, rotation)
+            matrix = matrix_of_pose(translation, rotation)
             candidates = [m for m in self.sent.get(stamp, []) if m[0] is robot] + \
                 [m for m in self.zero_stamped if m[0] is robot]
             errors = []
