@@ -2,6 +2,7 @@
 
 import math
 import os
+import traceback
 
 import numpy as np
 import pytest
@@ -191,3 +192,16 @@ def test_results_are_unit_dual_quaternions():
     q = np.random.default_rng(3).uniform(-100, 100, (5000, 6))
     np.testing.assert_allclose(dq_fk.dq_norm(chain.fk_all(q)), np.broadcast_to([1.0, 0.0], (5000, 6, 2)),
                                atol=1e-14)
+
+
+def test_kernel_tracebacks_show_the_generated_source():
+    chain = DHChain.from_yaml(os.path.join(CONFIG, "lirl15_dh.yaml"))
+    kernel = chain._kernels.kernel("dq", "python")
+    with pytest.raises(TypeError) as error:
+        kernel(*["not a number"] * chain.dof)
+    text = "".join(traceback.format_exception(error.value))
+    failing_line = [line for line in text.splitlines() if "<dq_fk kernel" in line]
+    assert failing_line, text
+    # the line of generated code is printed under its "File ..." line
+    shown = text.splitlines()[text.splitlines().index(failing_line[-1]) + 1].strip()
+    assert shown and shown in kernel.source, text
