@@ -1,3 +1,5 @@
+"""``python -m dq_fk``: the dq-fk command."""
+
 import sys
 
 from .cli import main

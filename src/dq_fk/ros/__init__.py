@@ -8,6 +8,6 @@ internals (checked against rospy 1.15).
 
 Imports: every room below (algebra, kinematics, description), rospy and
 the ROS message packages; importing this package itself imports nothing,
-so the core can be used where rospy is missing. A new node goes in
-``nodes``, its script in ``scripts/`` (a few lines, like the others).
+so the core can be used where rospy is missing. A new node goes here, in
+``nodes``, with its script in ``scripts/`` (a few lines, like the others).
 """

@@ -4,6 +4,10 @@
 ``Program``; ``python_backend`` renders it as code on floats (one
 configuration), ``numpy_backend`` as code on arrays (a batch); ``source``
 compiles the text so tracebacks show it; ``kernel_set`` keeps a model's
-kernels. A new backend is a module here with a ``render_<name>(program,
-name)`` function, listed in ``kernel_set.BACKENDS``.
+kernels.
+
+Imports: ``dq_fk.algebra`` and numpy at most; the models of
+``dq_fk.kinematics`` use these modules, not the other way round. A new
+backend is a module here with a ``render_<name>(program, name)`` function,
+listed in ``kernel_set.BACKENDS``.
 """
