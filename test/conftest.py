@@ -1,6 +1,7 @@
 import os
 import sys
 
+import pytest
 from hypothesis import settings
 
 # Tests import the package from the source tree unless the catkin devel
@@ -13,3 +14,37 @@ if _SRC not in sys.path:
 settings.register_profile("seeded", derandomize=True, deadline=None,
                           database=None, max_examples=200)
 settings.load_profile("seeded")
+
+
+# -- skips fail in CI ------------------------------------------------------------
+#
+# A test skips when something it needs is missing (the catkin workspace,
+# PyKDL, ffmpeg). On a developer's machine that is a skip; in CI, where
+# ./run installs everything tools/apt-packages.txt lists, it means the set-up
+# is broken, and a skip would turn that into a green run. So with CI set
+# (CI=true, as .ci/run and every CI service set it) a skip is a failure
+# naming its reason: of a test, of a fixture, or of a whole module
+# (pytest.importorskip at import time). Expected failures (xfail) stay as
+# they are.
+
+def in_ci():
+    return os.environ.get("CI", "").strip().lower() not in ("", "0", "false", "no")
+
+
+def _fail_if_skipped(report):
+    if in_ci() and report.skipped and not hasattr(report, "wasxfail"):
+        reason = report.longrepr[2] if isinstance(report.longrepr, tuple) else report.longrepr
+        report.outcome = "failed"
+        report.longrepr = f"skipped in CI (CI={os.environ['CI']}), which must not skip: {reason}"
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item, call):
+    outcome = yield
+    _fail_if_skipped(outcome.get_result())
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_make_collect_report(collector):
+    outcome = yield
+    _fail_if_skipped(outcome.get_result())

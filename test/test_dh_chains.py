@@ -14,8 +14,6 @@ from dq_fk.kinematics.kernels.numpy_backend import BATCH_CHUNK
 from oracle import (chain_matrices, dh_matrix, matrix_of_dq, mdh_matrix,
                     rot_x, rot_y, rot_z, trans)
 
-PyKDL = pytest.importorskip("PyKDL")
-
 CONFIG = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "config")
 TOL = 1e-12
 SAMPLES = 1000
@@ -31,7 +29,12 @@ def random_configurations(chain, count, seed):
 
 
 def kdl_frames(chain, q):
-    """Frames 1..n from PyKDL's Frame.DH, with joint offsets in the joint."""
+    """Frames 1..n from PyKDL's Frame.DH, with joint offsets in the joint.
+
+    Only the tests that call this need PyKDL: they skip without it (and fail
+    in CI, see conftest.py); the matrix-oracle tests run regardless.
+    """
+    PyKDL = pytest.importorskip("PyKDL")
     kdl_chain = PyKDL.Chain()
     for j in chain.joints:
         kdl_chain.addSegment(PyKDL.Segment(
