@@ -12,8 +12,9 @@ is the user's code the policy is written for, made of the library's
 * under the policy, a million products stay unit within 1e-12 at their worst
   (just before each renormalisation) and land where they should;
 * without it, the same products drift past 1e-12 within 100,000: the
-  product does not renormalise silently, the policy is needed, and a ``RENORMALIZE_EVERY`` that let that many products pass
-  between renormalisations would fail the first test;
+  product does not renormalise silently, the policy is needed, and a
+  ``RENORMALIZE_EVERY`` that let that many products pass between
+  renormalisations would fail the first test;
 * ``dq_normalize`` gives a unit dual quaternion (unit real part and a dual
   part orthogonal to it) close to what it was given.
 """
