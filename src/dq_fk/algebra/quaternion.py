@@ -8,6 +8,10 @@ ROS messages themselves are filled field by field, by name, in
 
 import numpy as np
 
+# The first column of R rounds to zero below this: pitch is +-pi/2 to
+# rounding, and yaw is taken as 0 (see rpy_from_quat).
+_GIMBAL_LOCK = 8 * np.finfo(float).eps
+
 
 def hamilton(pw, px, py, pz, qw, qx, qy, qz):
     """Components of the Hamilton product ``p q``, for floats or arrays."""
@@ -128,12 +132,25 @@ def quat_from_matrix(m):
 def rpy_from_quat(q):
     """Roll, pitch, yaw (rad) of unit quaternions, ROS's fixed-axis XYZ.
 
-    ``R = Rz(yaw) Ry(pitch) Rx(roll)``, as tf's ``getRPY`` returns them.
+    ``R = Rz(yaw) Ry(pitch) Rx(roll)``, as tf's ``getRPY`` returns them:
+    pitch in [-pi/2, pi/2], roll and yaw in [-pi, pi]. Yaw comes from the
+    first column of ``R``; pitch and roll from ``Rz(-yaw) R = Ry(pitch)
+    Rx(roll)``, each as an ``atan2`` of two of its entries. No ``arcsin``,
+    which loses half the digits near pitch +-pi/2 (1e-9 rad at 1e-7 from
+    it), and roll takes up whatever yaw has, so the three angles give back
+    ``R`` to rounding even there. At pitch +-pi/2 itself (the first column
+    of ``R`` rounding to zero) only roll - yaw or roll + yaw is defined:
+    yaw is 0 and roll takes the rest.
     """
     w, x, y, z = np.moveaxis(np.asarray(q, dtype=float), -1, 0)
-    roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
-    pitch = np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0))
-    yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+    r00, r10, r20 = 1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y)
+    r01, r11 = 2 * (x * y - w * z), 1 - 2 * (x * x + z * z)
+    r02, r12 = 2 * (x * z + w * y), 2 * (y * z - w * x)
+    cos_pitch = np.hypot(r00, r10)
+    yaw = np.where(cos_pitch > _GIMBAL_LOCK, np.arctan2(r10, r00), 0.0)
+    c, s = np.cos(yaw), np.sin(yaw)
+    pitch = np.arctan2(-r20, c * r00 + s * r10)
+    roll = np.arctan2(s * r02 - c * r12, c * r11 - s * r01)
     return np.stack([roll, pitch, yaw], axis=-1)
 
 
