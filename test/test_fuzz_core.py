@@ -25,7 +25,9 @@ After every stream:
   joints and the mimic joints that follow them.
 
 A long run adds 20,000 messages 0.5 s apart (2.8 hours of stamps) with the
-joints turning without bound: every quaternion stays unit within 1e-12.
+joints turning without bound: nothing builds up, every transform stays unit
+within 2e-15 (what a fresh computation gives) and equals, to the bit, what a
+fresh publisher makes of the same message.
 """
 
 import math
@@ -53,6 +55,8 @@ UNIT = 1e-9
 ORACLE = 1e-9
 FREQUENCY = 50.0
 INTERVAL = 1.0 / FREQUENCY
+EPOCH = 1.7e9           # seconds: stamps as the ROS clock gives them
+FRESH_UNIT = 2e-15      # a transform computed afresh: a few rounding errors off unit
 
 
 def _reversed_joints(text):
@@ -311,23 +315,38 @@ def test_non_finite_stamps_are_dropped():
 
 @pytest.mark.parametrize("model", ["branchy", "lirl15 DH"])
 def test_long_runs_keep_the_dual_quaternions_unit(model):
-    """20,000 messages 0.5 s apart; the joints turn on without bound."""
+    """20,000 messages 0.5 s apart from an epoch stamp; the joints turn on without bound.
+
+    The publisher keeps state from message to message (stamps, the latest
+    positions, the mimic joints): none of it may leak into the transforms.
+    A publisher that composed its transforms incrementally, or cached one
+    and corrected it, would drift; here every transform of every message is
+    unit to a few rounding errors (a fresh computation from the joint value;
+    an incremental one would be 1e-13 off after some thousand messages, see
+    test_drift.py), and every 997th message gives, to the bit, what a fresh
+    publisher makes of it, and the oracle's transforms.
+    """
     model = MODELS[model]
     publisher = model.publisher()
     rates = np.linspace(0.37, 1.91, len(model.names))
     seen, worst, count = {}, 0.0, 0
     for k in range(20_000):
-        t = 1.0 + 0.5 * k
-        update = publisher.update(model.names, (rates * k).tolist(), t, t)
+        t = EPOCH + 0.5 * k
+        positions = (rates * k).tolist()
+        update = publisher.update(model.names, positions, t, t)
         assert len(update.transforms) == len(model.movable)
         for _, child, dq in update.transforms:
             assert seen.get(child, -1.0) < t
             seen[child] = t
-            worst = max(worst, abs(math.sqrt(sum(v * v for v in dq[:4])) - 1.0))
+            real, dual = np.array(dq[:4]), np.array(dq[4:])
+            worst = max(worst, abs(np.linalg.norm(real) - 1.0),
+                        abs(np.dot(real, dual)) / max(1.0, np.linalg.norm(dual)))
             count += 1
         if k % 997 == 0:
-            _, values = expected_values(model, model.names, (rates * k).tolist())
+            fresh = model.publisher().update(model.names, positions, t, t)
+            assert fresh.transforms == update.transforms, f"message {k}"
+            _, values = expected_values(model, model.names, positions)
             for _, child, dq in update.transforms:
                 assert_transform(model, child, dq, values[model.by_child[child]["name"]])
     assert count == 20_000 * len(model.movable)
-    assert worst <= 1e-12, worst
+    assert worst <= FRESH_UNIT, worst
