@@ -38,8 +38,11 @@ def test_json_pose_matches_the_matrix_oracle():
         rotation = matrix_of_pose((0, 0, 0), pose["quaternion_xyzw"])[:3, :3]
         np.testing.assert_allclose(rotation, m[:3, :3], atol=1e-12)
         roll, pitch, yaw = pose["rpy"]
-        np.testing.assert_allclose(math.atan2(m[2, 1], m[2, 2]), roll, atol=1e-9)
-        np.testing.assert_allclose(math.atan2(m[1, 0], m[0, 0]), yaw, atol=1e-9)
+        # the same angles modulo a turn (an angle at -180 degrees is given as +180)
+        assert abs(math.remainder(math.atan2(m[2, 1], m[2, 2]) - roll, math.tau)) <= 1e-9
+        assert abs(math.remainder(math.atan2(m[1, 0], m[0, 0]) - yaw, math.tau)) <= 1e-9
+        np.testing.assert_allclose(math.asin(-m[2, 0]), pitch, atol=1e-9)
+        assert -math.pi < roll <= math.pi + 1e-5 and -math.pi < yaw <= math.pi + 1e-5
         np.testing.assert_allclose(pose["rpy_deg"], np.degrees(pose["rpy"]))
 
 

@@ -11,7 +11,7 @@ import pytest
 from oracle import LIRL15_ROWS, chain_matrices
 
 from dq_fk import DHJoint, JointTrajectory, load_dh_table, orientation, position
-from dq_fk.render.plot import continuous_quaternions, sample_tool_poses, unwrapped_rpy
+from dq_fk.render.plot import sample_tool_poses, unwrapped_rpy
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DH = os.path.join(ROOT, "config", "lirl15_dh.yaml")
@@ -79,23 +79,11 @@ def test_joints_the_file_leaves_out_are_held_at_zero_or_the_nearest_limit(chain,
     np.testing.assert_array_equal(q[-2:], [0.3, -0.5])
 
 
-def test_continuous_quaternions_never_flip_and_keep_the_rotation():
-    rng = np.random.default_rng(7)
-    q = rng.normal(size=(200, 4))
-    q /= np.linalg.norm(q, axis=1, keepdims=True)
-    q = np.cumsum(q * 0.05, axis=0) + [1, 0, 0, 0]
-    q /= np.linalg.norm(q, axis=1, keepdims=True)
-    signs = rng.choice([-1.0, 1.0], size=(200, 1))
-    out = continuous_quaternions(q * signs)
-    assert np.all(np.einsum("ij,ij->i", out[1:], out[:-1]) >= 0)
-    np.testing.assert_allclose(np.abs(np.einsum("ij,ij->i", out, q)), 1.0, atol=1e-12)
-
-
 def test_unwrapped_rpy_is_continuous_and_blank_at_gimbal_lock():
     angles = np.linspace(0, 4 * math.pi, 200)
     # a turn about z, twice round: yaw runs on past +-180 degrees
     q = np.stack([np.cos(angles / 2), 0 * angles, 0 * angles, np.sin(angles / 2)], axis=-1)
-    rpy = unwrapped_rpy(continuous_quaternions(q))
+    rpy = unwrapped_rpy(q)
     np.testing.assert_allclose(rpy[:, 2], angles, atol=1e-9)
     # pitch exactly +90 degrees: roll and yaw undefined
     half = math.sqrt(0.5)

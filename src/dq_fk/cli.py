@@ -11,7 +11,7 @@ import numpy as np
 
 from .algebra.dual_quaternion import orientation, position
 from .algebra.errors import InputError, one_line, shown
-from .algebra.quaternion import rpy_from_quat, xyzw_from_wxyz
+from .algebra.quaternion import canonical_sign, rpy_from_quat, wrap_rpy, xyzw_from_wxyz
 from .description.dh_yaml import load_dh_table
 from .description.files import write_atomically
 from .description.model_check import compare
@@ -215,25 +215,34 @@ def _configuration(args, chain):
     return q
 
 
+# dq-fk fk prints 6 decimals (3 for degrees); angles that would print as
+# -180 degrees are given as +180, in the JSON too.
+DECIMALS = 6
+# Half the last printed place of the coarser of rad (6 decimals) and deg (3).
+ANGLE_MARGIN = math.radians(0.5e-3)
+
+
 def _pose_record(name, dq):
-    quat = orientation(dq)
-    rpy = rpy_from_quat(quat)
-    return {"frame": name, "position": position(dq).tolist(),
-            "quaternion_wxyz": quat.tolist(),
-            "quaternion_xyzw": xyzw_from_wxyz(quat).tolist(),
-            "rpy": rpy.tolist(), "rpy_deg": np.degrees(rpy).tolist()}
+    quat = canonical_sign(orientation(dq))
+    rpy = wrap_rpy(rpy_from_quat(quat), ANGLE_MARGIN)
+    # (+ 0.0: JSON gets 0.0 where the arithmetic left -0.0)
+    return {"frame": name, "position": (position(dq) + 0.0).tolist(),
+            "quaternion_wxyz": (quat + 0.0).tolist(),
+            "quaternion_xyzw": (xyzw_from_wxyz(quat) + 0.0).tolist(),
+            "rpy": (rpy + 0.0).tolist(), "rpy_deg": (np.degrees(rpy) + 0.0).tolist()}
 
 
 def _format_pose(record):
-    def row(values, digits=6):
-        return "  ".join(f"{v:+.{digits}f}" for v in values)
+    def row(values, digits=DECIMALS):
+        # rounded first, so -1e-17 prints as +0.000000, not -0.000000
+        return "  ".join(f"{round(v, digits) + 0.0:+.{digits}f}" for v in values)
     return "\n".join([
         f"{record['frame']}:",
         f"  position (m)          {row(record['position'])}",
         f"  quaternion (w,x,y,z)  {row(record['quaternion_wxyz'])}",
         f"  quaternion (x,y,z,w)  {row(record['quaternion_xyzw'])}  (ROS)",
         f"  rpy (rad)             {row(record['rpy'])}",
-        f"  rpy (deg)             {row(record['rpy_deg'], 3)}",
+        f"  rpy (deg)             {row(record['rpy_deg'], DECIMALS // 2)}",
     ])
 
 

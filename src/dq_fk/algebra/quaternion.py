@@ -11,6 +11,13 @@ import numpy as np
 # The first column of R rounds to zero below this: pitch is +-pi/2 to
 # rounding, and yaw is taken as 0 (see rpy_from_quat).
 _GIMBAL_LOCK = 8 * np.finfo(float).eps
+# One sign for every printed quaternion (the node's line, dq-fk fk and its
+# JSON, dq-fk plot): canonical_sign decides at this many decimals, the node's,
+# so that all of them show the same sign for the same pose.
+SIGN_DECIMALS = 4
+# ... and a deciding component under this many units of that last place
+# keeps the sign of the quaternion shown before.
+SIGN_BAND = 10
 
 
 def hamilton(pw, px, py, pz, qw, qx, qy, qz):
@@ -163,6 +170,64 @@ def quat_from_rpy(rpy):
     qy = quat_from_axis_angle(np.stack([zeros, ones, zeros], -1), pitch)
     qz = quat_from_axis_angle(np.stack([zeros, zeros, ones], -1), yaw)
     return quat_multiply(qz, quat_multiply(qy, qx))
+
+
+def wrap_rpy(rpy, margin):
+    """Roll and yaw (rad) in ``(-pi + margin, pi + margin]``; pitch as it is.
+
+    An angle within ``margin`` of -pi (-180 degrees) becomes the same angle
+    near +pi, so a value that would print as -180.00 prints as +180.00:
+    ``margin`` is half the last printed place, in radians.
+    """
+    rpy = np.array(rpy, dtype=float)
+    ends = rpy[..., ::2]
+    ends[ends <= -np.pi + margin] += 2.0 * np.pi
+    return rpy
+
+
+def canonical_sign(q, previous=None, decimals=SIGN_DECIMALS):
+    """``q`` or ``-q`` (one rotation): the one every printed output shows.
+
+    The first component that does not round to zero at ``decimals`` places
+    is positive. Only those digits decide: a component of 1e-7 does not, so
+    rounding noise cannot flip every printed sign. Where the deciding
+    component is small (under ``SIGN_BAND`` units of that last place) the
+    choice is ambiguous, since a small motion moves it across zero or the
+    rounding threshold; there, given ``previous`` (the quaternion shown
+    before), the sign nearer to it is kept, so the values stay continuous.
+    ``(..., 4)`` arrays, ``previous`` broadcasting with ``q``.
+    """
+    q = np.asarray(q, dtype=float)
+    shown = np.round(np.abs(q), decimals) > 0.0
+    first = np.argmax(shown, axis=-1)[..., None]
+    leading = np.take_along_axis(q, first, axis=-1)[..., 0]
+    sign = np.where(leading < 0.0, -1.0, 1.0)
+    if previous is not None:
+        ambiguous = np.abs(leading) < SIGN_BAND * 10.0 ** -decimals
+        nearer = np.where(np.sum(q * previous, axis=-1) < 0.0, -1.0, 1.0)
+        sign = np.where(ambiguous, nearer, sign)
+    return q * sign[..., None]
+
+
+class SignMemory:
+    """``canonical_sign`` along a stream: remembers the quaternion it chose last.
+
+    The node keeps one for its printed lines, so a line's sign is continuous
+    with the line before where the choice is ambiguous.
+    """
+
+    def __init__(self):
+        self.last = None
+
+    def __call__(self, q):
+        self.last = canonical_sign(q, self.last)
+        return self.last
+
+
+def canonical_signs(quaternions):
+    """``canonical_sign`` along a sequence ``(T, 4)``, each given the one before."""
+    memory = SignMemory()
+    return np.array([memory(q) for q in np.asarray(quaternions, float)])
 
 
 def xyzw_from_wxyz(q):

@@ -9,9 +9,10 @@ one PNG:
   marked;
 * its position ``x, y, z`` (m) against time;
 * its orientation against time as the quaternion ``(w, x, y, z)`` of the
-  library, with the sign of each sample chosen to continue the previous one
-  (``q`` and ``-q`` are the same rotation; the plot shows one continuous
-  branch);
+  library, with the sign (``q`` and ``-q`` are the same rotation) that the
+  transform publisher and ``dq-fk fk`` print: chosen at 4 decimals,
+  continuing the sample before where that choice is ambiguous
+  (``algebra.quaternion.canonical_sign``);
 * the same orientation as roll, pitch and yaw (deg, ROS's fixed-axis XYZ,
   ``R = Rz(yaw) Ry(pitch) Rx(roll)``), unwrapped so that a turn through 180
   degrees shows as a continuous curve instead of a jump. Where the pitch is
@@ -28,7 +29,7 @@ import numpy as np
 
 from ..algebra.dual_quaternion import orientation, position
 from ..algebra.errors import InputError
-from ..algebra.quaternion import rpy_from_quat
+from ..algebra.quaternion import canonical_signs, rpy_from_quat
 from ..description.files import atomic_output
 
 DEFAULT_SAMPLES = 500
@@ -53,16 +54,6 @@ def sample_tool_poses(chain, trajectory, samples=DEFAULT_SAMPLES):
     return times, q, chain.fk(q)
 
 
-def continuous_quaternions(quaternions):
-    """Flip signs so each ``(w, x, y, z)`` is the nearer of ``q, -q`` to the last."""
-    quaternions = np.array(quaternions, dtype=float)
-    if len(quaternions) > 1:
-        dots = np.einsum("ij,ij->i", quaternions[1:], quaternions[:-1])
-        flips = np.concatenate([[1.0], np.cumprod(np.where(dots < 0, -1.0, 1.0))])
-        quaternions *= flips[:, None]
-    return quaternions
-
-
 def unwrapped_rpy(quaternions):
     """``(T, 3)`` roll, pitch, yaw (rad), each stretch unwrapped; roll and yaw
     NaN where the pitch is within ``GIMBAL_LOCK`` of +-90 degrees."""
@@ -80,13 +71,14 @@ def plot_trajectory(chain, trajectory, output, samples=DEFAULT_SAMPLES,
     """Draw the tool path of ``trajectory`` and write it as a PNG to ``output``.
 
     Returns a dict with the sample count, the path length (m) and the
-    position range, for the command's summary line.
+    position range, for the command's summary line, and the quaternions
+    drawn (``(T, 4)``, signs as printed).
     """
     from matplotlib.figure import Figure    # Agg: no display needed
 
     times, q, dq_base_tool = sample_tool_poses(chain, trajectory, samples)
     xyz = position(dq_base_tool)
-    quat = continuous_quaternions(orientation(dq_base_tool))
+    quat = canonical_signs(orientation(dq_base_tool))
     rpy = np.degrees(unwrapped_rpy(quat))
     length = float(np.sum(np.linalg.norm(np.diff(xyz, axis=0), axis=1)))
 
@@ -132,7 +124,7 @@ def plot_trajectory(chain, trajectory, output, samples=DEFAULT_SAMPLES,
                     fontsize="small", frameon=False)
     axes.set_xlabel("time (s)")
     _save_png(figure, output)
-    return {"samples": len(times), "length": length,
+    return {"samples": len(times), "length": length, "quaternions": quat,
             "lower": xyz.min(axis=0), "upper": xyz.max(axis=0)}
 
 

@@ -18,6 +18,7 @@ from visualization_msgs.msg import Marker
 
 
 from ..algebra.errors import InputError
+from ..algebra.quaternion import SignMemory
 from ..description.dh_yaml import load_dh_table
 from ..description.resources import resolve_resource
 from ..kinematics.kinematic_tree import KinematicTree
@@ -113,6 +114,7 @@ class TransformPublisherNode:
                       f"{len(tree.movable_joints)} moving and "
                       f"{len(tree.joints) - len(tree.movable_joints)} fixed joints")
         self._printed = 0
+        self._signs = SignMemory()   # the printed quaternion's sign, line to line
         self._started = rospy.get_time()
         print_rate = float(rospy.get_param("~print_rate", 2.0))
         if print_rate > 0:
@@ -179,7 +181,7 @@ class TransformPublisherNode:
                   flush=True)
         self._printed += 1
         print(pose_line(rospy.get_time() - self._started,
-                        self.core.pose_of(self.print_frame)), flush=True)
+                        self.core.pose_of(self.print_frame), self._signs), flush=True)
 
 
 class TrajectoryPlayerNode:

@@ -33,7 +33,7 @@ import numpy as np
 
 from ..algebra.dual_quaternion import dq_equal, orientation, position
 from ..algebra.errors import InputError
-from ..algebra.quaternion import rpy_from_quat
+from ..algebra.quaternion import SignMemory, rpy_from_quat, wrap_rpy
 from ..description.dh_urdf_names import FIXED_SUFFIX, TOOL_LINK, dh_frame_index
 from ..description.model_check import compare, default_frames
 from ..kinematics.dh_convention import h_x, moved, screw, screw_components, z_screw
@@ -309,22 +309,19 @@ def pose_header(frame, root):
             f"{'roll':>7} {'pitch':>7} {'yaw':>7} (deg)   {frame} in {root}")
 
 
-def pose_line(seconds, dq):
+def pose_line(seconds, dq, signs=None):
     """One fixed-width line: position (eq. 19), quaternion (eq. 20), rpy.
 
-    ``seconds`` since the node started.
+    ``seconds`` since the node started. ``signs``: the ``SignMemory`` of the
+    lines printed before (the node keeps one), so that where the sign of the
+    quaternion is ambiguous it stays the sign of the line before.
     """
     p = position(dq)
-    r = orientation(dq)
-    # q and -q are one rotation: show the one whose first clearly non-zero
-    # component is positive, so the signs do not flicker near w = 0.
-    leading = r[np.argmax(np.abs(r) > 1e-9)]
-    r = -r if leading < 0 else r
-    rpy = np.degrees(rpy_from_quat(r))
-    # Rounded before printing, so a -1e-17 shows as 0.0000, not -0.0000,
-    # and an angle of -180.00 as +180.00.
+    # q and -q are one rotation: the printed digits choose (canonical_sign).
+    r = (SignMemory() if signs is None else signs)(orientation(dq))
+    rpy = np.degrees(wrap_rpy(rpy_from_quat(r), np.radians(0.005)))
+    # Rounded before printing, so a -1e-17 shows as 0.0000, not -0.0000.
     p, r, rpy = (np.round(v, digits) + 0.0 for v, digits in ((p, 4), (r, 4), (rpy, 2)))
-    rpy[rpy == -180.0] = 180.0
     return (f"{seconds:10.3f} | {p[0]:+8.4f} {p[1]:+8.4f} {p[2]:+8.4f}     | "
             f"{r[0]:+7.4f} {r[1]:+7.4f} {r[2]:+7.4f} {r[3]:+7.4f} | "
             f"{rpy[0]:+7.2f} {rpy[1]:+7.2f} {rpy[2]:+7.2f}")
