@@ -2,6 +2,7 @@
 
 import math
 import os
+import re
 import subprocess
 import sys
 
@@ -93,13 +94,64 @@ def test_unwrapped_rpy_is_continuous_and_blank_at_gimbal_lock():
     np.testing.assert_allclose(locked[1], 0, atol=1e-12)
 
 
+# circle.yaml: 64 linear segments between waypoints on a circle of this
+# radius (m), once round (the file's header; the waypoints are checked below).
+CIRCLE_RADIUS = 0.2
+CIRCLE_SEGMENTS = 64
+
+
+def chord_error(radius, chords):
+    """What a polygon of ``chords`` equal chords inscribed in a circle lacks
+    of its circumference: 2 pi r - 2 n r sin(pi / n)."""
+    return 2 * math.pi * radius - 2 * chords * radius * math.sin(math.pi / chords)
+
+
+def assert_circle_length(length, samples, printed=0.0):
+    """``length``, the polygon through ``samples`` evenly timed tool positions
+    of circle.yaml, is the circle's 2 pi r within the chord error.
+
+    The tool path joins the waypoints (on the circle) by curves that sag
+    inwards, so it is longer than the chords between waypoints and shorter
+    than the circle: 2 pi r less at most chord_error(r, 64). The sampled
+    polygon is inscribed in that path: shorter, by the chord error of its
+    samples-1 chords along the circle and by the corners it cuts at the 64
+    waypoints, where the path turns by up to 2 pi / 64: a chord of length s
+    across a turn of angle a is shorter than the path by at most
+    s (1 - cos(a / 2)) <= s a^2 / 8. ``printed``: the rounding of the number.
+    """
+    circumference = 2 * math.pi * CIRCLE_RADIUS
+    spacing = circumference / (samples - 1)
+    turn = 2 * math.pi / CIRCLE_SEGMENTS
+    short = (chord_error(CIRCLE_RADIUS, CIRCLE_SEGMENTS) + chord_error(CIRCLE_RADIUS, samples - 1)
+             + CIRCLE_SEGMENTS * spacing * turn ** 2 / 8)
+    assert circumference - short - printed <= length <= circumference + printed, \
+        (length, circumference, short)
+
+
+def test_the_circles_tool_path_length_is_its_circumference(chain):
+    """The path length dq-fk plot prints, unrounded, and the bound's premises."""
+    trajectory = JointTrajectory.from_file(os.path.join(TRAJECTORIES, "circle.yaml"),
+                                           chain.joints)
+    assert len(trajectory.times) == CIRCLE_SEGMENTS + 1
+    for q in trajectory.positions:       # the waypoints lie on the circle
+        x, y, _ = chain_matrices(LIRL15_ROWS, q)[-1][:3, 3]
+        assert abs(math.hypot(x - 0.85, y) - CIRCLE_RADIUS) <= 1e-5
+    for samples in (65, 200, 500, 2000):
+        _, _, dq_base_tool = sample_tool_poses(chain, trajectory, samples=samples)
+        xyz = position(dq_base_tool)
+        length = float(np.sum(np.linalg.norm(np.diff(xyz, axis=0), axis=1)))
+        assert_circle_length(length, samples)
+
+
 def test_dq_fk_plot_writes_a_png(tmp_path):
     from PIL import Image
     output = tmp_path / "plots" / "circle.png"
     result = dq_fk("plot", "--dh", DH, "--trajectory",
                    os.path.join(TRAJECTORIES, "circle.yaml"), "-o", str(output))
     assert result.returncode == 0, result.stderr
-    assert "tool path 1.256 m" in result.stdout
+    found = re.search(r": (\d+) samples over 8 s, tool path (\d+\.\d{3}) m,", result.stdout)
+    assert found, result.stdout
+    assert_circle_length(float(found[2]), samples=int(found[1]), printed=0.0005)
     with Image.open(output) as image:
         assert image.format == "PNG" and image.size == (1200, 800)
         pixels = np.asarray(image.convert("RGB"))
