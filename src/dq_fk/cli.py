@@ -27,10 +27,18 @@ GENERATOR_TOLERANCE = 1e-12
 SAFE_FILE_NAME = re.compile(r"(?!\.\.?$)[A-Za-z0-9_.-]+")
 
 EXIT_USAGE = 2
+# A negative number on the command line, exponent included: a value, not an option.
+NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$")
 
 
 class _Parser(argparse.ArgumentParser):
     """Reports a usage error in one line, exit status 2."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        # Python 3.11's argparse takes "-1e-3" for an option (its pattern of a
+        # negative number has no exponent), so "--q 0 -1e-3" failed.
+        self._negative_number_matcher = NEGATIVE_NUMBER
 
     def error(self, message):
         self.exit(EXIT_USAGE, f"{self.prog}: error: {message} "
@@ -246,15 +254,46 @@ def _format_pose(record):
     ])
 
 
+def _warn_outside_limits(args, chain, q):
+    """One line on stderr per joint value outside the table's limits, in the
+    units it was given in (as the node warns about joint states)."""
+    for joint, value in zip(chain.joints, q):
+        if joint.lower <= value <= joint.upper:
+            continue
+        scale, unit = (1.0, "m") if joint.type != REVOLUTE else \
+            ((math.degrees(1.0), "deg") if args.deg else (1.0, "rad"))
+        print(f"dq-fk: warning: joint {joint.name!r} at {value * scale:.6g} {unit} "
+              f"is outside its limits [{joint.lower * scale:.6g}, "
+              f"{joint.upper * scale:.6g}] {unit}", file=sys.stderr)
+
+
+def _check_finite(args, chain, q, poses):
+    """An ``InputError`` where a pose overflowed (a prismatic value of 1e308),
+    so no nan is printed or written into JSON."""
+    for name, dq in poses:
+        if not np.all(np.isfinite(dq)):
+            given = f"--named {args.named}" if args.named is not None else "--q"
+            # only a length overflows: sines and cosines of any angle are finite
+            lengths = [(abs(v), j.name, v) for j, v in zip(chain.joints, q)
+                       if j.type != REVOLUTE]
+            culprit = (f"prismatic joint {max(lengths)[1]!r} at "
+                       f"{max(lengths)[2]:.6g} m is too far out" if lengths
+                       else "the joint values are too large")
+            raise InputError(f"{given}: the pose of the {name} overflows (not "
+                             f"finite): {culprit}")
+
+
 def command_fk(args):
     chain = load_dh_table(args.dh)
     q = _configuration(args, chain)
-    records = []
+    _warn_outside_limits(args, chain, q)
+    poses = []
     if args.all:
-        records = [_pose_record(f"frame {i + 1} ({joint.name})", dq)
-                   for i, (joint, dq) in enumerate(zip(chain.joints,
-                                                       chain.fk_all(q)))]
-    records.append(_pose_record("tool", chain.fk(q)))
+        poses = [(f"frame {i + 1} ({joint.name})", dq)
+                 for i, (joint, dq) in enumerate(zip(chain.joints, chain.fk_all(q)))]
+    poses.append(("tool", chain.fk(q)))
+    _check_finite(args, chain, q, poses)
+    records = [_pose_record(name, dq) for name, dq in poses]
     if args.json:
         print(json.dumps({"robot": chain.name, "dh": args.dh,
                           "convention": chain.convention,
