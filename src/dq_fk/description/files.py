@@ -140,11 +140,55 @@ def read_text(path, limit, what):
         raise InputError(f"{path}: not UTF-8 text") from None
 
 
+class _DuplicateKey(yaml.constructor.ConstructorError):
+    pass
+
+
+class UniqueKeyLoader(yaml.SafeLoader):
+    """``yaml.SafeLoader`` that refuses a mapping with a key given twice.
+
+    PyYAML keeps the last value silently, so a DH row with ``d`` twice
+    would lose the first. Keys merged in with ``<<`` may still be
+    overridden by the mapping's own keys, as YAML says.
+    """
+
+    def construct_mapping(self, node, deep=False):
+        if isinstance(node, yaml.MappingNode):
+            seen = {}
+            for key_node, _ in node.value:
+                if key_node.tag == "tag:yaml.org,2002:merge":
+                    continue
+                key = self.construct_object(key_node, deep=True)
+                try:
+                    first = seen.setdefault(key, key_node)
+                except TypeError:      # unhashable: PyYAML's own error follows
+                    continue
+                if first is not key_node:
+                    raise _DuplicateKey(problem=f"key {shown(key)} given twice, "
+                                                f"{_where(first, key_node)}",
+                                        problem_mark=key_node.start_mark)
+        return super().construct_mapping(node, deep)
+
+
+def _where(first, second):
+    """"at lines 3 and 7", or "on line 3 (columns 5 and 40)"."""
+    a, b = first.start_mark, second.start_mark
+    if a.line == b.line:
+        return f"on line {a.line + 1} (columns {a.column + 1} and {b.column + 1})"
+    return f"at lines {a.line + 1} and {b.line + 1}"
+
+
 def read_yaml(path, limit, what):
-    """The parsed content of a YAML file, or ``InputError`` naming it."""
+    """The parsed content of a YAML file, or ``InputError`` naming it.
+
+    Safe loading only (no Python objects), and a key given twice in one
+    mapping is an error naming the key and both lines.
+    """
     text = read_text(path, limit, what)
     try:
-        return yaml.safe_load(text)
+        return yaml.load(text, Loader=UniqueKeyLoader)
+    except _DuplicateKey as error:
+        raise InputError(one_line(f"{path}: {error.problem}")) from None
     except yaml.reader.ReaderError as error:   # a control character
         line = text.count("\n", 0, error.position) + 1
         raise InputError(f"{path}: YAML error at line {line}: character "
