@@ -49,13 +49,12 @@ import warnings
 
 import numpy as np
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-sys.path.insert(0, os.path.join(ROOT, "src"))
-
-from dq_fk import KinematicTree  # noqa: E402
-from bench_processes import (  # noqa: E402  (bench/, beside this file)
-    DEADLINE, BenchError, Processes, cpu_seconds, free_port, machine_cpu_seconds,
-    parent_pid, rss_mib, sharpen_timers, wait_until)
+from bench_support import (  # (bench/, beside this file; puts src on sys.path)
+    DEADLINE, ROOT, BenchError, bench_processes, check, sharpen_timers, start_roscore,
+    wait_until)
+from dq_fk import KinematicTree
+from dq_fk.system.ports import free_port
+from dq_fk.system.proc import cpu_seconds, machine_cpu_seconds, rss_mib
 
 URDF = os.path.join(ROOT, "urdf", "lirl15.urdf")
 DH_FILE = os.path.join(ROOT, "config", "lirl15_dh.yaml")
@@ -173,9 +172,7 @@ def run_case(processes, probe, master_pid, label, rate, args, case_number):
     process = processes.start(f"{case_number:02d}_{label.replace(' ', '_')}_{rate}", argv)
     try:
         def alive():
-            if process.poll() is not None:
-                raise BenchError(f"{label} exited ({process.returncode}):\n"
-                                 f"{processes.log_tail(process)}")
+            check(process)
             return True
 
         wait_until(lambda: alive() and probe.publisher.get_num_connections() >= 1,
@@ -297,13 +294,13 @@ def main(argv=None):
 
     try:
         port = free_port(args.port)
-    except BenchError as error:
-        sys.exit(f"node_bench: {error}")
+    except OSError as error:
+        sys.exit(f"node_bench: port {args.port} on 127.0.0.1: {error.strerror}")
     os.environ.pop("ROS_HOSTNAME", None)
     os.environ.update(ROS_MASTER_URI=f"http://127.0.0.1:{port}", ROS_IP="127.0.0.1")
     log_dir = tempfile.mkdtemp(prefix="node_bench.")
     os.environ["ROS_LOG_DIR"] = log_dir
-    processes = Processes(dict(os.environ), log_dir)
+    processes = bench_processes(log_dir)
 
     def terminate(signum, _frame):
         raise KeyboardInterrupt(f"signal {signum}")
@@ -313,22 +310,8 @@ def main(argv=None):
 
     rospy = None
     try:
-        import rosgraph
-        roscore = processes.start("roscore", ["roscore", "-p", str(port)])
-        master = rosgraph.Master("/node_bench")
-
-        def master_up():
-            if roscore.poll() is not None:
-                raise BenchError(f"roscore exited:\n{processes.log_tail(roscore)}")
-            try:
-                master.getPid()
-                return master.hasParam("/run_id")
-            except OSError:
-                return False
-        wait_until(master_up, f"the master on port {port}", step=0.1)
+        _, master = start_roscore(processes, port, "/node_bench")
         master_pid = master.getPid()
-        if parent_pid(master_pid) != roscore.pid:   # never someone else's master
-            raise BenchError(f"the master on port {port} is not the one this run started")
 
         tree = KinematicTree.from_file(URDF)
         with open(URDF) as stream:
@@ -381,7 +364,7 @@ def main(argv=None):
     finally:
         if rospy is not None:
             rospy.signal_shutdown("node_bench done")
-        processes.stop_all()
+        processes.close()
         if log_dir:
             shutil.rmtree(log_dir, ignore_errors=True)
     return 0

@@ -56,11 +56,11 @@ import xmlrpc.client
 
 import numpy as np
 
-from bench_processes import (  # noqa: E402  (bench/, beside this file)
-    BenchError, Processes, cpu_seconds, free_port, rss_mib, sharpen_timers,
-    wait_until)
+from bench_support import (  # (bench/, beside this file; puts src on sys.path)
+    ROOT, BenchError, bench_processes, check, sharpen_timers, start_roscore, wait_until)
+from dq_fk.system.ports import free_port
+from dq_fk.system.proc import cpu_seconds, rss_mib
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 URDF = os.path.join(ROOT, "urdf", "lirl15.urdf")
 DH_FILE = os.path.join(ROOT, "config", "lirl15_dh.yaml")
 TRAJECTORY = os.path.join(ROOT, "config", "trajectories", "circle.yaml")
@@ -187,20 +187,9 @@ def plan(args):
 
 
 def soak(args, processes, log):
-    import rosgraph
     duration, intervals, interval, sample, warmup = plan(args)
     port = int(os.environ["ROS_MASTER_URI"].rsplit(":", 1)[1])
-    roscore = processes.start("roscore", ["roscore", "-p", str(port)])
-    master = rosgraph.Master("/soak")
-
-    def master_up():
-        processes.check(roscore)
-        try:
-            master.getPid()
-            return master.hasParam("/run_id")
-        except OSError:
-            return False
-    wait_until(master_up, f"the master on port {port}", step=0.1)
+    _, master = start_roscore(processes, port, "/soak")
     with open(URDF) as stream:
         master.setParam("/robot_description", stream.read())
 
@@ -213,19 +202,19 @@ def soak(args, processes, log):
         "rosrun", "lirl15", "dq_transform_publisher", "__name:=soak_node",
         f"_dh_file:={DH_FILE}", f"_publish_frequency:={args.rate * FREQUENCY_FACTOR:g}",
         "_print_rate:=0"])
-    wait_until(lambda: processes.check(node) or
+    wait_until(lambda: check(node) or
                monitor.tf_sub.get_num_connections() >= 1, "the node to advertise /tf")
     player = processes.start("player", [
         "rosrun", "lirl15", "trajectory_player", "__name:=soak_player",
         f"_trajectory:={args.trajectory}", f"_rate:={args.rate:g}", "_loop:=true",
         "_subscribers:=2"])   # the node and this monitor
-    wait_until(lambda: processes.check(player) or
+    wait_until(lambda: check(player) or
                monitor.joint_state_sub.get_num_connections() >= 1,
                "the player to advertise /joint_states")
 
     def first_tf():
-        processes.check(node)
-        processes.check(player)
+        check(node)
+        check(player)
         monitor.drain()
         return monitor.first_tf is not None
     wait_until(first_tf, "the first /tf")
@@ -277,8 +266,8 @@ def soak(args, processes, log):
             due.append((next_close + 1) * interval + args.drain)
         time.sleep(max(0.0, min(min(due) - now, 0.25)))
         now = time.monotonic() - start
-        processes.check(node)
-        processes.check(player)
+        check(node)
+        check(player)
         monitor.drain()
         if now >= next_sample and next_sample <= duration + 1e-6:
             take_sample()
@@ -415,7 +404,7 @@ def main(argv=None):
     os.environ.update(ROS_MASTER_URI=f"http://127.0.0.1:{port}", ROS_IP="127.0.0.1")
     log_dir = tempfile.mkdtemp(prefix="soak.")
     os.environ["ROS_LOG_DIR"] = log_dir
-    processes = Processes(dict(os.environ), log_dir)
+    processes = bench_processes(log_dir)
 
     def log(text):
         print(text, flush=True)
@@ -440,7 +429,7 @@ def main(argv=None):
     finally:
         if "rospy" in sys.modules:   # imported once the master is up
             sys.modules["rospy"].signal_shutdown("soak done")
-        processes.stop_all()
+        processes.close()
     shutil.rmtree(log_dir, ignore_errors=True)
     return 0
 

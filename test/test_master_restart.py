@@ -21,8 +21,6 @@ registers its topics again; the last test checks it.
 
 import os
 import shutil
-import signal
-import socket
 import subprocess
 import sys
 import threading
@@ -30,48 +28,12 @@ import time
 
 import pytest
 
+from dq_fk.system.ports import free_port
+from dq_fk.system.processes import Children
+
 DEADLINE = 30.0     # seconds to wait for any one thing
 DOWN = 2.0          # seconds the master is away
 AFTER = 4.0         # seconds watched after it is back
-
-
-def free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-class Processes:
-    """Started in their own process groups; stopped by id, in reverse order."""
-
-    def __init__(self, env):
-        self.env = env
-        self.running = []
-
-    def start(self, *argv, **kwargs):
-        process = subprocess.Popen(argv, env=self.env, stdin=subprocess.DEVNULL,
-                                   start_new_session=True, **kwargs)
-        self.running.append(process)
-        return process
-
-    def stop(self, process):
-        for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
-            if process.poll() is not None:
-                break
-            try:
-                os.killpg(process.pid, sig)
-            except ProcessLookupError:
-                break
-            try:
-                process.wait(10)
-            except subprocess.TimeoutExpired:
-                continue
-        if process in self.running:
-            self.running.remove(process)
-
-    def stop_all(self):
-        for process in reversed(list(self.running)):
-            self.stop(process)
 
 
 class Lines:
@@ -136,22 +98,19 @@ def restarted(tmp_path_factory):
     env = dict(os.environ, ROS_MASTER_URI=f"http://127.0.0.1:{port}", ROS_IP="127.0.0.1",
                ROS_LOG_DIR=str(logs), PYTHONUNBUFFERED="1")
     env.pop("ROS_HOSTNAME", None)
-    processes = Processes(env)
+    # Each in a session of its own, stopped with all it started, newest first.
+    processes = Children(logs, env=env, grace=10.0)
     seen = {}
     try:
         def roscore(name):
-            core = processes.start("roscore", "-p", str(port),
-                                   stdout=open(logs / f"{name}.log", "w"),
-                                   stderr=subprocess.STDOUT)
+            core = processes.start(name, ["roscore", "-p", str(port)])
             return core, wait_until(lambda: core.poll() is None and master_pid(env),
                                     "the master")
         core, seen["master_before"] = roscore("roscore")
-        launch = processes.start("roslaunch", "lirl15", "display.launch", "rviz:=false",
-                                 "print_rate:=0", stdout=open(logs / "roslaunch.log", "w"),
-                                 stderr=subprocess.STDOUT)
+        launch = processes.start("roslaunch", ["roslaunch", "lirl15", "display.launch",
+                                               "rviz:=false", "print_rate:=0"])
         seen["pids_before"] = wait_until(lambda: node_pids(env), "the demo's nodes")
-        hz = processes.start("rostopic", "hz", "/tf", stdout=subprocess.PIPE,
-                             stderr=subprocess.STDOUT, text=True)
+        hz = processes.start("rostopic_hz", ["rostopic", "hz", "/tf"], pipe=True)
         hz_lines = Lines(hz)
         wait_until(lambda: any("average rate" in line for line in hz_lines.since(0)),
                    "/tf at the old subscriber")
@@ -175,7 +134,7 @@ def restarted(tmp_path_factory):
         seen["robot_description"] = bool(description and description.returncode == 0)
         yield seen
     finally:
-        processes.stop_all()
+        processes.close()
 
 
 def test_roslaunch_and_the_nodes_carry_on(restarted):

@@ -1,16 +1,18 @@
-"""Child processes that are stopped with everything they started.
+"""Child processes that are stopped with everything they started: the one
+process helper of the render, the benchmarks (bench/) and the tests.
 
 ``Children`` starts programs each in a session of its own (so a Ctrl-C at
 the terminal reaches only this process, which then stops them in order),
-with their output in log files, and stops them with SIGINT, then SIGTERM,
-then SIGKILL, together with every process below them. While a ``Children``
-is open this process is a child subreaper (Linux ``PR_SET_CHILD_SUBREAPER``):
-a process that a child started and orphaned, as roslaunch's nodes are when
-roslaunch dies (each runs in a session of its own), is handed to this
-process instead of init, so ``close`` still finds and stops it. Each child
+with their output in a log file each (or a pipe the caller reads), and
+stops them with SIGINT, then SIGTERM, then SIGKILL, together with every
+process below them. While a ``Children`` is open this process is a child
+subreaper (Linux ``PR_SET_CHILD_SUBREAPER``): a process that a child started
+and orphaned, as roslaunch's nodes are when roslaunch dies (each runs in a
+session of its own), is handed to this process instead of init, so
+``close`` still finds and stops it. Each child
 also gets SIGTERM if this process dies without cleaning up
 (``PR_SET_PDEATHSIG``). Processes are told apart by pid and start time, so a
-reused pid is never signalled. Everything is read from /proc: no psutil.
+reused pid is never signalled; the process table comes from ``proc``.
 """
 
 import contextlib
@@ -20,68 +22,37 @@ import signal
 import subprocess
 import time
 
+from .proc import descendants, process_table, still_alive
+
 STOP_GRACE = 4.0                  # s between SIGINT, SIGTERM and SIGKILL
 
 _PR_SET_PDEATHSIG = 1
 _PR_SET_CHILD_SUBREAPER = 36
 
 
-def _libc():
+def _load_libc():
     try:
         return ctypes.CDLL(None, use_errno=True)
     except OSError:
         return None
 
 
+# Loaded here, in the parent: the child between fork and exec then only
+# calls prctl, and loads nothing while another thread may hold a lock.
+_LIBC = _load_libc()
+
+
 def die_with_parent():
-    """In a child before exec: SIGTERM when the parent dies."""
-    libc = _libc()
-    if libc is not None:
-        libc.prctl(_PR_SET_PDEATHSIG, signal.SIGTERM, 0, 0, 0)
+    """In a child before exec: SIGTERM when the parent dies.
+
+    (Linux sends it when the thread that started the child ends: start
+    children from a thread that lives as long as they should.)"""
+    if _LIBC is not None:
+        _LIBC.prctl(_PR_SET_PDEATHSIG, signal.SIGTERM, 0, 0, 0)
 
 
 def _set_subreaper(on):
-    libc = _libc()
-    return libc is not None and libc.prctl(_PR_SET_CHILD_SUBREAPER, int(on), 0, 0, 0) == 0
-
-
-def _process_table():
-    """``{pid: (ppid, start time, state)}`` of every process, from /proc."""
-    table = {}
-    for entry in os.listdir("/proc"):
-        if not entry.isdigit():
-            continue
-        try:
-            with open(f"/proc/{entry}/stat", "rb") as stream:
-                stat = stream.read().decode("ascii", "replace")
-        except OSError:
-            continue
-        fields = stat[stat.rfind(")") + 2:].split()
-        if len(fields) > 19:
-            table[int(entry)] = (int(fields[1]), int(fields[19]), fields[0])
-    return table
-
-
-def descendants(pid, table=None):
-    """``{pid: start time}`` of the living (not zombie) processes below ``pid``."""
-    table = _process_table() if table is None else table
-    children = {}
-    for child, (parent, _, _) in table.items():
-        children.setdefault(parent, []).append(child)
-    found, stack = {}, [pid]
-    while stack:
-        for child in children.get(stack.pop(), ()):
-            if child not in found and table[child][2] != "Z":
-                found[child] = table[child][1]
-                stack.append(child)
-    return found
-
-
-def still_alive(processes):
-    """The ``{pid: start time}`` entries that are still the same living process."""
-    table = _process_table()
-    return {pid: start for pid, start in processes.items()
-            if pid in table and table[pid][1] == start and table[pid][2] != "Z"}
+    return _LIBC is not None and _LIBC.prctl(_PR_SET_CHILD_SUBREAPER, int(on), 0, 0, 0) == 0
 
 
 def _signal_each(pids, signum):
@@ -104,27 +75,41 @@ def _signals_blocked():
 class Children:
     """Child processes, each in its own session, stopped with all they started.
 
-    While it is open this process is a child subreaper: a process that one
-    of the children started and then orphaned (roslaunch's nodes each run
-    in a session of their own) becomes a child of this one, so ``close``
-    still finds it.
+    ``env`` is the environment of every child unless ``start`` is given
+    another; ``grace`` the seconds each of SIGINT and SIGTERM is given to
+    work. While it is open this process is a child subreaper: a process that
+    one of the children started and then orphaned (roslaunch's nodes each
+    run in a session of their own) becomes a child of this one, so ``close``
+    still finds it. Also a context manager: leaving the block closes it.
     """
 
-    def __init__(self, log_dir):
-        self.log_dir = log_dir
+    def __init__(self, log_dir, env=None, grace=STOP_GRACE):
+        self.log_dir = str(log_dir)
+        self.env = env
+        self.grace = grace
         self.running = []                 # (name, Popen), oldest first
         self._before = set(descendants(os.getpid()))
         self._subreaper = _set_subreaper(True)
         self._seen = {}                   # pid -> start time of each descendant seen
 
-    def start(self, name, argv, env, pass_fds=()):
-        """Start ``argv``; its output goes to ``<log_dir>/<name>.log``.
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+        return False
+
+    def start(self, name, argv, env=None, pass_fds=(), pipe=False):
+        """Start ``argv``; its output goes to ``<log_dir>/<name>.log``, or
+        with ``pipe`` to ``process.stdout`` (text, stderr included).
         OSError if it cannot be started."""
-        log_path = os.path.join(self.log_dir, f"{name}.log")
-        with open(log_path, "ab") as log:
+        log_path = None if pipe else os.path.join(self.log_dir, f"{name}.log")
+        env = self.env if env is None else env
+        with (contextlib.nullcontext(subprocess.PIPE) if pipe
+              else open(log_path, "ab")) as output:
             process = subprocess.Popen(
-                argv, env=env, stdin=subprocess.DEVNULL, stdout=log,
-                stderr=subprocess.STDOUT, start_new_session=True,
+                argv, env=env, stdin=subprocess.DEVNULL, stdout=output,
+                stderr=subprocess.STDOUT, text=pipe, start_new_session=True,
                 pass_fds=pass_fds, preexec_fn=die_with_parent)
         process.name = name
         process.log_path = log_path
@@ -134,12 +119,13 @@ class Children:
     def remember(self):
         """Note every process below the children now (to stop them even if
         their parent dies first)."""
-        table = _process_table()
+        table = process_table()
         for _, process in self.running:
             self._seen.update(descendants(process.pid, table))
 
-    def stop(self, process, grace=STOP_GRACE):
+    def stop(self, process, grace=None):
         """SIGINT to the process and everything below it, then SIGTERM, then SIGKILL."""
+        grace = self.grace if grace is None else grace
         tree = descendants(process.pid)
         for signum in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
             targets = set(still_alive(tree))
@@ -175,7 +161,7 @@ class Children:
                 # was seen below the children.
                 me = os.getpid()
                 strays = {pid: start for pid, (parent, start, state)
-                          in _process_table().items()
+                          in process_table().items()
                           if parent == me and state != "Z" and pid not in self._before}
                 for pid in list(strays):
                     strays.update(descendants(pid))
@@ -185,7 +171,7 @@ class Children:
                     if not strays:
                         break
                     _signal_each(strays, signum)
-                    deadline = time.monotonic() + STOP_GRACE
+                    deadline = time.monotonic() + self.grace
                     while still_alive(strays) and time.monotonic() < deadline:
                         self._reap()
                         time.sleep(0.05)
@@ -199,17 +185,19 @@ class Children:
         """Collect the exit status of orphans handed to this process."""
         ours = {p.pid for _, p in self.running}
         me = os.getpid()
-        for pid, (parent, _, state) in _process_table().items():
+        for pid, (parent, _, state) in process_table().items():
             if parent == me and state == "Z" and pid not in ours and pid not in self._before:
                 with contextlib.suppress(ChildProcessError, OSError):
                     os.waitpid(pid, os.WNOHANG)
 
 
-def log_tail(path, lines=6):
+def log_tail(path, lines=6, separator=" | "):
+    """The last ``lines`` non-empty lines of a log, each with its white space
+    squeezed, joined by ``separator`` (by default: one line for a message)."""
     try:
         with open(path, "rb") as stream:
             text = stream.read()[-8000:].decode("utf-8", "replace")
     except OSError:
         return ""
     kept = [" ".join(line.split()) for line in text.splitlines() if line.strip()]
-    return " | ".join(kept[-lines:])
+    return separator.join(kept[-lines:])
