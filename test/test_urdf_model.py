@@ -99,7 +99,7 @@ def joint(name, parent, child, kind="fixed", extra=""):
      "joint 'j1' mimics 'j2', which is not a movable joint"),
     ('<link name="a"/><link name="a"/>', "link names repeat: a"),
     (LINKS + joint("j1", "a", "b", "fixed", '<origin xyz="1 2"/>') + joint("j2", "b", "c"),
-     "not a valid URDF: .*origin.*Invalid vector length"),
+     r"joint 'j1': <origin> xyz: expected 3 numbers, got '1 2'"),
 ])
 def test_bad_trees_name_the_element(body, expected):
     with pytest.raises(InputError, match=expected) as error:

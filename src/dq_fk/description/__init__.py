@@ -3,7 +3,10 @@
 Holds the file toolkit every reader shares (``files``: size caps, the field
 reader that names file and field in each error, the atomic write),
 ``package://`` resolution (``resources``), DH tables in YAML (``dh_yaml``),
-URDF reading (``urdf_reader``), trajectory files (``trajectory_files``), the
+URDF reading (``urdf_reader``: the kinematics, as urdfdom reads them; the
+XML and its numbers in ``urdf_xml``; the elements that do not affect
+kinematics, looked over for warnings, in ``urdf_other_elements``),
+trajectory files (``trajectory_files``), the
 URDF written from a DH table (``urdf_from_dh``, with its frame names in
 ``dh_urdf_names``) and the comparison of a URDF with a DH table
 (``model_check``).

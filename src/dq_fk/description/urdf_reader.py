@@ -1,33 +1,116 @@
 """URDF documents read into ``KinematicTree`` objects.
 
-urdf_parser_py parses the XML; each joint becomes a ``TreeJoint`` whose
-origin is the dual quaternion of ``<origin xyz rpy>`` (rotation
-``Rz Ry Rx``). A URDF file may be at most ``MAX_URDF_BYTES`` long, no origin
-offset beyond ``files.MAX_LENGTH`` metres. Every problem is one
-``InputError`` on one line that starts with the source; what urdf_parser_py
-would print on stderr (unknown tags and attributes) is kept in the tree's
-``urdf_warnings`` instead. ``KinematicTree.from_file`` and
-``KinematicTree.from_urdf_string`` call ``tree_from_urdf_file`` and
-``tree_from_urdf_text`` (registered with ``kinematics.file_readers``).
+The reader takes every URDF that urdfdom, the parser of
+robot_state_publisher and check_urdf, takes, and reads the XML itself
+(``urdf_xml``: text or bytes, any encoding declaration, no entities):
+
+* Kinematics are read as urdfdom reads them, with its defaults, and what it
+  refuses there is refused: the robot's name, the links' names, and each
+  joint's name, type, parent, child, ``<origin>``, ``<axis>``, ``<limit>``
+  (a revolute or prismatic joint needs one, with effort and velocity) and
+  ``<mimic>``; ``<safety_controller>``, ``<calibration>`` and
+  ``<dynamics>`` must be well-formed; numbers as urdfdom reads them.
+* Refused beyond urdfdom, each with what to do: floating and planar joints
+  (joint states cannot drive them), a mimic joint whose target is not in the
+  file, an axis of length zero, an origin beyond ``files.MAX_LENGTH`` m,
+  names with control characters, and what ``KinematicTree`` checks of the
+  tree (one root, no cycles, no repeated names).
+* Everything else does not affect kinematics and is skipped, as urdfdom
+  skips what it cannot read in it: links' visuals, collisions, inertials
+  and materials, ``<gazebo>``, ``<transmission>``, any other element. What
+  urdfdom or urdf_parser_py would report in it is kept in the tree's
+  ``urdf_warnings`` (``urdf_other_elements``).
+
+Every problem is one ``InputError`` on one line that starts with the
+source. ``KinematicTree.from_file`` and ``KinematicTree.from_urdf_string``
+call ``tree_from_urdf_file`` and ``tree_from_urdf_text`` (registered with
+``kinematics.file_readers``); ``read_urdf`` also gives the mesh files the
+URDF names (``dq-fk check``).
 """
 
 import math
 import os
+import sys
+from dataclasses import dataclass
 
 import numpy as np
 
 from ..algebra.dual_quaternion import dq_from_rotation_translation
-from ..algebra.errors import InputError, has_control, one_line
+from ..algebra.errors import InputError, has_control, one_line, shown
 from ..algebra.quaternion import quat_from_rpy
 from ..kinematics import file_readers
-from ..kinematics.kinematic_tree import (FIXED, MOVABLE_TYPES, KinematicTree,
-                                         TreeJoint)
+from ..kinematics.kinematic_tree import FIXED, KinematicTree, TreeJoint
+from . import urdf_other_elements
 from .files import MAX_LENGTH, MIB, read_limited
-from .resources import resolve_resource
+from .urdf_xml import parse_xml, urdf_number, urdf_vector
 
-# Real robots' URDFs are well under 1 MB; the cap bounds the time a read
-# takes (urdf_parser_py reads about 1 MB/s of joints).
+# Real robots' URDFs are well under 1 MB; the cap bounds the time a read takes.
 MAX_URDF_BYTES = 8 * MIB
+# A mesh check lists this many missing files, then the count.
+LISTED_MESHES = 3
+
+SUPPORTED_TYPES = (FIXED, "revolute", "continuous", "prismatic")
+# What each of the joint types urdfdom knows but joint states cannot drive
+# is told to do instead (robot_state_publisher 1.15 publishes nothing for a
+# floating joint, and a planar one fixed at its origin).
+UNSUPPORTED_TYPES = {
+    "floating": "joint states cannot move a floating joint, and "
+                "robot_state_publisher publishes no transform for it; remove "
+                "the joint and the links above it and publish {parent!r} -> "
+                "{child!r} from the node that knows that pose (localisation, a "
+                "simulator, static_transform_publisher), or make it fixed",
+    "planar": "joint states cannot move a planar joint (robot_state_publisher "
+              "publishes it fixed at its origin); model it as two prismatic "
+              "joints and a revolute joint through two extra links, or make "
+              "it fixed",
+}
+# The optional elements of a joint urdfdom checks: (attributes it needs,
+# attributes that must be numbers if given).
+_CHECKED_JOINT_ELEMENTS = {
+    "limit": (("effort", "velocity"), ("lower", "upper")),
+    "safety_controller": (("k_velocity",),
+                          ("soft_lower_limit", "soft_upper_limit", "k_position")),
+    "calibration": ((), ("rising", "falling")),
+    "mimic": (("joint",), ("multiplier", "offset")),
+    "dynamics": ((), ("damping", "friction")),
+}
+_TEXT_ATTRIBUTES = {"joint"}
+
+
+@dataclass(frozen=True)
+class URDFDocument:
+    """A URDF read: its tree (with ``urdf_warnings``) and the meshes it names."""
+    tree: KinematicTree
+    meshes: tuple = ()      # ((link, uri), ...): link by link, visuals then collisions
+    folder: str = None      # where a file came from: packages are looked for from there
+
+    def missing_meshes(self, search_from=None):
+        """``[(link, uri)]`` of the mesh files that do not exist.
+
+        ``package://`` packages are looked for on ROS's package path, else
+        from ``search_from`` (default: the file's folder) upwards.
+        """
+        if search_from is None:
+            search_from = [self.folder] if self.folder else []
+        return urdf_other_elements.missing_meshes(self.meshes, search_from)
+
+
+def read_urdf(data, source="robot_description", folder=None):
+    """The ``URDFDocument`` of a URDF given as text or bytes."""
+    root = parse_xml(data, source, MAX_URDF_BYTES)
+    try:
+        return _document(root, source, folder)
+    except InputError as error:   # names from the file may hold line breaks
+        raise InputError(one_line(str(error))) from None
+
+
+def read_urdf_file(path):
+    """``read_urdf`` of the file at ``path``; ``-`` reads standard input."""
+    if path == "-":
+        data = sys.stdin.buffer.read(MAX_URDF_BYTES + 1)
+        return read_urdf(data, source="<stdin>", folder=os.getcwd())
+    return read_urdf(read_limited(path, MAX_URDF_BYTES, "URDF"), source=str(path),
+                     folder=os.path.dirname(os.path.abspath(path)))
 
 
 def tree_from_urdf_text(xml, source="robot_description", mesh_search_from=None):
@@ -36,116 +119,187 @@ def tree_from_urdf_text(xml, source="robot_description", mesh_search_from=None):
     With ``mesh_search_from`` (folders to look for ``package://``
     packages from), a mesh file that does not exist is an error too.
     """
-    from urdf_parser_py import xml_reflection
-    from urdf_parser_py.urdf import URDF
-    # urdf_parser_py writes what it skips to stderr, through a module
-    # global that its package re-exports: keep those lines instead.
-    notes, report = [], (xml_reflection.on_error,
-                         xml_reflection.core.on_error)
-    xml_reflection.on_error = xml_reflection.core.on_error = notes.append
-    try:
-        robot = URDF.from_xml_string(xml)
-    except Exception as error:  # lxml and urdf_parser_py raise many kinds
-        text = one_line(" ".join(str(error).split()))
-        raise InputError(f"{source}: not a valid URDF: {text}") from None
-    finally:
-        xml_reflection.on_error, xml_reflection.core.on_error = report
-    try:
-        if mesh_search_from is not None:
-            missing = missing_meshes(robot, mesh_search_from)
-            if missing:
-                listed = "; ".join(f"link {link!r}: {uri}"
-                                   for link, uri in missing)
-                raise InputError(f"{source}: mesh files do not exist: "
-                                 f"{listed}")
-        tree = tree_from_urdf_robot(robot, source)
-    except InputError as error:   # names from the file may hold line breaks
-        raise InputError(one_line(str(error))) from None
-    tree.urdf_warnings = notes
-    return tree
+    document = read_urdf(xml, source)
+    if mesh_search_from is not None:
+        _require_meshes(document, source, mesh_search_from)
+    return document.tree
 
 
 def tree_from_urdf_file(path, check_meshes=False):
-    xml = read_limited(path, MAX_URDF_BYTES, "URDF")
-    search = [os.path.dirname(os.path.abspath(path))] if check_meshes else None
-    return tree_from_urdf_text(xml, source=str(path), mesh_search_from=search)
+    document = read_urdf_file(path)
+    if check_meshes:
+        _require_meshes(document, str(path))
+    return document.tree
 
 
-def tree_from_urdf_robot(robot, source):
-    """The tree of a parsed ``urdf_parser_py.urdf.URDF``."""
-    names = [("robot", robot.name)] + \
-        [("link", link.name) for link in robot.links] + \
-        [("joint", joint.name) for joint in robot.joints]
-    for kind, name in names:
-        if not isinstance(name, str) or not name or has_control(name):
-            raise InputError(f"{source}: {kind} name {name!r}: expected a "
-                             f"name without control characters or line "
-                             f"breaks")
-    joints = [_tree_joint(j, source) for j in robot.joints]
-    return KinematicTree(robot.name, [link.name for link in robot.links],
-                         joints, source)
+def _require_meshes(document, source, search_from=None):
+    missing = document.missing_meshes(search_from)
+    if missing:
+        raise InputError(one_line(f"{source}: {describe_missing_meshes(missing)}"))
 
 
-def _tree_joint(joint, source):
-    where = f"{source}: joint {joint.name!r}"
-    if joint.type not in MOVABLE_TYPES + (FIXED,):
-        raise InputError(f"{where}: type {joint.type!r} is not supported "
-                         f"(supported: fixed, {', '.join(MOVABLE_TYPES)})")
-    origin = joint.origin
-    xyz = list(origin.xyz) if origin is not None and origin.xyz else [0.0] * 3
-    rpy = list(origin.rpy) if origin is not None and origin.rpy else [0.0] * 3
-    if len(xyz) != 3 or len(rpy) != 3:
-        raise InputError(f"{where}: origin needs 3 numbers in xyz and in rpy")
-    values = np.array(xyz + rpy, dtype=float)
-    if not np.all(np.isfinite(values)):
-        raise InputError(f"{where}: origin is not finite")
-    if np.max(np.abs(values[:3])) > MAX_LENGTH:
-        raise InputError(f"{where}: origin xyz is beyond {MAX_LENGTH:g} m")
-    pose = dq_from_rotation_translation(quat_from_rpy(values[3:]), values[:3])
-    pose.flags.writeable = False
-    axis = (1.0, 0.0, 0.0)
+def describe_missing_meshes(missing):
+    """One short line naming the first few of ``[(link, uri)]`` and the count."""
+    listed = "; ".join(f"link {link!r}: {uri}" for link, uri in missing[:LISTED_MESHES])
+    more = len(missing) - LISTED_MESHES
+    tail = f"; and {more} more ({len(missing)} in all)" if more > 0 else ""
+    return f"mesh files do not exist: {listed}{tail}"
+
+
+def report(document, require_meshes=False):
+    """``(summary, warnings)`` of a URDF for ``dq-fk check``: one line on its
+    tree, and one line per warning, missing mesh files among them (an
+    ``InputError`` instead with ``require_meshes``)."""
+    tree, missing = document.tree, document.missing_meshes()
+    if missing and require_meshes:
+        raise InputError(one_line(f"{tree.source}: {describe_missing_meshes(missing)}"))
+    warnings = [f"warning: {note}" for note in tree.urdf_warnings]
+    if missing:
+        warnings.append(one_line(f"warning: {tree.source}: "
+                                 f"{describe_missing_meshes(missing)} "
+                                 f"(--require-meshes makes this an error)"))
+    mimic = [j for j in tree.movable_joints if j.mimic]
+    summary = (f"{tree.source}: robot {tree.name!r}, root {tree.root!r}: "
+               f"{len(tree.link_names)} links, {len(tree.joints)} joints "
+               f"({len(tree.joint_names)} independent, {len(mimic)} mimic, "
+               f"{len(tree.joints) - len(tree.movable_joints)} fixed)")
+    return one_line(summary), warnings
+
+
+def _document(root, source, folder):
+    if root.tag != "robot":
+        raise InputError(f"{source}: not a URDF: the root element is "
+                         f"<{shown(root.tag)[1:-1]}>, not <robot>")
+    name = root.get("name")
+    if name is None:
+        raise InputError(f"{source}: <robot> has no name")
+    _check_name(name, "robot", source, allow_empty=True)
+    urdf_other_elements.check_unique_materials(root, source)
+    links = []
+    for element in root.findall("link"):
+        link = element.get("name")
+        if link is None:
+            raise InputError(f"{source}: a <link> has no name")
+        _check_name(link, "link", source)
+        links.append(link)
+    if not links:
+        raise InputError(f"{source}: no <link> (a URDF needs at least one)")
+    joints = [_joint(element, source) for element in root.findall("joint")]
+    names = {joint.name for joint in joints}
+    for joint in joints:
+        if joint.mimic and joint.mimic[0] not in names:
+            raise InputError(f"{source}: joint {joint.name!r} mimics "
+                             f"{joint.mimic[0]!r}, which is not a joint of this "
+                             f"URDF")
+    tree = KinematicTree(name, links, joints, source)
+    tree.urdf_warnings = urdf_other_elements.warnings(root, source)
+    return URDFDocument(tree, tuple(urdf_other_elements.meshes(root)), folder)
+
+
+def _check_name(name, kind, source, allow_empty=False):
+    if (not name and not allow_empty) or has_control(name):
+        raise InputError(f"{source}: {kind} name {name!r}: expected a name "
+                         f"without control characters or line breaks")
+
+
+def _joint(element, source):
+    name = element.get("name")
+    if name is None:
+        raise InputError(f"{source}: a <joint> has no name")
+    _check_name(name, "joint", source)
+    where = f"{source}: joint {name!r}"
+    pose = _origin(element.find("origin"), where)
+    parent, child = (_link_of(element, role, where) for role in ("parent", "child"))
+    kind = element.get("type")
+    if kind is None:
+        raise InputError(f"{where}: no type")
+    if kind in UNSUPPORTED_TYPES:
+        advice = UNSUPPORTED_TYPES[kind].format(parent=parent, child=child)
+        raise InputError(f"{where}: type {kind!r} is not supported: {advice}")
+    if kind not in SUPPORTED_TYPES:
+        raise InputError(f"{where}: type {shown(kind)} is not a URDF joint "
+                         f"type (fixed, revolute, continuous, prismatic; "
+                         f"floating and planar are not supported)")
+    values = {tag: _checked_element(element.find(tag), where)
+              for tag in _CHECKED_JOINT_ELEMENTS}
+    if kind == FIXED:
+        return TreeJoint(name, kind, parent, child, pose)
+    axis = _axis(element.find("axis"), where)
     lower, upper = -math.inf, math.inf
-    if joint.type != FIXED:
-        if joint.axis is not None:
-            axis = np.asarray(joint.axis, dtype=float)
-            if axis.shape != (3,):
-                raise InputError(f"{where}: axis needs 3 numbers")
-            norm = np.linalg.norm(axis)
-            if not math.isfinite(norm) or norm == 0.0:
-                raise InputError(f"{where}: axis {list(axis)} has no direction")
-            axis = tuple((axis / norm).tolist())
-        if joint.type != "continuous":
-            if joint.limit is None:
-                raise InputError(f"{where}: {joint.type} joint has no <limit>")
-            lower, upper = float(joint.limit.lower or 0.0), float(joint.limit.upper or 0.0)
-            if math.isnan(lower) or math.isnan(upper):
-                raise InputError(f"{where}: a limit is not a number")
-    mimic = None
-    if joint.mimic is not None:
-        # (an explicit multiplier="0" is zero, not the default 1)
-        multiplier, offset = joint.mimic.multiplier, joint.mimic.offset
-        mimic = (joint.mimic.joint,
-                 1.0 if multiplier is None else float(multiplier),
-                 0.0 if offset is None else float(offset))
-        if not (math.isfinite(mimic[1]) and math.isfinite(mimic[2])):
-            raise InputError(f"{where}: mimic multiplier and offset must be "
-                             f"finite")
-    return TreeJoint(joint.name, joint.type, joint.parent, joint.child, pose,
-                     axis, lower, upper, mimic)
+    limit = values["limit"]
+    if kind in ("revolute", "prismatic"):
+        if limit is None:
+            raise InputError(f"{where}: {kind} joint has no <limit>")
+        lower, upper = limit.get("lower", 0.0), limit.get("upper", 0.0)
+    mimic = values["mimic"]
+    if mimic is not None:
+        mimic = (mimic["joint"], mimic.get("multiplier", 1.0), mimic.get("offset", 0.0))
+    return TreeJoint(name, kind, parent, child, pose, axis, lower, upper, mimic)
 
 
-def missing_meshes(robot, search_from=()):
-    """``[(link, uri)]`` of mesh files a parsed URDF names that do not exist."""
-    missing = []
-    for link in robot.links:
-        for element in list(link.visuals) + list(link.collisions):
-            filename = getattr(element.geometry, "filename", None)
-            if filename is None:
-                continue
-            path = resolve_resource(filename, search_from)
-            if path is None or not os.path.isfile(path):
-                missing.append((link.name, filename))
-    return missing
+def _link_of(element, role, where):
+    link = element.find(role)
+    name = None if link is None else link.get("link")
+    if name is None:
+        raise InputError(f"{where}: no {role} link (<{role} link=\"...\"/>)")
+    return name
+
+
+def _origin(origin, where):
+    """The dual quaternion of ``<origin xyz rpy>`` (zero where not given)."""
+    values = []
+    for key in ("xyz", "rpy"):
+        text = None if origin is None else origin.get(key)
+        vector = [0.0] * 3 if text is None else urdf_vector(text, 3)
+        if vector is None:
+            raise InputError(f"{where}: <origin> {key}: expected 3 numbers, "
+                             f"got {shown(text)}")
+        values.append(np.array(vector))
+    xyz, rpy = values
+    if np.max(np.abs(xyz)) > MAX_LENGTH:
+        raise InputError(f"{where}: origin xyz is beyond {MAX_LENGTH:g} m")
+    pose = dq_from_rotation_translation(quat_from_rpy(rpy), xyz)
+    pose.flags.writeable = False
+    return pose
+
+
+def _axis(axis, where):
+    """The unit axis of a movable joint (urdfdom's default: x)."""
+    text = None if axis is None else axis.get("xyz")
+    if text is None:
+        return (1.0, 0.0, 0.0)
+    vector = urdf_vector(text, 3)
+    if vector is None:
+        raise InputError(f"{where}: <axis> xyz: expected 3 numbers, got {shown(text)}")
+    norm = math.sqrt(sum(v * v for v in vector))
+    if not math.isfinite(norm) or norm == 0.0:
+        raise InputError(f"{where}: axis {vector} has no direction")
+    return tuple(v / norm for v in vector)
+
+
+def _checked_element(element, where):
+    """The attributes of one of ``_CHECKED_JOINT_ELEMENTS``, checked as
+    urdfdom checks them: ``{name: value}``, or None without the element."""
+    if element is None:
+        return None
+    required, optional = _CHECKED_JOINT_ELEMENTS[element.tag]
+    read = {}
+    for key in required + optional:
+        text = element.get(key)
+        if text is None:
+            if key in required:
+                raise InputError(f"{where}: <{element.tag}> has no {key}")
+            continue
+        if key in _TEXT_ATTRIBUTES:
+            read[key] = text
+            continue
+        read[key] = urdf_number(text)
+        if read[key] is None:
+            raise InputError(f"{where}: <{element.tag}> {key}: not a number: "
+                             f"{shown(text)}")
+    if element.tag == "dynamics" and not read:
+        raise InputError(f"{where}: <dynamics> has neither damping nor friction")
+    return read
 
 
 file_readers.register("URDF text", tree_from_urdf_text)
