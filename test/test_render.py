@@ -1,7 +1,7 @@
 """RViz draws what the dual-quaternion FK computes: screenshots checked pixel by pixel.
 
 One RViz, full screen on a virtual display of its own (Xvfb, software
-OpenGL), started through launch/render.launch by ``dq_fk.rviz_render.Scene``
+OpenGL), started through launch/render.launch by ``dq_fk.render.scene.Scene``
 with a ROS master of its own; joint_state_publisher holds one known
 configuration after another. At each:
 
@@ -232,23 +232,25 @@ def scene(tmp_path_factory):
     if shutil.which("rospack") is None or subprocess.run(
             ["rospack", "find", "lirl15"], capture_output=True, timeout=60).returncode:
         pytest.skip("needs the catkin workspace: run through ./run test")
-    from dq_fk.render import rviz_render
-    missing = rviz_render.missing_programs()
-    assert not missing, rviz_render.missing_message(missing)
-    base = rviz_render.load_rviz_config(RVIZ_CONFIG)
-    view = rviz_render.OrbitView(distance=CAMERA["distance"], yaw=CAMERA["yaw"],
-                                 pitch=CAMERA["pitch"], focal=CAMERA["focal"],
-                                 fov=CAMERA["fov"])
-    config = rviz_render.configure(base, view, SIZE, {"TF": False, "Grid": True},
-                                   trail=False)
-    grid_only = rviz_render.configure(base, view, SIZE, {
+    from dq_fk.render.camera import OrbitView
+    from dq_fk.render.dependencies import missing_message, missing_programs
+    from dq_fk.render.errors import RenderError
+    from dq_fk.render.rviz_config import configure, load_rviz_config
+    from dq_fk.render.scene import Scene
+    missing = missing_programs()
+    assert not missing, missing_message(missing)
+    base = load_rviz_config(RVIZ_CONFIG)
+    view = OrbitView(distance=CAMERA["distance"], yaw=CAMERA["yaw"],
+                     pitch=CAMERA["pitch"], focal=CAMERA["focal"], fov=CAMERA["fov"])
+    config = configure(base, view, SIZE, {"TF": False, "Grid": True}, trail=False)
+    grid_only = configure(base, view, SIZE, {
         "TF": False, "Grid": True, "RobotModel": False, "EndEffectorMarker": False},
         trail=False)
     work = str(tmp_path_factory.mktemp("rviz"))
-    with rviz_render.Scene(config, SIZE, anti_aliasing=False, work_dir=work) as running:
+    with Scene(config, SIZE, anti_aliasing=False, work_dir=work) as running:
         try:
             running.start(timeout=STARTUP_DEADLINE)
-        except rviz_render.RenderError as error:
+        except RenderError as error:
             pytest.fail(f"RViz did not start: {error} (logs: {running.log_dir})")
         running.shown = None
         running.arm_config, running.grid_config = config, grid_only
@@ -265,7 +267,7 @@ def keep(image, name):
 def show(scene, name, q):
     """Hold ``q`` and return the first steady screenshot that shows the
     marker and differs from the previous configuration's."""
-    from dq_fk.render import rviz_render
+    from dq_fk.render.errors import RenderError
     previous = None
     if scene.shown is None or list(q) != scene.shown[0]:
         scene.hold(JOINTS, q)
@@ -277,7 +279,7 @@ def show(scene, name, q):
                            np.any(np.asarray(image) != np.asarray(previous)))
     try:
         image = scene.wait_for(drawn, CONFIGURATION_DEADLINE, f"configuration {name}")
-    except rviz_render.RenderError as error:
+    except RenderError as error:
         last = scene.grab()
         keep(last, f"configuration_{name}_timeout")
         pytest.fail(f"configuration {name}: {error}; RViz drew nothing like it "
@@ -300,14 +302,14 @@ def test_the_camera_model_puts_the_grid_where_rviz_draws_it(scene):
     Each point where a grid line meets the border, if on screen, has a line
     pixel within GRID_TOLERANCE px of its projection, and a point 0.2 m
     further out has none within 3 px."""
-    from dq_fk.render import rviz_render
+    from dq_fk.render.errors import RenderError
     scene.load_config(scene.grid_config)
     try:
         image = scene.wait_for(
             lambda image: grid_pixels(np.asarray(image)).sum() > 2000 and not colour_mask(
                 np.asarray(image), LINK_COLOURS["link_1"]).any(),
             CONFIGURATION_DEADLINE, "the grid alone")
-    except rviz_render.RenderError as error:
+    except RenderError as error:
         pytest.fail(f"RViz did not draw the grid alone: {error}")
     finally:
         scene.load_config(scene.arm_config)

@@ -1,5 +1,5 @@
-"""dq_fk.rviz_render without RViz (configs, the camera's options, GIFs) and
-dq_fk.processes (clean-up)."""
+"""dq_fk.render without RViz (configs, the camera's options, GIFs, the tool
+path) and dq_fk.system.processes (clean-up)."""
 
 import os
 import shutil
@@ -10,46 +10,47 @@ import time
 import numpy as np
 import pytest
 
-from dq_fk.render import rviz_render
-from dq_fk.system import processes
 from dq_fk import InputError
+from dq_fk.render import camera, command, dependencies, rviz_config, screenshots, video
+from dq_fk.system import processes
+from dq_fk.system.proc import descendants
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 RENDER_RVIZ = os.path.join(ROOT, "rviz", "render.rviz")
 
 
 def test_render_rviz_is_an_orbit_view_with_every_display_the_options_switch():
-    config = rviz_render.load_rviz_config(RENDER_RVIZ)
-    view = rviz_render.OrbitView.from_config(config)
+    config = rviz_config.load_rviz_config(RENDER_RVIZ)
+    view = camera.OrbitView.from_config(config)
     assert view.distance > 0 and len(view.focal) == 3
     names = {d["Name"]: d["Class"] for d in config["Visualization Manager"]["Displays"]}
-    assert names[rviz_render.ROBOT_DISPLAY] == "rviz/RobotModel"
-    assert names[rviz_render.TF_DISPLAY] == "rviz/TF"
-    assert names[rviz_render.MARKER_DISPLAY] == "rviz/Marker"
+    assert names[rviz_config.ROBOT_DISPLAY] == "rviz/RobotModel"
+    assert names[rviz_config.TF_DISPLAY] == "rviz/TF"
+    assert names[rviz_config.MARKER_DISPLAY] == "rviz/Marker"
     marker = next(d for d in config["Visualization Manager"]["Displays"]
-                  if d["Name"] == rviz_render.MARKER_DISPLAY)
+                  if d["Name"] == rviz_config.MARKER_DISPLAY)
     assert marker["Marker Topic"] == "/dq_transform_publisher/end_effector_marker"
     assert config["Visualization Manager"]["Global Options"]["Fixed Frame"] == "base_link"
-    assert rviz_render.window_size(config) == (640, 480)
+    assert rviz_config.window_size(config) == (640, 480)
 
 
 def test_configure_sets_camera_size_displays_and_trail(tmp_path):
-    base = rviz_render.load_rviz_config(RENDER_RVIZ)
-    view = rviz_render.OrbitView(distance=1.5, yaw=-0.2, pitch=0.3, focal=(1, 2, 3),
+    base = rviz_config.load_rviz_config(RENDER_RVIZ)
+    view = camera.OrbitView(distance=1.5, yaw=-0.2, pitch=0.3, focal=(1, 2, 3),
                                  fov=0.9)
-    config = rviz_render.configure(base, view, (320, 200), {"TF": False}, trail=True)
+    config = rviz_config.configure(base, view, (320, 200), {"TF": False}, trail=True)
     path = tmp_path / "x.rviz"
-    rviz_render.write_rviz_config(config, path)
-    again = rviz_render.load_rviz_config(path)
-    assert rviz_render.OrbitView.from_config(again) == view
-    assert rviz_render.window_size(again) == (320, 200)
+    rviz_config.write_rviz_config(config, path)
+    again = rviz_config.load_rviz_config(path)
+    assert camera.OrbitView.from_config(again) == view
+    assert rviz_config.window_size(again) == (320, 200)
     displays = {d["Name"]: d for d in again["Visualization Manager"]["Displays"]}
     assert displays["TF"]["Enabled"] is False
     assert displays["RobotModel"]["Links"]["tool0"]["Show Trail"] is True
-    off = rviz_render.configure(base, view, (320, 200), trail=False)
+    off = rviz_config.configure(base, view, (320, 200), trail=False)
     assert off["Visualization Manager"]["Displays"][1]["Links"]["tool0"]["Show Trail"] is False
     # the base config is left as it was
-    assert rviz_render.OrbitView.from_config(base) != view
+    assert camera.OrbitView.from_config(base) != view
 
 
 @pytest.mark.parametrize("change, message", [
@@ -57,7 +58,7 @@ def test_configure_sets_camera_size_displays_and_trail(tmp_path):
     ({"pitch": 1.6}, "--pitch"), ({"yaw": float("nan")}, "--yaw"),
 ])
 def test_bad_camera_values_are_refused(change, message):
-    view = rviz_render.replace_view(rviz_render.OrbitView(), **change)
+    view = camera.replace_view(camera.OrbitView(), **change)
     with pytest.raises(InputError, match=message):
         view.check()
 
@@ -66,21 +67,21 @@ def test_a_file_that_is_not_an_orbit_config_is_refused(tmp_path):
     path = tmp_path / "bad.rviz"
     path.write_text("Visualization Manager:\n  Views:\n    Current:\n      Class: rviz/XYOrbit\n")
     with pytest.raises(InputError, match="rviz/Orbit"):
-        rviz_render.load_rviz_config(path)
+        rviz_config.load_rviz_config(path)
     path.write_text("just: [text")
     with pytest.raises(InputError, match="not an RViz config"):
-        rviz_render.load_rviz_config(path)
+        rviz_config.load_rviz_config(path)
 
 
 def test_missing_message_names_programs_and_packages():
-    text = rviz_render.missing_message([("Xvfb", "xvfb"), ("rviz", "rviz")])
+    text = dependencies.missing_message([("Xvfb", "xvfb"), ("rviz", "rviz")])
     assert text == ("cannot render, not installed: Xvfb (Debian package xvfb), rviz "
                     "(Debian package rviz); install with: apt-get install rviz xvfb "
                     "(./run setup installs them)")
 
 
 def test_missing_programs_on_an_empty_path_lists_them_all():
-    missing = rviz_render.missing_programs(environ={"PATH": "/nonexistent"}, video="mp4")
+    missing = dependencies.missing_programs(environ={"PATH": "/nonexistent"}, video="mp4")
     names = [name for name, _ in missing]
     for program in ("Xvfb", "rviz", "roslaunch", "rosmaster", "rosrun"):
         assert program in names
@@ -101,15 +102,15 @@ def test_trim_still_keeps_a_few_still_frames_at_each_end():
     still = frames(1) * 10
     moving = frames(6)
     sequence = still + moving + [moving[-1]] * 10
-    trimmed = rviz_render.trim_still(sequence, keep=2)
+    trimmed = screenshots.trim_still(sequence, keep=2)
     assert len(trimmed) == 2 + 6 + 2
-    assert rviz_render.trim_still(still, keep=2) == still   # nothing moves: all kept
+    assert screenshots.trim_still(still, keep=2) == still   # nothing moves: all kept
 
 
 def test_write_gif_loops_with_the_frame_rate(tmp_path):
     from PIL import Image, ImageSequence
     path = tmp_path / "x.gif"
-    rviz_render.write_gif(frames(8), str(path), fps=5)
+    video.write_gif(frames(8), str(path), fps=5)
     with Image.open(path) as gif:
         assert gif.n_frames == 8 and gif.info["loop"] == 0
         first = np.asarray(gif.convert("RGB"))
@@ -151,7 +152,7 @@ def test_children_are_stopped_with_everything_they_started(tmp_path):
         children.close()
     assert not _alive(escaped)
     assert time.monotonic() - started < 3 * processes.STOP_GRACE + 5
-    assert not processes.descendants(os.getpid())
+    assert not descendants(os.getpid())
 
 
 def test_stop_escalates_to_sigkill_for_a_child_that_ignores_sigint_and_sigterm(tmp_path):
@@ -171,7 +172,7 @@ def test_stop_escalates_to_sigkill_for_a_child_that_ignores_sigint_and_sigterm(t
                     reason="ffmpeg is not installed (only --video mp4 needs it)")
 def test_write_mp4_makes_an_h264_video(tmp_path):
     path = tmp_path / "x.mp4"
-    rviz_render.write_mp4(frames(12, size=(64, 48)), str(path), fps=6)
+    video.write_mp4(frames(12, size=(64, 48)), str(path), fps=6)
     probe = subprocess.run(["ffprobe", "-v", "error", "-select_streams", "v:0",
                             "-count_frames", "-show_entries",
                             "stream=codec_name,width,height,nb_read_frames,avg_frame_rate",
@@ -191,8 +192,34 @@ def test_tool_path_follows_the_circle_from_its_first_waypoint():
     joints = [tree.joints_by_name[n] for n in tree.joint_names]
     trajectory = JointTrajectory.from_file(
         os.path.join(ROOT, "config", "trajectories", "circle.yaml"), joints)
-    q, xyz = rviz_render.tool_path(tree, trajectory, np.linspace(0, trajectory.duration, 200))
+    q, xyz = command.tool_path(tree, trajectory, np.linspace(0, trajectory.duration, 200))
     assert q.shape == (200, 6) and xyz.shape == (200, 3)
     np.testing.assert_allclose(q[0], trajectory.positions[0], atol=1e-12)
     np.testing.assert_allclose(np.hypot(xyz[:, 0] - 0.85, xyz[:, 1]), 0.2, atol=1e-3)
     np.testing.assert_allclose(xyz[:, 2], 0.35, atol=1e-3)
+
+
+def test_the_rviz_service_type_has_genmsgs_checksum():
+    """The SendFilePath type declared for rospy (Debian ships none) carries
+    the checksum genmsg computes from the service's definition, and its
+    request serializes as std_msgs/String does (uint32 length, bytes)."""
+    import io
+
+    import genmsg
+    import genmsg.msg_loader
+    import rospkg
+    from dq_fk.ros.rviz_load_config import send_file_path_type
+    context = genmsg.MsgContext.create_default()
+    spec = genmsg.msg_loader.load_srv_from_string(
+        context, "std_msgs/String path\n---\nbool success\n", "rviz/SendFilePath")
+    std_msgs = os.path.join(rospkg.RosPack().get_path("std_msgs"), "msg")
+    genmsg.msg_loader.load_depends(context, spec, {"std_msgs": [std_msgs]})
+    service, string = send_file_path_type()
+    assert service._type == "rviz/SendFilePath"
+    assert service._md5sum == genmsg.compute_md5(context, spec)
+    buffer = io.BytesIO()
+    service._request_class(path=string(data="/tmp/a.rviz")).serialize(buffer)
+    assert buffer.getvalue() == b"\x0b\x00\x00\x00/tmp/a.rviz"
+    response = service._response_class()
+    response.deserialize(b"\x01")
+    assert response.success is True

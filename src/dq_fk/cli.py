@@ -15,7 +15,6 @@ from .algebra.quaternion import canonical_sign, rpy_from_quat, wrap_rpy, xyzw_fr
 from .description.dh_yaml import load_dh_table
 from .description.files import write_atomically
 from .description.model_check import compare
-from .description.resources import resolve_resource
 from .description.urdf_from_dh import urdf_from_dh
 from .kinematics.dh_convention import REVOLUTE
 from .kinematics.kinematic_tree import KinematicTree
@@ -358,58 +357,18 @@ def command_check(args):
     return 1
 
 
-def _package_path(path):
-    """A ``package://`` default resolved through ROS's package path."""
-    resolved = resolve_resource(path, [os.path.dirname(os.path.abspath(__file__))])
-    if resolved is None:
-        raise InputError(f"{path}: package not found (source "
-                         f".ws/catkin/devel/setup.bash)")
-    return resolved
-
-
 def command_render(args):
-    from .render import rviz_render
-    trajectory = _package_path(args.trajectory)
-    rvizconfig = _package_path(args.rvizconfig)
-    config = rviz_render.load_rviz_config(rvizconfig)
-    size = args.size or rviz_render.window_size(config)
-    low, high = rviz_render.MIN_SIZE, rviz_render.MAX_SIZE
-    if not (low[0] <= size[0] <= high[0] and low[1] <= size[1] <= high[1]):
-        raise InputError(f"--size: {size[0]}x{size[1]} is outside "
-                         f"{low[0]}x{low[1]} .. {high[0]}x{high[1]}")
-    if args.video == "mp4" and (size[0] % 2 or size[1] % 2):
-        raise InputError(f"--size: an MP4 needs even width and height, got "
-                         f"{size[0]}x{size[1]}")
-    fps = rviz_render.DEFAULT_FPS if args.fps is None else args.fps
-    if not 0 < fps <= rviz_render.MAX_FPS:
-        raise InputError(f"--fps: expected above 0 and at most "
-                         f"{rviz_render.MAX_FPS}, got {fps:g}")
-    timeout = rviz_render.STARTUP_TIMEOUT if args.timeout is None else args.timeout
-    if not timeout > 0:
-        raise InputError(f"--timeout: must be above 0, got {timeout:g}")
-    view = rviz_render.OrbitView.from_config(config)
-    changes = {key: value for key, value in (
-        ("yaw", args.yaw), ("pitch", args.pitch), ("distance", args.distance),
-        ("fov", args.fov), ("focal", tuple(args.focal) if args.focal else None))
-        if value is not None}
-    view = rviz_render.replace_view(view, **changes)
-    name = args.name or os.path.splitext(os.path.basename(trajectory))[0]
-    if not name or os.sep in name:
-        raise InputError(f"--name: not a file name: {name!r}")
-    job = rviz_render.RenderJob(
-        trajectory=trajectory, output=args.output, name=name,
-        model=_package_path(args.model),
-        dh=_package_path(args.dh) if args.dh else "",
-        rvizconfig=rvizconfig, size=size, fps=fps, video=args.video, view=view,
-        timeout=timeout, tf=args.tf)
+    from .render.command import job_from_arguments, run_render
+    from .render.errors import EXIT_SIGNAL_BASE, RenderError, exit_status
+    job = job_from_arguments(args)
     try:
-        paths = rviz_render.render(job)
-    except rviz_render.RenderError as error:
+        paths = run_render(job)
+    except RenderError as error:
         print(f"dq-fk render: error: {error}", file=sys.stderr)
-        return rviz_render.exit_status(error)
-    except KeyboardInterrupt:
+        return exit_status(error)
+    except KeyboardInterrupt:      # before the render's signal guard is up
         print("dq-fk render: error: stopped by SIGINT", file=sys.stderr)
-        return rviz_render.EXIT_SIGNAL_BASE + 2
+        return EXIT_SIGNAL_BASE + 2
     print("\n".join(paths.values()))
     return 0
 
