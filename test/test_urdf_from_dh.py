@@ -130,8 +130,6 @@ def test_check_names_the_frame_of_a_flipped_joint(tmp_path):
     ("<robot name='x'><link name='base_link'/><link name='l'/><joint name='other' type='continuous'>"
      "<parent link='base_link'/><child link='l'/></joint></robot>",
      "the DH table's joints joint_1, joint_2, joint_3, joint_4, joint_5, joint_6 are not"),
-    ("<robot name='x'><link name='a'><visual><geometry><mesh filename='package://lirl15/meshes/none.dae'/>"
-     "</geometry></visual></link></robot>", "mesh files do not exist: link 'a'"),
 ])
 def test_check_refuses_bad_urdfs_with_exit_2(tmp_path, urdf, expected):
     path = tmp_path / "bad.urdf"

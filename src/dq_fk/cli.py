@@ -85,13 +85,23 @@ def build_parser():
                       help="URDF to write (default urdf/<robot>.urdf; - for stdout)")
 
     check = commands.add_parser(
-        "check", help="compare a URDF with a DH table frame by frame",
-        description="Evaluate the DH table and the URDF at seeded random "
+        "check", help="check a URDF's kinematics, and compare it with a DH table",
+        description="Read the URDF as robot_state_publisher does and say what "
+                    "it holds: links, joints, and warnings about what does not "
+                    "affect kinematics (missing mesh files among them; "
+                    "--require-meshes makes those an error). With --dh, also "
+                    "evaluate the DH table and the URDF at seeded random "
                     "configurations within the joint limits and print the "
                     "worst position and rotation error of every DH frame. "
-                    "Exit status 1 if any exceeds the tolerance.")
-    check.add_argument("--dh", required=True, metavar="FILE", help="DH table (YAML)")
-    check.add_argument("--urdf", required=True, metavar="FILE", help="URDF file")
+                    "Exit status 1 if any exceeds the tolerance, 2 if the URDF "
+                    "or the table is refused.")
+    check.add_argument("--dh", metavar="FILE",
+                       help="DH table (YAML) to compare the URDF with")
+    check.add_argument("--urdf", required=True, metavar="FILE",
+                       help="URDF file; - reads it from standard input")
+    check.add_argument("--require-meshes", action="store_true",
+                       help="a mesh file the URDF names that does not exist is "
+                            "an error (default: a warning)")
     check.add_argument("--frames", metavar="LINK", nargs="+",
                        help="URDF links of DH frames 0..n (and optionally the "
                             "tool); default base_link link_1 .. link_n tool0")
@@ -334,9 +344,16 @@ def command_urdf(args):
 
 
 def command_check(args):
-    chain = load_dh_table(args.dh)
-    tree = KinematicTree.from_file(args.urdf, check_meshes=True)
-    errors = compare(chain, tree, frames=args.frames, samples=args.samples,
+    from .description.urdf_reader import read_urdf_file, report
+    if args.frames and not args.dh:
+        raise InputError("--frames: names the DH frames, so needs --dh")
+    chain = load_dh_table(args.dh) if args.dh else None
+    document = read_urdf_file(args.urdf)
+    summary, warnings = report(document, args.require_meshes)
+    if chain is None:
+        print("\n".join([summary] + (warnings or ["no warnings"])))
+        return 0
+    errors = compare(chain, document.tree, frames=args.frames, samples=args.samples,
                      seed=args.seed)
     print(f"{args.urdf} against {args.dh}: {args.samples} configurations "
           f"(seed {args.seed}), tolerance {args.tolerance:g}")
@@ -348,6 +365,9 @@ def command_check(args):
     bad = [e for e in errors if e.worst() > args.tolerance]
     if not bad:
         print(f"all {len(errors)} frames agree within {args.tolerance:g}")
+    if warnings:
+        print("\n".join(warnings))
+    if not bad:
         return 0
     first = bad[0]
     q = " ".join(f"{v:+.4f}" for v in first.worst_q)
