@@ -184,11 +184,14 @@ def path_without(folder, *names):
 # ------------------------------------------------------------ it works
 
 def test_render_writes_the_two_pictures_and_the_gif(tmp_path, short_trajectory):
+    """(Over a picture already there, since --force is given.)"""
     workspace_or_skip()
     from PIL import Image, ImageSequence
     output = tmp_path / "out"
+    output.mkdir()
+    (output / "sweep_initial.png").write_text("an older picture")
     run, status = run_to_end("--trajectory", short_trajectory, "--output", str(output),
-                             "--size", SIZE, "--fps", "5", tmp=tmp_path)
+                             "--size", SIZE, "--fps", "5", "--force", tmp=tmp_path)
     assert status == 0, run.lines
     names = sorted(os.listdir(output))
     assert names == ["sweep_initial.png", "sweep_motion.gif", "sweep_trail.png"], names
@@ -236,6 +239,19 @@ def test_an_output_folder_that_cannot_be_written_is_one_line_and_exit_2(tmp_path
     assert status == 2, run.lines
     assert len(run.lines) == 1 and "cannot write to the output folder" in run.lines[0], run.lines
     assert not run.seen
+
+
+def test_pictures_already_there_are_kept_without_force(tmp_path, short_trajectory):
+    output = tmp_path / "out"
+    output.mkdir()
+    (output / "sweep_trail.png").write_text("a committed picture")
+    run, status = run_to_end("--trajectory", short_trajectory, "--output", str(output))
+    assert status == 2, run.lines
+    assert len(run.lines) == 1 and "sweep_trail.png: already there" in run.lines[0] \
+        and "--force" in run.lines[0], run.lines
+    assert (output / "sweep_trail.png").read_text() == "a committed picture"
+    assert sorted(os.listdir(output)) == ["sweep_trail.png"]
+    assert not run.seen, f"started processes although nothing may be written: {run.seen}"
 
 
 @pytest.mark.parametrize("args, expected", [

@@ -6,7 +6,7 @@ the end (Fig. 5).
 
 Bad input is an ``InputError`` (exit status 2) raised before any process
 starts; a failed render a ``RenderError`` (1); a signal ``Stopped`` (128 +
-the signal).
+the signal). Existing pictures are not overwritten unless the job says so.
 """
 
 import os
@@ -52,6 +52,7 @@ class RenderJob:
     timeout: float = STARTUP_TIMEOUT
     tf: bool = False
     anti_aliasing: bool = True
+    force: bool = False           # overwrite pictures already in the output folder
 
 
 def package_path(path):
@@ -95,7 +96,7 @@ def job_from_arguments(args):
         trajectory=trajectory, output=args.output, name=name,
         model=package_path(args.model), dh=package_path(args.dh) if args.dh else "",
         rvizconfig=rvizconfig, size=size, fps=fps, video=args.video, view=view,
-        timeout=timeout, tf=args.tf)
+        timeout=timeout, tf=args.tf, force=args.force)
 
 
 def output_paths(job):
@@ -107,8 +108,9 @@ def output_paths(job):
     return paths
 
 
-def check_output_folder(folder):
-    """Make the folder if need be and prove it takes files; InputError if not."""
+def check_output_folder(folder, paths, force):
+    """Make the folder if need be and prove it takes files; InputError if
+    not, or if one of ``paths`` is there already and ``force`` is false."""
     try:
         os.makedirs(folder, exist_ok=True)
         handle, probe = tempfile.mkstemp(prefix=".dq-fk-probe-", dir=folder)
@@ -117,6 +119,11 @@ def check_output_folder(folder):
     except OSError as error:
         raise InputError(f"{folder}: cannot write to the output folder: "
                          f"{error.strerror}") from None
+    there = [path for path in paths if os.path.lexists(path)]
+    if there and not force:
+        more = f" and {len(there) - 1} more" if len(there) > 1 else ""
+        raise InputError(f"{there[0]}{more}: already there; give --force to overwrite, "
+                         f"or another --output or --name")
 
 
 def run_render(job, progress=None):
@@ -139,7 +146,7 @@ def run_render(job, progress=None):
     still = configure(base, view, job.size, {TF_DISPLAY: job.tf}, trail=False)
     trailing = configure(base, view, job.size, {TF_DISPLAY: job.tf}, trail=True)
     paths = output_paths(job)
-    check_output_folder(job.output)
+    check_output_folder(job.output, paths.values(), job.force)
     missing = missing_programs(job.video)
     if missing:
         raise RenderError(missing_message(missing))
