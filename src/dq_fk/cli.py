@@ -15,13 +15,11 @@ from .algebra.quaternion import canonical_sign, rpy_from_quat, wrap_rpy, xyzw_fr
 from .description.dh_yaml import load_dh_table
 from .description.files import write_atomically
 from .description.model_check import compare
-from .description.urdf_from_dh import urdf_from_dh
+from .description.urdf_from_dh import generator_tolerance, urdf_from_dh
 from .kinematics.dh_convention import REVOLUTE
 from .kinematics.kinematic_tree import KinematicTree
 from .kinematics.trajectory import JointTrajectory
 
-# The generated URDF must reproduce its DH table to rounding.
-GENERATOR_TOLERANCE = 1e-12
 # A robot name that may become a file name: no folders, no "..".
 SAFE_FILE_NAME = re.compile(r"(?!\.\.?$)[A-Za-z0-9_.-]+")
 
@@ -128,12 +126,7 @@ def build_parser():
                         help="joint-space trajectory, YAML or CSV (default: the "
                              "package's circle.yaml)")
     render.add_argument("--output", "-o", required=True, metavar="DIR",
-                        help="folder for the pictures (made if missing); files "
-                             "already there are not overwritten without --force")
-    render.add_argument("--force", action="store_true",
-                        help="overwrite NAME_initial.png, NAME_trail.png and "
-                             "NAME_motion.* in the output folder (e.g. the "
-                             "committed pictures in docs/images)")
+                        help="folder for the pictures (made if missing)")
     render.add_argument("--name", metavar="NAME",
                         help="file name prefix (default: the trajectory's name)")
     render.add_argument("--model", metavar="URDF",
@@ -331,10 +324,11 @@ def command_urdf(args):
     output = args.output or os.path.join("urdf", f"{chain.name}.urdf")
     search = [os.getcwd()] + ([os.path.dirname(os.path.abspath(output))]
                               if output != "-" else [])
+    tolerance = generator_tolerance(chain, args.dh)
     text = urdf_from_dh(chain, args.dh, args.meshes, search)
     tree = KinematicTree.from_urdf_string(text, source=f"generated {output}")
     failures = [e for e in compare(chain, tree, samples=200)
-                if e.worst() > GENERATOR_TOLERANCE]
+                if e.worst() > tolerance]
     if failures:
         raise InputError(f"{args.dh}: internal error, the generated URDF "
                          f"disagrees at {failures[0].frame}")

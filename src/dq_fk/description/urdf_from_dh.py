@@ -43,6 +43,16 @@ MIN_LINK_MASS = 1.0
 
 _COLLADA = "{http://www.collada.org/2005/11/COLLADASchema}"
 
+# The generated URDF must reproduce its DH table to rounding: within
+# ROUNDING_FACTOR times what rounding can make of the table's magnitudes
+# (angles up to 3e4 rad put 1e-12 between two exact evaluations), and
+# never tighter than MIN_TOLERANCE.
+MIN_TOLERANCE = 1e-12
+ROUNDING_FACTOR = 16
+# Beyond this the URDF is of no use: dq-fk check (by default) and the
+# transform publisher in DH mode refuse a URDF that disagrees by more.
+USABLE_TOLERANCE = 1e-9
+
 
 def urdf_from_dh(chain, source, mesh_uri=None, search_from=()):
     """URDF text for ``chain``; meshes ``<mesh_uri>/{visual,collision}/<link>.dae``.
@@ -82,6 +92,53 @@ def urdf_from_dh(chain, source, mesh_uri=None, search_from=()):
     ElementTree.indent(robot, space="  ")
     return _yaml_safe_markup('<?xml version="1.0"?>\n'
                              + ElementTree.tostring(robot, encoding="unicode") + "\n")
+
+
+def generator_tolerance(chain, source):
+    """How closely the generated URDF must reproduce ``chain`` (m and rad).
+
+    Rounding grows with the magnitudes: an angle of size A is held to
+    ``eps * A``, which moves a frame ``R`` metres out by ``eps * A * R``. So
+    the tolerance is ``ROUNDING_FACTOR * eps * (1 + A) * (1 + R)`` for the
+    table's largest angle A (offsets, twists, revolute limits) and its reach
+    R (lengths, base and tool offsets, prismatic travel). A table whose
+    magnitudes put that above ``USABLE_TOLERANCE`` is an ``InputError``
+    naming the joint and what to change: its URDF could not be checked, nor
+    be used by the node in DH mode.
+    """
+    angles = [(0.0, None)]
+    travels = [(0.0, None)]
+    reach = float(np.linalg.norm(position(chain.base)) + np.linalg.norm(position(chain.tool)))
+    for joint in chain.joints:
+        limits = [abs(v) for v in (joint.lower, joint.upper) if math.isfinite(v)]
+        angles += [(abs(joint.theta_offset), joint.name), (abs(joint.alpha), joint.name)]
+        if joint.type == PRISMATIC:
+            travels.append((max(limits, default=0.0), joint.name))
+        else:
+            angles.append((max(limits, default=0.0), joint.name))
+        reach += abs(joint.a) + abs(joint.d)
+    reach += sum(travel for travel, _ in travels)
+    angle, angle_joint = max(angles, key=lambda pair: pair[0])
+    rounding = ROUNDING_FACTOR * np.finfo(float).eps
+    tolerance = rounding * (1.0 + angle) * (1.0 + reach)
+    if tolerance <= USABLE_TOLERANCE:
+        return max(MIN_TOLERANCE, tolerance)
+    travel, travel_joint = max(travels, key=lambda pair: pair[0])
+    if angle * (1.0 + reach) >= travel * (1.0 + angle):   # the angle weighs more
+        largest = USABLE_TOLERANCE / (rounding * (1.0 + reach)) - 1.0
+        what = (f"joint {angle_joint!r}: an angle of {angle:.3g} rad (limit, "
+                f"offset or twist) is too large")
+        advice = (f"keep angles within {largest:.2g} rad (a joint that turns "
+                  f"without end needs limits of a few turns)")
+    else:
+        largest = USABLE_TOLERANCE / (rounding * (1.0 + angle)) - 1.0 - (reach - travel)
+        what = f"joint {travel_joint!r}: a travel of {travel:.3g} m is too large"
+        advice = f"keep it within {max(largest, 0.0):.2g} m"
+    raise InputError(
+        f"{source}: {what} for an exact URDF: at that size double precision "
+        f"rounds the frames by up to {tolerance:.1e} (m, rad), more than the "
+        f"{USABLE_TOLERANCE:g} that dq-fk check and the transform publisher "
+        f"accept; {advice}")
 
 
 def _tree_comment(chain, source, modified):
