@@ -12,6 +12,12 @@ catkin_python_setup()
 ###################################
 catkin_package()
 
+## devel/setup.bash puts the venv the workspace is built with (.ws/venv) first
+## on PATH, so `#!/usr/bin/env python3` programs (Debian's
+## joint_state_publisher, the test nodes) can import rospy in any shell.
+catkin_add_env_hooks(50.lirl15_python SHELLS sh
+  DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/env-hooks SKIP_INSTALL)
+
 #############
 ## Install ##
 #############
