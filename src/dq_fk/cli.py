@@ -126,7 +126,12 @@ def build_parser():
                         help="joint-space trajectory, YAML or CSV (default: the "
                              "package's circle.yaml)")
     render.add_argument("--output", "-o", required=True, metavar="DIR",
-                        help="folder for the pictures (made if missing)")
+                        help="folder for the pictures (made if missing); files "
+                             "already there are not overwritten without --force")
+    render.add_argument("--force", action="store_true",
+                        help="overwrite NAME_initial.png, NAME_trail.png and "
+                             "NAME_motion.* in the output folder (e.g. the "
+                             "committed pictures in docs/images)")
     render.add_argument("--name", metavar="NAME",
                         help="file name prefix (default: the trajectory's name)")
     render.add_argument("--model", metavar="URDF",
