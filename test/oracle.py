@@ -18,6 +18,18 @@ LIRL15_ROWS = [("revolute", 0.0, 0.45, 0.15, -math.pi / 2),
                ("revolute", 0.0, 0.0, 0.0, -math.pi / 2),
                ("revolute", 0.0, 0.1, 0.0, 0.0)]
 
+# The Franka Emika Panda's published modified-DH (Craig) table, as
+# test/config/panda_mdh.yaml gives it, written out here independently:
+# (type, theta_offset, d, a, alpha), metres and radians. The YAML also puts
+# DH frame 0 on a pedestal (PANDA_MDH_BASE) and the flange on joint 7 (PANDA_MDH_TOOL).
+PANDA_MDH_ROWS = [("revolute", 0.0, 0.333, 0.0, 0.0),
+                  ("revolute", 0.0, 0.0, 0.0, -math.pi / 2),
+                  ("revolute", 0.0, 0.316, 0.0, math.pi / 2),
+                  ("revolute", 0.0, 0.0, 0.0825, math.pi / 2),
+                  ("revolute", 0.0, 0.384, -0.0825, -math.pi / 2),
+                  ("revolute", 0.0, 0.0, 0.0, math.pi / 2),
+                  ("revolute", 0.0, 0.0, 0.088, math.pi / 2)]
+
 
 def rot_x(angle):
     c, s = math.cos(angle), math.sin(angle)
@@ -117,3 +129,7 @@ def chain_matrices(rows, q, convention="standard"):
         m = m @ link
         frames.append(m)
     return frames
+
+
+PANDA_MDH_BASE = trans(0.0, 0.0, 0.5) @ rot_z(math.pi / 2)
+PANDA_MDH_TOOL = trans(0.0, 0.0, 0.107)

@@ -2,16 +2,20 @@
   <!-- Our node and stock robot_state_publisher on the same URDF and joint
        states, each on its own tf topics, and a test that compares them. -->
   <arg name="case" doc="name of this comparison (its result file)"/>
-  <arg name="model" doc="URDF file"/>
+  <arg name="model" default="" doc="URDF file (or give model_from_dh)"/>
+  <arg name="model_from_dh" default=""
+       doc="a DH table: the robot is the URDF that dq-fk urdf writes for it, made here"/>
   <arg name="dh" default="" doc="DH table for DH mode; empty for URDF mode"/>
   <arg name="samples" default="300" doc="random joint states to compare"/>
   <arg name="dh_oracle" default=""
-       doc="lirl15: robot_state_publisher's link_i must then be DH frame i of
-            the table written out in test/oracle.py (LIRL15_ROWS)"/>
+       doc="lirl15 or panda_mdh: robot_state_publisher's link_i must then be DH
+            frame i of that table as written out in test/oracle.py"/>
   <arg name="ns" default="/" doc="namespace of the robot"/>
   <arg name="tf_prefix" default="" doc="tf_prefix of both publishers"/>
   <group ns="$(arg ns)">
-  <param name="robot_description" textfile="$(arg model)"/>
+  <param name="robot_description" textfile="$(arg model)" if="$(eval model_from_dh == '')"/>
+  <param name="robot_description" unless="$(eval model_from_dh == '')"
+         command="rosrun lirl15 dq-fk urdf --dh $(arg model_from_dh) --output -"/>
   <param name="tf_prefix" value="$(arg tf_prefix)"/>
 
   <node pkg="robot_state_publisher" type="robot_state_publisher" name="rsp">

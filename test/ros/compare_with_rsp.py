@@ -21,9 +21,13 @@ from tf2_msgs.msg import TFMessage
 from urdf_parser_py.urdf import URDF
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from oracle import LIRL15_ROWS, chain_matrices, matrix_of_pose  # noqa: E402  (test/oracle.py)
+from oracle import (LIRL15_ROWS, PANDA_MDH_ROWS, chain_matrices,  # noqa: E402  (test/oracle.py)
+                    matrix_of_pose)
 
 TOLERANCE = 1e-9
+# ~dh_oracle: the DH table (rows, convention) whose frames link_i must be
+DH_ORACLES = {"": ([], "standard"), "lirl15": (LIRL15_ROWS, "standard"),
+              "panda_mdh": (PANDA_MDH_ROWS, "modified")}
 DEADLINE = 10.0     # seconds to wait for any one thing
 
 
@@ -74,7 +78,7 @@ class SameFramesAsRobotStatePublisher(unittest.TestCase):
         cls.robot = URDF.from_xml_string(rospy.get_param("robot_description"))
         cls.prefix = rospy.get_param("~expected_prefix", "")
         cls.ours, cls.theirs = Collector("/dq"), Collector("/rsp")
-        cls.dh_rows = LIRL15_ROWS if rospy.get_param("~dh_oracle", "") == "lirl15" else []
+        cls.dh_rows, cls.dh_convention = DH_ORACLES[rospy.get_param("~dh_oracle", "")]
         cls.publisher = rospy.Publisher("joint_states", JointState, queue_size=100)
         wait_for(lambda: cls.publisher.get_num_connections() >= 2,
                  "both publishers to subscribe to /joint_states")
@@ -117,7 +121,8 @@ class SameFramesAsRobotStatePublisher(unittest.TestCase):
         edges = dict(self.theirs.static)
         edges.update(moving)
         parent_of = {child: (parent, pose) for (parent, child), pose in edges.items()}
-        for i, expected in enumerate(chain_matrices(self.dh_rows, q), start=1):
+        for i, expected in enumerate(chain_matrices(self.dh_rows, q, self.dh_convention),
+                                     start=1):
             link, m = self.frame(f"link_{i}"), np.eye(4)
             while link != self.frame("base_link"):
                 link, pose = parent_of[link]
