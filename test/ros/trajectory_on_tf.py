@@ -1,10 +1,12 @@
 #!/usr/bin/env python3
-"""rostest: the tool pose on /tf during a trajectory is the batch FK of it.
+"""rostest: the tool pose on /tf during a trajectory is the FK of the trajectory.
 
 The trajectory player's first JointState is time 0 of the trajectory. For
 every later stamp, the pose of tool0 in base_link that tf2 composes from
-what our node published must equal ``chain.fk`` of the trajectory sampled at
-that time (batch, in one call), within 1e-9.
+what our node published must equal, within 1e-9, the forward kinematics of
+the trajectory sampled at that time, computed by the matrix oracle
+(test/oracle.py: the LIRL15 DH table written out, 4x4 DH matrices; tool0
+is DH frame 6), not by the library under test.
 """
 
 import os
@@ -19,6 +21,9 @@ import tf2_ros
 from sensor_msgs.msg import JointState
 
 import dq_fk
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from oracle import LIRL15_ROWS, chain_matrices, matrix_of_transform  # noqa: E402  (test/oracle.py)
 
 TOLERANCE = 1e-9
 DEADLINE = 30.0
@@ -45,21 +50,18 @@ class TrajectoryOnTf(unittest.TestCase):
         start = stamps[0]
         times = np.array([(s - start).to_sec() for s in stamps[:SAMPLES]])
         positions, _ = trajectory.sample(times, loop=True)
-        expected = chain.fk(positions)
+        expected = [chain_matrices(LIRL15_ROWS, q)[-1] for q in positions]
         compared = 0
-        for stamp, dq in zip(stamps[:SAMPLES], expected):
+        for stamp, m in zip(stamps[:SAMPLES], expected):
             try:
                 t = buffer.lookup_transform("base_link", "tool0", stamp).transform
             except tf2_ros.TransformException:
                 continue   # (the listener may have joined after the first stamps)
-            got = np.array([t.translation.x, t.translation.y, t.translation.z])
-            np.testing.assert_allclose(got, dq_fk.position(dq), atol=TOLERANCE)
-            r = np.array([t.rotation.w, t.rotation.x, t.rotation.y, t.rotation.z])
-            self.assertTrue(dq_fk.dq_equal(np.concatenate([r, np.zeros(4)]),
-                                           np.concatenate([dq[:4], np.zeros(4)]), TOLERANCE))
+            np.testing.assert_allclose(matrix_of_transform(t), m, rtol=0, atol=TOLERANCE)
             compared += 1
         self.assertGreater(compared, SAMPLES * 0.9, f"compared {compared} of {SAMPLES}")
-        self.assertGreater(np.ptp(expected[:, :4], axis=0).max(), 0.1, "the arm moved")
+        self.assertGreater(np.ptp([m[:3, :3] for m in expected], axis=0).max(), 0.1,
+                           "the arm turned")
 
 
 if __name__ == "__main__":
