@@ -23,7 +23,7 @@ from ..description.dh_yaml import load_dh_table
 from ..description.resources import resolve_resource
 from ..kinematics.kinematic_tree import KinematicTree
 from ..kinematics.trajectory import JointTrajectory
-from .master_watchdog import MasterWatchdog
+from .master_watchdog import watch_master
 from .messages import joint_state, sphere_marker, transform_stamped
 from .transform_publisher import TransformPublisher, pose_header, pose_line
 
@@ -102,7 +102,7 @@ class TransformPublisherNode:
             tree.link_index(self.print_frame)
         except InputError as error:
             _fail(f"dq_transform_publisher: {error}")
-        self.shared_params = [description_key, prefix_key]   # for MasterWatchdog
+        self.shared_params = [description_key, prefix_key]   # for the master watchdog
         self.warn = RateLimitedWarnings()
         self.broadcaster = tf2_ros.TransformBroadcaster()
         self._publish_fixed(frequency)
@@ -214,7 +214,7 @@ class TrajectoryPlayerNode:
         self.joints = joints
         self.period = 1.0 / rate
         self.subscribers = int(rospy.get_param("~subscribers", 1))
-        self.shared_params = [description_key]   # for MasterWatchdog
+        self.shared_params = [description_key]   # for the master watchdog
         # 100 ms of messages: a subscriber stalled for less loses none.
         self.publisher = rospy.Publisher("joint_states", JointState,
                                          queue_size=max(10, int(rate // 10)),
@@ -253,7 +253,7 @@ def run(node_class, name):
     rospy.init_node(name)
     try:
         node = node_class()
-        MasterWatchdog(node.shared_params)   # a thread of its own
+        watch_master(node.shared_params)   # a thread of its own
         node.spin()
     except rospy.ROSInterruptException:
         pass
