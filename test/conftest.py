@@ -10,6 +10,13 @@ _SRC = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
 if _SRC not in sys.path:
     sys.path.insert(0, _SRC)
 
+# The property and fuzz tests make thousands of models and use each a few
+# times: compiling every one with numba would take the best part of an hour.
+# They run on the numpy backend; test/test_backends.py runs every kernel on
+# both backends against the oracles. (DQ_FK_BACKEND=numba ./run test runs
+# everything compiled.)
+os.environ.setdefault("DQ_FK_BACKEND", "numpy")
+
 # Seeded: every run tries the same examples, and leaves no database behind.
 settings.register_profile("seeded", derandomize=True, deadline=None,
                           database=None, max_examples=200)

@@ -14,12 +14,15 @@ never accumulate: every pose is computed afresh from the joint values.
 
 import numpy as np
 
+from .backend import check_backend
 from .quaternion import (hamilton, join_components, matrix_from_quat,
                          pure_quat, quat_conjugate, quat_from_matrix,
                          quat_multiply, split_components)
 
 IDENTITY = np.array([1.0, 0, 0, 0, 0, 0, 0, 0])
 RENORMALIZE_EVERY = 1000
+# Batches of at least this many rows are read out by compiled loops.
+COMPILED_MIN = 256
 
 # Below this rotation half-angle the log/exp series replace the closed
 # forms, whose divisions by sin(phi) and phi**2 would lose precision.
@@ -117,9 +120,27 @@ def dq_from_translation(translation):
 
 
 def position(dq):
-    """Translation ``2 d r*`` (eq. 19), shape ``(..., 3)``."""
-    return 2.0 * quat_multiply(dual_part(dq),
-                               quat_conjugate(real_part(dq)))[..., 1:]
+    """Translation ``2 d r*`` (eq. 19), shape ``(..., 3)``.
+
+    On a batch, the vector part of ``d r*`` written out,
+    ``rw dv - dw rv + rv x dv``, compiled when the numba backend runs.
+    """
+    dq = np.asarray(dq, dtype=float)
+    if dq.ndim < 2:
+        return 2.0 * quat_multiply(dual_part(dq),
+                                   quat_conjugate(real_part(dq)))[..., 1:]
+    flat = dq.reshape(-1, 8)
+    if flat.shape[0] >= COMPILED_MIN and check_backend(None) == "numba":
+        from .compiled import positions
+        out = positions(np.ascontiguousarray(flat))
+    else:
+        rw, rx, ry, rz, dw, dx, dy, dz = flat.T
+        out = np.empty((flat.shape[0], 3))
+        out[:, 0] = rw * dx - dw * rx + ry * dz - rz * dy
+        out[:, 1] = rw * dy - dw * ry + rz * dx - rx * dz
+        out[:, 2] = rw * dz - dw * rz + rx * dy - ry * dx
+        out *= 2.0
+    return out.reshape(dq.shape[:-1] + (3,))
 
 
 def orientation(dq):

@@ -172,30 +172,30 @@ class DHChain:
                 program.output(value)
         return program
 
-    def fk(self, q):
-        """Tool pose in the base frame: ``(8,)`` for ``(n,)``, ``(N, 8)`` for ``(N, n)``."""
-        return self._kernels.evaluate("dq", self.check_configuration(q))
+    def fk(self, q, backend=None):
+        """Tool pose in the base frame: ``(8,)`` for ``(n,)``, ``(N, 8)`` for ``(N, n)``.
 
-    def fk_all(self, q):
+        ``backend``: "numba" or "numpy" (default: ``DQ_FK_BACKEND``, else
+        numba when it is installed).
+        """
+        return self._kernels.call("dq", q, self.check_configuration, backend)
+
+    def fk_all(self, q, backend=None):
         """DH frames 1..n in the base frame: ``(n, 8)`` or ``(N, n, 8)``."""
-        frames = self._kernels.evaluate("frames", self.check_configuration(q))
+        frames = self._kernels.call("frames", q, self.check_configuration, backend)
         return frames.reshape(frames.shape[:-1] + (self.dof, 8))
 
-    def pose(self, q):
+    def pose(self, q, backend=None):
         """Tool position ``(x, y, z)`` and quaternion ``(w, x, y, z)``.
 
-        The fast single-configuration call: ``q`` is a sequence of ``n``
-        finite numbers, the result two tuples of floats.
+        For one configuration two tuples of floats; for ``(..., n)`` two
+        arrays ``(..., 3)`` and ``(..., 4)``, from one pass of the kernel.
         """
-        try:
-            values = [float(v) for v in q]
-        except (TypeError, ValueError):
-            self.check_configuration(q)
-            raise
-        if len(values) != self.dof or not math.isfinite(sum(values)):
-            self.check_configuration(values)
-        out = self._kernels.kernel("pose", "python")(*values)
-        return out[:3], out[3:]
+        out = self._kernels.call("pose", q, self.check_configuration, backend,
+                                 tuples=True)
+        if isinstance(out, tuple):
+            return out[:3], out[3:]
+        return out[..., :3], out[..., 3:]
 
     # -- input checks -------------------------------------------------------
 

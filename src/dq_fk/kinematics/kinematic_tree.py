@@ -103,20 +103,24 @@ class KinematicTree:
         weights, offsets = self._mimic_rows
         return q @ weights.T + offsets
 
-    def fk(self, q):
+    def fk(self, q, backend=None):
         """Every link's pose in the root: ``(links, 8)`` or ``(N, links, 8)``.
 
-        ``q`` holds the values of ``joint_names``.
+        ``q`` holds the values of ``joint_names``; ``backend`` as for
+        ``DHChain.fk``.
         """
-        return self._evaluate("links", self.movable_positions(q))
+        out = self._kernels.call("links", q, self.check_configuration, backend)
+        return out.reshape(out.shape[:-1] + (len(self.link_names), 8))
 
-    def joint_transforms(self, movable_positions):
+    def joint_transforms(self, movable_positions, backend=None):
         """Pose of each movable joint's child in its parent, ``(m, 8)`` / ``(N, m, 8)``.
 
         Takes the values of every movable joint (``movable_joint_names``),
         mimic joints included, as ``robot_state_publisher`` does.
         """
-        return self._evaluate("moving", np.asarray(movable_positions, float))
+        out = self._kernels.evaluate(
+            "moving", np.asarray(movable_positions, dtype=float), backend)
+        return out.reshape(out.shape[:-1] + (len(self.movable_joints), 8))
 
     def fixed_transforms(self):
         """``[(joint, dq_parent_child)]`` of every fixed joint, in file order."""
@@ -126,17 +130,21 @@ class KinematicTree:
         """``q`` as a float array ``(..., n)`` of ``joint_names`` values."""
         return joint_values(q, self.joint_names)
 
-    def _evaluate(self, output, values):
-        out = self._kernels.evaluate(output, values)
-        return out.reshape(out.shape[:-1] + (out.shape[-1] // 8, 8))
-
     def _program(self, output):
-        """The program of ``output``: "links" (every link in the root) or
-        "moving" (each movable joint's child in its parent)."""
-        program = Program([f"q{i}" for i in range(len(self.movable_joints))])
-        variable = {j.name: (1.0, f"q{i}")
-                    for i, j in enumerate(self.movable_joints)}
+        """The program of ``output``: "links" (every link in the root, from
+        the values of ``joint_names``, mimic joints followed inside) or
+        "moving" (each movable joint's child in its parent, from the values
+        of every movable joint)."""
         if output == "links":
+            program = Program([f"q{i}" for i in range(len(self.joint_names))])
+            weights, offsets = self._mimic_rows
+            variable = {}
+            for joint, row, offset in zip(self.movable_joints, weights, offsets):
+                master = int(np.flatnonzero(row)[0]) if np.any(row) else None
+                value = float(offset) if master is None else program.add(
+                    [program.scale((1.0, f"q{master}"), float(row[master])),
+                     float(offset)])
+                variable[joint.name] = value
             states = {self.root: DualQuaternionState(program, IDENTITY)}
             for joint in self.joints_parent_first:
                 state = states[joint.parent].copy()
@@ -145,12 +153,15 @@ class KinematicTree:
             for link in self.link_names:
                 for value in states[link].components():
                     program.output(value)
-        else:
-            for joint in self.movable_joints:
-                state = DualQuaternionState(program, IDENTITY)
-                _apply_joint(program, state, joint, variable)
-                for value in state.components():
-                    program.output(value)
+            return program
+        program = Program([f"q{i}" for i in range(len(self.movable_joints))])
+        variable = {j.name: (1.0, f"q{i}")
+                    for i, j in enumerate(self.movable_joints)}
+        for joint in self.movable_joints:
+            state = DualQuaternionState(program, IDENTITY)
+            _apply_joint(program, state, joint, variable)
+            for value in state.components():
+                program.output(value)
         return program
 
 
@@ -161,10 +172,12 @@ def _apply_joint(program, state, joint, variable):
         return
     q = variable[joint.name]
     if joint.type in ROTATING_TYPES:
-        half = (1.0, program.materialize(program.scale(q, 0.5)))
-        s = program.function("sin", half)
-        state.rotate([program.function("cos", half)] +
-                     [program.scale(s, u) for u in joint.axis])
+        if isinstance(q, float):   # a mimic joint that does not move
+            c, s = math.cos(0.5 * q), math.sin(0.5 * q)
+        else:
+            half = (1.0, program.materialize(program.scale(q, 0.5)))
+            c, s = program.function("cos", half), program.function("sin", half)
+        state.rotate([c] + [program.scale(s, u) for u in joint.axis])
     else:
         state.translate([program.scale(q, u) for u in joint.axis])
 

@@ -1,17 +1,44 @@
-"""The generated kernels of one model, made on first use and kept.
+"""The generated kernels of one model, made on first use and kept; the backends.
 
 A model (a DH chain, a kinematic tree) describes each of its outputs as a
-``Program``; ``KernelSet`` renders it once per backend and evaluates it on one
-configuration (the Python backend, floats) or a batch (the numpy backend, in
-chunks). Models are immutable, so a kernel never goes stale.
+``Program``. ``KernelSet`` renders it once per backend and evaluates it on
+one configuration or a batch:
+
+* ``numba``: compiled (``numba_backend``), one configuration and batches,
+  kept on disk; used when numba is importable;
+* ``numpy``: Python floats for one configuration (``python_backend``),
+  numpy arrays in chunks for a batch (``numpy_backend``); always there.
+
+``dq_fk.algebra.backend`` says which runs (``DQ_FK_BACKEND``: ``auto``,
+``numba`` or ``numpy``); every evaluating call also takes ``backend=``.
+Models are immutable, so a kernel never goes stale.
 """
+
+import math
 
 import numpy as np
 
+from ...algebra.backend import cached_default, check_backend
+from . import numba_backend
 from .numpy_backend import render_numpy, run_batch
 from .python_backend import render_python
 
-BACKENDS = {"python": render_python, "numpy": render_numpy}
+_RENDER = {"python": render_python, "numpy": render_numpy,
+           "numba": numba_backend.render_numba}
+_FLOAT = np.dtype(float)
+_USABLE = set()   # backends checked to run here
+
+
+def _finite_floats(q, count):
+    """``q`` as a list of ``count`` finite floats, or None (then the slow
+    path checks it and says what is wrong)."""
+    try:
+        values = [float(v) for v in q]
+    except (TypeError, ValueError):
+        return None
+    if len(values) != count or not math.isfinite(sum(values)):
+        return None
+    return values
 
 
 class KernelSet:
@@ -22,22 +49,74 @@ class KernelSet:
         self._name = name
         self._programs = {}
         self._kernels = {}
+        self._singles = {}
+        self._widths = {}
 
-    def kernel(self, output, backend):
-        key = (output, backend)
+    def program(self, output):
+        if output not in self._programs:
+            self._programs[output] = self._build(output)
+        return self._programs[output]
+
+    def kernel(self, output, kind):
+        """The rendering of ``output`` by ``kind``: "python", "numpy" or "numba"."""
+        key = (output, kind)
         if key not in self._kernels:
-            if output not in self._programs:
-                self._programs[output] = self._build(output)
-            self._kernels[key] = BACKENDS[backend](
-                self._programs[output], f"{self._name}_{output}_{backend}")
+            self._kernels[key] = _RENDER[kind](self.program(output),
+                                               f"{self._name}_{output}_{kind}")
         return self._kernels[key]
 
-    def evaluate(self, output, values):
-        """``output`` at ``values``: ``(width,)`` for ``(k,)``, ``(..., width)``
-        for ``(..., k)``, where ``width`` is the program's output count."""
+    def call(self, output, q, check, backend=None, tuples=False):
+        """``output`` at ``q`` as a user gives it; ``check(q)`` validates it
+        and raises the library's message.
+
+        The fast paths for one configuration: a float array goes to the
+        compiled kernel unchecked (it checks length and finiteness itself), a
+        sequence of numbers to the kernel on floats. With ``tuples`` one
+        configuration gives a tuple of floats instead of an array.
+        """
+        if backend is None:
+            backend = cached_default()
+        elif backend not in _USABLE:
+            _USABLE.add(check_backend(backend))
+        array = type(q) is np.ndarray
+        if backend == "numba":
+            if array and q.ndim == 1 and q.dtype == _FLOAT and q.flags.c_contiguous:
+                single = self._singles.get(output)
+                if single is None:
+                    single = self._singles[output] = \
+                        self.kernel(output, "numba").single
+                out = np.empty(self._widths.get(output) or self._width(output))
+                if single(q, out):
+                    return tuple(out.tolist()) if tuples else out
+        elif not array or q.ndim == 1:
+            values = _finite_floats(q.tolist() if array else q,
+                                    len(self.program(output).inputs))
+            if values is not None:
+                result = self.kernel(output, "python")(*values)
+                return result if tuples else np.array(result)
+        out = self.evaluate(output, check(q), backend)
+        return tuple(out.tolist()) if tuples and out.ndim == 1 else out
+
+    def _width(self, output):
+        self._widths[output] = self.program(output).outputs
+        return self._widths[output]
+
+    def evaluate(self, output, values, backend=None):
+        """``output`` at ``values`` (finite floats): ``(width,)`` for ``(k,)``,
+        ``(..., width)`` for ``(..., k)``."""
+        backend = check_backend(backend)
         if values.ndim == 1:
+            if backend == "numba":
+                out = np.empty(self.program(output).outputs)
+                if self.kernel(output, "numba").single(
+                        np.ascontiguousarray(values, dtype=float), out):
+                    return out
+            # (a sum of finite values may overflow the compiled input check)
             return np.array(self.kernel(output, "python")(*values.tolist()))
-        kernel = self.kernel(output, "numpy")
-        width = self._programs[output].outputs
         flat = values.reshape(int(np.prod(values.shape[:-1])), values.shape[-1])
-        return run_batch(kernel, flat, width).reshape(values.shape[:-1] + (width,))
+        if backend == "numba":
+            out = self.kernel(output, "numba").run_batch(flat)
+        else:
+            out = run_batch(self.kernel(output, "numpy"), flat,
+                            self.program(output).outputs)
+        return out.reshape(values.shape[:-1] + (out.shape[-1],))

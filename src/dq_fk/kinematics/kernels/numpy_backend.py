@@ -18,8 +18,9 @@ def render_numpy(program, name):
     length ``m``, reused once a value is dead. Returns the function, whose
     ``buffer_count`` attribute says how many buffers it needs.
     """
+    statements = program.live()
     last_use = {}
-    for index, (target, op, args) in enumerate(program.statements):
+    for index, (target, op, args) in enumerate(statements):
         for var in operands(op, args):
             last_use[var] = index
     free, where, lines = [], {}, []
@@ -34,7 +35,7 @@ def render_numpy(program, name):
             if last_use[var] == index and var in where:
                 free.append(where.pop(var))
 
-    for index, (target, op, args) in enumerate(program.statements):
+    for index, (target, op, args) in enumerate(statements):
         if op == "out":
             j, value = args
             column = f"out[:, {j}]"

@@ -54,8 +54,8 @@ class Program:
 
     @staticmethod
     def scale(value, factor):
-        if isinstance(value, float):
-            return value * factor
+        if isinstance(value, float) or factor == 0.0:
+            return float(value * factor) if isinstance(value, float) else 0.0
         return (value[0] * factor, value[1])
 
     def multiply(self, a, b):
@@ -106,6 +106,16 @@ class Program:
     def output(self, value):
         self.statements.append((None, "out", (self.outputs, value)))
         self.outputs += 1
+
+    def live(self):
+        """The statements that an output depends on, in order (a product
+        whose every use was dropped as zero computes nothing)."""
+        needed, kept = set(), []
+        for target, op, args in reversed(self.statements):
+            if op == "out" or target in needed:
+                kept.append((target, op, args))
+                needed.update(operands(op, args))
+        return kept[::-1]
 
     def quat_product_terms(self, p, q):
         """Per component of ``p q``, the list of its product terms."""

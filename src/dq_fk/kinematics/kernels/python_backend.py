@@ -36,20 +36,23 @@ def _value_text(value):
     return name if k == 1.0 else f"{k!r} * {name}"
 
 
-def render_python(program, name):
-    """Source of ``name(q0, ...) -> tuple`` on floats.
+def straight_line(program, trigonometry=None):
+    """``(lines, outputs)``: the program as assignments and output expressions.
 
-    A variable used once is written into its single use, in parentheses,
-    so the arithmetic is the same as the array rendering's.
+    A variable used once is written into its single use, in parentheses, so
+    the arithmetic is the same as the array rendering's. ``trigonometry``,
+    if given, maps a ``cos``/``sin`` statement's target to the expression
+    that replaces it (a value computed elsewhere).
     """
-    counts = _use_counts(program.statements)
+    statements = program.live()
+    counts = _use_counts(statements)
     text = {}
     lines, outputs = [], []
 
     def ref(var):
         return text.pop(var, var)
 
-    for target, op, args in program.statements:
+    for target, op, args in statements:
         if op == "out":
             value = args[1]
             if isinstance(value, float):
@@ -61,12 +64,20 @@ def render_python(program, name):
             expression = f"{ref(args[0])} * {ref(args[1])}"
         elif op == "sum":
             expression = _sum_text([(c, ref(n)) for c, n in args[0]], args[1])
+        elif trigonometry is not None:
+            expression = trigonometry[target]
         else:
             expression = f"{op}({ref(args[0])})"
         if counts.get(target, 0) == 1:
             text[target] = f"({expression})"
         else:
             lines.append(f"{target} = {expression}")
+    return lines, outputs
+
+
+def render_python(program, name):
+    """Source of ``name(q0, ...) -> tuple`` on floats."""
+    lines, outputs = straight_line(program)
     body = "".join(f"    {line}\n" for line in lines)
     source = (f"def {name}({', '.join(program.inputs)}):\n{body}"
               f"    return ({', '.join(outputs)},)\n")

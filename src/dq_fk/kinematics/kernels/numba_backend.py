@@ -1,0 +1,251 @@
+"""The numba backend: a program compiled to machine code, kept on disk.
+
+Each program gets two compiled kernels:
+
+* ``single(q, out)``: one configuration, a float array ``(k,)`` in, the
+  outputs written into ``out (width,)``; False (nothing written) when ``q``
+  has the wrong length or a value that is not finite, so that the caller
+  can raise the library's message. (An array made by the caller and filled
+  here costs half of one made and returned by compiled code.)
+* ``batch(Q, C, S, out)``: a chunk of configurations ``Q (c, k)``, with the
+  cosines ``C`` and sines ``S`` of the program's trigonometric arguments
+  ``(c, m)``, written into ``out (c, width)``.
+
+The batch's trigonometry is computed before, on whole arrays by numpy
+(``BatchRunner``), because numpy's SIMD cosine and sine cost a fraction of
+the scalar libm calls a compiled loop would make, and those would cost more
+than all the arithmetic. The arguments of every cosine and sine in a
+program are affine in the inputs (half joint angles plus offsets), so they
+are one matrix product. Chunks run on all cores when there are many: the
+kernels release the GIL and numpy's ufuncs do too.
+
+The generated source is written to a file named by its SHA-256 in the cache
+folder (``DQ_FK_CACHE_DIR``, else ``$XDG_CACHE_HOME/dq_fk`` or
+``~/.cache/dq_fk``), and numba's ``cache=True`` keeps the machine code next
+to it: a chain seen before loads in milliseconds, keyed by its source.
+"""
+
+import contextlib
+import hashlib
+import importlib.util
+import os
+import sys
+import tempfile
+import threading
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+
+from .program import operands
+from .python_backend import straight_line
+
+CACHE_ENV = "DQ_FK_CACHE_DIR"
+BATCH_CHUNK = 4096
+"""Configurations per compiled pass: the chunk's inputs, trigonometry and
+outputs stay in the core's cache."""
+PARALLEL_MIN = 4 * BATCH_CHUNK
+"""Below this many configurations one thread is faster than starting more."""
+
+_lock = threading.Lock()
+_pool = None
+
+
+def cache_folder():
+    folder = os.environ.get(CACHE_ENV)
+    if not folder:
+        base = os.environ.get("XDG_CACHE_HOME") or os.path.join(
+            os.path.expanduser("~"), ".cache")
+        folder = os.path.join(base, "dq_fk")
+    return os.path.join(folder, "kernels")
+
+
+def trigonometry(program):
+    """``(arguments, replacements)`` of the program's cosines and sines.
+
+    ``arguments`` is ``(A (m, k), b (m,))``: argument ``j`` is
+    ``A[j] @ q + b[j]``; ``replacements`` maps each cos/sin statement's
+    target to ``C[i, j]`` or ``S[i, j]``. None when an argument is not
+    affine in the inputs.
+    """
+    index = {name: i for i, name in enumerate(program.inputs)}
+    affine = {}   # variable -> (coefficients over inputs, constant)
+    for name in program.inputs:
+        row = np.zeros(len(program.inputs))
+        row[index[name]] = 1.0
+        affine[name] = (row, 0.0)
+    rows, argument_of, replacements = [], {}, {}
+    for target, op, args in program.live():
+        if op == "sum" and all(name in affine for _, name in args[0]):
+            row = np.zeros(len(program.inputs))
+            for coefficient, name in args[0]:
+                row = row + coefficient * affine[name][0]
+            constant = args[1] + sum(c * affine[n][1] for c, n in args[0])
+            affine[target] = (row, constant)
+        elif op in ("cos", "sin"):
+            argument = args[0]
+            if argument not in affine:
+                return None
+            if argument not in argument_of:
+                argument_of[argument] = len(rows)
+                rows.append(affine[argument])
+            column = argument_of[argument]
+            replacements[target] = f"{'C' if op == 'cos' else 'S'}[i, {column}]"
+    a = np.array([r for r, _ in rows]).reshape(len(rows), len(program.inputs))
+    b = np.array([c for _, c in rows])
+    return (a, b), replacements
+
+
+def render_numba(program, name):
+    """The program's compiled kernels, as a ``CompiledKernels``."""
+    trig = trigonometry(program)
+    if trig is None:   # compute the trigonometry in the compiled loop
+        trig = (np.zeros((0, len(program.inputs))), np.zeros(0)), None
+    source = _module_source(program, name, trig)
+    module = _load(source, name)
+    return CompiledKernels(module.single, module.batch, trig[0], program.outputs,
+                           len(program.inputs), source)
+
+
+def _module_source(program, name, trig):
+    k, width = len(program.inputs), program.outputs
+    unpack = "".join(f"    {v} = q[{j}]\n" for j, v in enumerate(program.inputs))
+    lines, outputs = straight_line(program)
+    finite = " + ".join(program.inputs) or "0.0"
+    single = (
+        f"@njit('boolean(float64[::1], float64[::1])', cache=True, nogil=True)\n"
+        f"def single(q, out):\n"
+        f"    if q.shape[0] != {k} or out.shape[0] != {width}:\n"
+        f"        return False\n"
+        f"{unpack}"
+        f"    if not isfinite({finite}):\n"
+        f"        return False\n"
+        + "".join(f"    {line}\n" for line in lines)
+        + "".join(f"    out[{j}] = {v}\n" for j, v in enumerate(outputs))
+        + "    return True\n")
+    lines, outputs = straight_line(program, trig[1])
+    rows = "".join(f"        {v} = Q[i, {j}]\n" for j, v in enumerate(program.inputs)
+                   if _used(program, v))
+    batch = (
+        "@njit('void(float64[:, ::1], float64[:, ::1], float64[:, ::1], "
+        "float64[:, ::1])', cache=True, nogil=True)\n"
+        "def batch(Q, C, S, out):\n"
+        "    for i in range(out.shape[0]):\n"
+        + rows
+        + "".join(f"        {line}\n" for line in lines)
+        + "".join(f"        out[i, {j}] = {v}\n" for j, v in enumerate(outputs)))
+    return (f'"""dq_fk kernel {name}: generated, do not edit."""\n'
+            f"import numpy as np\nfrom math import cos, sin, isfinite\n"
+            f"from numba import njit\n\n\n{single}\n\n{batch}")
+
+
+def _used(program, variable):
+    return any(variable in operands(op, args) for _, op, args in program.live())
+
+
+def _load(source, name):
+    """The module of ``source``, from a file in the cache folder named by its hash.
+
+    numba caches the machine code of a function defined in a file (next to
+    it, in ``__pycache__``); where the cache folder cannot be written, a
+    temporary folder serves this process alone.
+    """
+    digest = hashlib.sha256(source.encode()).hexdigest()[:32]
+    module_name = f"dq_fk_kernel_{digest}"
+    if module_name in sys.modules:
+        return sys.modules[module_name]
+    for folder in (cache_folder(), None):
+        try:
+            folder = folder or tempfile.mkdtemp(prefix="dq_fk_kernels_")
+            os.makedirs(folder, exist_ok=True)
+            path = os.path.join(folder, f"{module_name}.py")
+            if not os.path.exists(path):
+                with open(path + f".{os.getpid()}", "w", encoding="utf-8") as stream:
+                    stream.write(source)
+                os.replace(path + f".{os.getpid()}", path)
+            break
+        except OSError:
+            continue
+    with _lock:   # numba's compiler is not to be entered twice at once
+        try:
+            module = _execute(module_name, path)
+        except Exception:   # a cache entry of another numba, or damaged
+            _forget_cache(path)
+            module = _execute(module_name, path)
+    return module
+
+
+def _execute(module_name, path):
+    spec = importlib.util.spec_from_file_location(module_name, path)
+    module = importlib.util.module_from_spec(spec)
+    # In sys.modules before it runs: numba names the module of the code it
+    # caches, and finds it again there when it loads the cache.
+    sys.modules[module_name] = module
+    try:
+        spec.loader.exec_module(module)
+    except BaseException:
+        del sys.modules[module_name]
+        raise
+    return module
+
+
+def _forget_cache(path):
+    folder, name = os.path.split(path)
+    cache = os.path.join(folder, "__pycache__")
+    stem = name[:-len(".py")]
+    for entry in os.listdir(cache) if os.path.isdir(cache) else ():
+        if entry.startswith(stem + "."):
+            with contextlib.suppress(OSError):
+                os.unlink(os.path.join(cache, entry))
+
+
+class CompiledKernels:
+    """A program's compiled single and batch kernels, and how to run the batch."""
+
+    def __init__(self, single, batch, arguments, width, inputs, source):
+        self.single = single
+        self._batch = batch
+        self._a_transposed = np.ascontiguousarray(arguments[0].T)
+        self._b = arguments[1]
+        self.width = width
+        self.inputs = inputs
+        self.source = source
+
+    def run_batch(self, values, out=None):
+        """The outputs ``(N, width)`` of ``values (N, k)``."""
+        values = np.ascontiguousarray(values, dtype=float)
+        count = values.shape[0]
+        if out is None:
+            out = np.empty((count, self.width))
+        starts = list(range(0, count, BATCH_CHUNK))
+        if count < PARALLEL_MIN:
+            self._run_chunks(values, out, starts)
+            return out
+        workers = os.cpu_count() or 1
+        shares = [starts[w::workers] for w in range(workers)]
+        list(_executor().map(lambda s: self._run_chunks(values, out, s), shares))
+        return out
+
+    def _run_chunks(self, values, out, starts):
+        m = self._b.shape[0]
+        rows = min(BATCH_CHUNK, values.shape[0])
+        angles = np.empty((rows, m))
+        cosines = np.empty((rows, m))
+        sines = np.empty((rows, m))
+        for start in starts:
+            stop = min(start + BATCH_CHUNK, values.shape[0])
+            c = stop - start
+            a, cos_c, sin_c = angles[:c], cosines[:c], sines[:c]
+            np.matmul(values[start:stop], self._a_transposed, out=a)
+            a += self._b
+            np.cos(a, out=cos_c)
+            np.sin(a, out=sin_c)
+            self._batch(values[start:stop], cos_c, sin_c, out[start:stop])
+
+
+def _executor():
+    global _pool
+    with _lock:
+        if _pool is None:
+            _pool = ThreadPoolExecutor(max_workers=os.cpu_count() or 1,
+                                       thread_name_prefix="dq_fk_batch")
+        return _pool

@@ -1,0 +1,220 @@
+"""Every kernel on both backends, numba and numpy, against the matrix oracles.
+
+The rest of the suite runs on the numpy backend (test/conftest.py); here each
+output of each model kind (standard and modified DH with revolute and
+prismatic joints, a base and a tool; a URDF tree with branches, fixed,
+prismatic, continuous and mimic joints) is computed by both backends, one
+configuration and a batch, and compared with test/oracle.py's 4x4 matrices.
+"""
+
+import math
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import dq_fk
+from dq_fk import DHChain, DHJoint, KinematicTree, ModifiedDHChain
+from dq_fk.algebra import backend as backends
+from dq_fk.kinematics.kernels import numba_backend
+from oracle import LIRL15_ROWS, chain_matrices, matrix_of_dq, matrix_of_pose
+from urdf_oracle import MatrixURDF
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+BRANCHY = os.path.join(HERE, "urdf", "branchy.urdf")
+TOL = 1e-12
+BACKENDS = ["numpy", "numba"]
+
+if not backends.numba_available():   # (a skip fails in CI: test/conftest.py)
+    pytest.skip("numba is not installed (apt-get install python3-numba)",
+                allow_module_level=True)
+
+MIXED_ROWS = [("revolute", 0.3, 0.2, 0.1, -math.pi / 2),
+              ("prismatic", -0.4, 0.05, 0.3, math.pi / 3),
+              ("revolute", 0.0, 0.0, 0.25, 0.0),
+              ("revolute", 1.1, -0.1, 0.0, math.pi / 2)]
+
+
+def chain_of(rows, kind):
+    joints = [DHJoint(f"j{i}", t, th, d, a, al, lower=-2.0, upper=2.0)
+              for i, (t, th, d, a, al) in enumerate(rows)]
+    return kind(joints, name=f"{kind.__name__}_test")
+
+
+MODELS = {
+    "lirl15": (lambda: chain_of(LIRL15_ROWS, DHChain), LIRL15_ROWS, "standard"),
+    "standard_prismatic": (lambda: chain_of(MIXED_ROWS, DHChain), MIXED_ROWS, "standard"),
+    "modified_prismatic": (lambda: chain_of(MIXED_ROWS, ModifiedDHChain), MIXED_ROWS,
+                           "modified"),
+}
+
+
+def configurations(count, dof, seed):
+    return np.random.default_rng(seed).uniform(-2.0, 2.0, (count, dof))
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+@pytest.mark.parametrize("model", sorted(MODELS))
+def test_chain_kernels_match_the_matrix_oracle(model, backend):
+    make, rows, convention = MODELS[model]
+    chain = make()
+    q = configurations(257, chain.dof, seed=11)
+    tool, frames = chain.fk(q, backend=backend), chain.fk_all(q, backend=backend)
+    positions, quaternions = chain.pose(q, backend=backend)
+    assert tool.shape == (257, 8) and frames.shape == (257, chain.dof, 8)
+    assert positions.shape == (257, 3) and quaternions.shape == (257, 4)
+    for k in range(len(q)):
+        expected = chain_matrices(rows, q[k], convention)
+        np.testing.assert_allclose(matrix_of_dq(tool[k]), expected[-1], atol=TOL)
+        for i in range(chain.dof):
+            np.testing.assert_allclose(matrix_of_dq(frames[k, i]), expected[i], atol=TOL)
+        w, x, y, z = quaternions[k]
+        np.testing.assert_allclose(matrix_of_pose(positions[k], (x, y, z, w)),
+                                   expected[-1], atol=TOL)
+        # one configuration: an array, a list, and the tuples of pose
+        for given in (q[k], list(q[k])):
+            np.testing.assert_allclose(matrix_of_dq(chain.fk(given, backend=backend)),
+                                       expected[-1], atol=TOL)
+            single = chain.fk_all(given, backend=backend)
+            np.testing.assert_allclose(matrix_of_dq(single[-1]), expected[-1], atol=TOL)
+        position, quaternion = chain.pose(q[k], backend=backend)
+        assert isinstance(position, tuple) and isinstance(quaternion, tuple)
+        np.testing.assert_allclose(position, positions[k], rtol=0, atol=TOL)
+        np.testing.assert_allclose(quaternion, quaternions[k], rtol=0, atol=TOL)
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_chain_base_and_tool_on_both_backends(backend):
+    base = dq_fk.dq_from_rotation_translation(
+        dq_fk.quat_from_axis_angle([0, 0, 1], 0.7), [0.1, -0.2, 0.3])
+    tool = dq_fk.dq_from_rotation_translation(
+        dq_fk.quat_from_axis_angle([1, 1, 0], -0.4), [0.0, 0.0, 0.12])
+    joints = chain_of(LIRL15_ROWS, DHChain).joints
+    chain = DHChain(joints, base=base, tool=tool)
+    q = configurations(40, 6, seed=3)
+    got = chain.fk(q, backend=backend)
+    for k in range(len(q)):
+        expected = (matrix_of_dq(base) @ chain_matrices(LIRL15_ROWS, q[k])[-1]
+                    @ matrix_of_dq(tool))
+        np.testing.assert_allclose(matrix_of_dq(got[k]), expected, atol=TOL)
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_tree_kernels_match_the_matrix_oracle(backend):
+    with open(BRANCHY, encoding="utf-8") as stream:
+        oracle = MatrixURDF(stream.read())
+    tree = KinematicTree.from_file(BRANCHY)
+    q = configurations(200, len(tree.joint_names), seed=5)
+    batch = tree.fk(q, backend=backend)
+    moving = tree.joint_transforms(tree.movable_positions(q), backend=backend)
+    assert moving.shape == (200, len(tree.movable_joints), 8)
+    for k in range(len(q)):
+        expected = oracle.link_poses(dict(zip(tree.joint_names, q[k])))
+        single = tree.fk(q[k], backend=backend)
+        for i, link in enumerate(tree.link_names):
+            np.testing.assert_allclose(matrix_of_dq(batch[k, i]), expected[link], atol=TOL)
+            np.testing.assert_allclose(matrix_of_dq(single[i]), expected[link], atol=TOL)
+        one = tree.joint_transforms(tree.movable_positions(q[k]), backend=backend)
+        for i, joint in enumerate(tree.movable_joints):
+            relative = np.linalg.inv(expected[joint.parent]) @ expected[joint.child]
+            np.testing.assert_allclose(matrix_of_dq(moving[k, i]), relative, atol=TOL)
+            np.testing.assert_allclose(matrix_of_dq(one[i]), relative, atol=TOL)
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_position_and_orientation_of_batches_match_the_oracle(backend, monkeypatch):
+    monkeypatch.setattr(backends, "cached_default", lambda: backend)
+    chain = chain_of(LIRL15_ROWS, DHChain)
+    q = configurations(1000, 6, seed=8).reshape(10, 100, 6)
+    dq = chain.fk(q, backend=backend)
+    positions, quaternions = dq_fk.position(dq), dq_fk.orientation(dq)
+    assert positions.shape == (10, 100, 3) and quaternions.shape == (10, 100, 4)
+    for index in [(0, 0), (3, 57), (9, 99)]:
+        w, x, y, z = quaternions[index]
+        np.testing.assert_allclose(
+            matrix_of_pose(positions[index], (x, y, z, w)),
+            chain_matrices(LIRL15_ROWS, q[index])[-1], atol=TOL)
+    # one pose and a small batch take the general formula: the same numbers
+    np.testing.assert_allclose(dq_fk.position(dq[3, 57]), positions[3, 57],
+                               rtol=0, atol=1e-15)
+    np.testing.assert_allclose(dq_fk.position(dq[:2, :3]), positions[:2, :3],
+                               rtol=0, atol=1e-15)
+
+
+def test_a_batch_large_enough_for_every_core_equals_chunk_by_chunk():
+    chain = chain_of(LIRL15_ROWS, DHChain)
+    count = numba_backend.PARALLEL_MIN + 3 * numba_backend.BATCH_CHUNK + 7
+    q = configurations(count, 6, seed=2)
+    compiled = chain.fk(q, backend="numba")
+    reference = chain.fk(q, backend="numpy")
+    np.testing.assert_allclose(compiled, reference, rtol=0, atol=1e-15)
+    picks = [0, numba_backend.BATCH_CHUNK - 1, numba_backend.BATCH_CHUNK, count - 1]
+    for k in picks:
+        np.testing.assert_allclose(matrix_of_dq(compiled[k]),
+                                   chain_matrices(LIRL15_ROWS, q[k])[-1], atol=TOL)
+
+
+def test_bad_input_gets_the_same_message_on_both_backends():
+    chain = chain_of(LIRL15_ROWS, DHChain)
+    for backend in BACKENDS:
+        with pytest.raises(dq_fk.InputError, match="joint 'j2' is NaN or Inf"):
+            chain.fk(np.array([0, 0, np.nan, 0, 0, 0.0]), backend=backend)
+        with pytest.raises(dq_fk.InputError, match="expected 6 joint values"):
+            chain.fk(np.zeros(5), backend=backend)
+        # finite values whose sum overflows: the compiled check hands them on
+        values = np.array([1e308, 1e308, 0, 0, 0, 0.0])
+        assert chain.fk(values, backend=backend).shape == (8,)
+    with pytest.raises(dq_fk.InputError, match="backend: 'fortran' is not one of"):
+        chain.fk(np.zeros(6), backend="fortran")
+
+
+def test_numba_missing_is_a_clear_message(monkeypatch):
+    monkeypatch.setattr(backends, "numba_available", lambda: False)
+    with pytest.raises(dq_fk.InputError, match="numba is not installed"):
+        backends.check_backend("numba")
+
+
+def _python(code, **env):
+    environment = dict(os.environ, PYTHONPATH=os.path.join(ROOT, "src"), **env)
+    return subprocess.run([sys.executable, "-c", code], env=environment,
+                          capture_output=True, text=True, timeout=300)
+
+
+PROBE = ("import sys, numpy as np, dq_fk\n"
+         "chain = dq_fk.DHChain.from_yaml(%r)\n"
+         "print(chain.fk(np.zeros(6)).round(12).tolist())\n"
+         "print('numba' in sys.modules)\n") % os.path.join(ROOT, "config", "lirl15_dh.yaml")
+
+
+def test_the_environment_variable_forces_either_backend(tmp_path):
+    cache = str(tmp_path / "cache")
+    numpy_run = _python(PROBE, DQ_FK_BACKEND="numpy", DQ_FK_CACHE_DIR=cache)
+    numba_run = _python(PROBE, DQ_FK_BACKEND="numba", DQ_FK_CACHE_DIR=cache)
+    assert numpy_run.returncode == 0 and numba_run.returncode == 0, (
+        numpy_run.stderr, numba_run.stderr)
+    assert numpy_run.stdout.splitlines()[1] == "False"   # numba never imported
+    assert numba_run.stdout.splitlines()[1] == "True"
+    assert numpy_run.stdout.splitlines()[0] == numba_run.stdout.splitlines()[0]
+    bad = _python(PROBE, DQ_FK_BACKEND="fortran")
+    assert bad.returncode != 0 and "DQ_FK_BACKEND" in bad.stderr
+
+
+def test_compiled_kernels_are_kept_on_disk_keyed_by_their_source(tmp_path):
+    cache = tmp_path / "cache"
+    first = _python(PROBE, DQ_FK_BACKEND="numba", DQ_FK_CACHE_DIR=str(cache))
+    assert first.returncode == 0, first.stderr
+    folder = cache / "kernels"
+    sources = sorted(p.name for p in folder.glob("*.py"))
+    compiled = sorted(p.name for p in (folder / "__pycache__").iterdir())
+    assert sources and any(name.endswith(".nbc") for name in compiled)
+    for name in sources:   # the file name is the hash of what it holds
+        text = (folder / name).read_text()
+        assert "generated, do not edit" in text
+    second = _python(PROBE, DQ_FK_BACKEND="numba", DQ_FK_CACHE_DIR=str(cache))
+    assert second.returncode == 0 and second.stdout == first.stdout, second.stderr
+    # the second process loaded what the first compiled: nothing new written
+    assert sorted(p.name for p in folder.glob("*.py")) == sources
+    assert sorted(p.name for p in (folder / "__pycache__").iterdir()) == compiled
