@@ -19,6 +19,7 @@ notices the new master's pid, puts back the parameters the node read and
 registers its topics again; the last test checks it.
 """
 
+import math
 import os
 import shutil
 import subprocess
@@ -26,11 +27,17 @@ import sys
 import threading
 import time
 
+import numpy as np
 import pytest
+import yaml
 
 from dq_fk.system.ports import free_port
 from dq_fk.system.processes import Children
+from oracle import matrix_of_pose
+from urdf_oracle import MatrixURDF
 
+URDF = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
+                    "urdf", "lirl15.urdf")     # display.launch's default model
 DEADLINE = 30.0     # seconds to wait for any one thing
 DOWN = 2.0          # seconds the master is away
 AFTER = 4.0         # seconds watched after it is back
@@ -124,14 +131,12 @@ def restarted(tmp_path_factory):
         seen["launch_running"] = launch.poll() is None
         seen["pids_now"] = {name: os.path.exists(f"/proc/{pid}")
                             for name, pid in seen["pids_before"].items()}
-        echo = run(env, "rostopic", "echo", "-n", "1", "/tf/transforms[0]/header/frame_id",
-                   timeout=6)
-        seen["new_subscriber"] = echo.stdout if echo else ""
-        echo = run(env, "rostopic", "echo", "-n", "1",
-                   "/tf_static/transforms[0]/child_frame_id", timeout=6)
-        seen["new_static_subscriber"] = echo.stdout if echo else ""
+        seen["restarted_at"] = time.time()
+        for topic in ("/tf", "/tf_static"):      # whole messages, as YAML
+            echo = run(env, "rostopic", "echo", "-n", "1", topic, timeout=6)
+            seen[topic] = echo.stdout if echo else ""
         description = run(env, "rosparam", "get", "/robot_description", timeout=10)
-        seen["robot_description"] = bool(description and description.returncode == 0)
+        seen["robot_description"] = description.stdout if description else ""
         yield seen
     finally:
         processes.close()
@@ -149,7 +154,48 @@ def test_a_subscriber_from_before_keeps_getting_tf(restarted):
     assert not any("no new messages" in line for line in lines), lines
 
 
+def echoed(text):
+    """The message ``rostopic echo -n 1`` printed: [(stamp s, parent, child, 4x4)]."""
+    assert text.strip(), "no message"
+    message = yaml.safe_load(text.split("\n---")[0])
+    return [(t["header"]["stamp"]["secs"] + 1e-9 * t["header"]["stamp"]["nsecs"],
+             t["header"]["frame_id"], t["child_frame_id"],
+             matrix_of_pose([t["transform"]["translation"][k] for k in "xyz"],
+                            [t["transform"]["rotation"][k] for k in "xyzw"]))
+            for t in message["transforms"]]
+
+
 def test_a_subscriber_from_after_gets_tf_tf_static_and_robot_description(restarted):
-    assert "link" in restarted["new_subscriber"]
-    assert "link" in restarted["new_static_subscriber"]   # latched, sent again
-    assert restarted["robot_description"]
+    """What a new RViz would get: the demo's frames, right, and its robot_description.
+
+    The demo is display.launch's default: urdf/lirl15.urdf in DH mode. Its
+    /tf message holds every revolute joint's frame, a rotation about z of the
+    URDF origin (urdf_oracle.MatrixURDF at the angle the transform shows),
+    stamped after the restart; /tf_static (latched, so sent again to the new
+    subscriber) every fixed joint's origin; robot_description is the file.
+    """
+    with open(URDF) as stream:
+        urdf = stream.read()
+    oracle = MatrixURDF(urdf)
+    moving = {j["child"]: j for j in oracle.joints if j["type"] != "fixed"}
+    fixed = {j["child"]: j for j in oracle.joints if j["type"] == "fixed"}
+
+    transforms = echoed(restarted["/tf"])
+    assert sorted(child for _, _, child, _ in transforms) == sorted(moving)
+    for stamp, parent, child, matrix in transforms:
+        joint = moving[child]
+        assert parent == joint["parent"] and list(joint["axis"]) == [0, 0, 1]
+        assert stamp > restarted["restarted_at"] - 1.0, "an old /tf message"
+        about_z = np.linalg.solve(joint["origin"], matrix)
+        angle = math.atan2(about_z[1, 0], about_z[0, 0])
+        np.testing.assert_allclose(matrix, oracle.joint_matrix(joint, angle),
+                                   rtol=0, atol=1e-9, err_msg=child)
+
+    statics = echoed(restarted["/tf_static"])
+    assert sorted(child for _, _, child, _ in statics) == sorted(fixed)
+    for _, parent, child, matrix in statics:
+        assert parent == fixed[child]["parent"], child
+        np.testing.assert_allclose(matrix, fixed[child]["origin"], rtol=0, atol=1e-9,
+                                   err_msg=child)
+
+    assert yaml.safe_load(restarted["robot_description"]) == urdf
