@@ -1,188 +1,321 @@
 #!/usr/bin/env python3
-"""Forward-kinematics speed of dq_fk against matrix baselines and PyKDL.
+"""Forward-kinematics speed of dq_fk against baselines and peers, one run.
 
-Prints, from one run on the same machine state:
+Prints, from one run on the same machine state (LIRL15, 6 revolute joints):
 
-* batch FK of N LIRL15 configurations, ns per configuration: dq_fk's
-  ``chain.fk(Q)`` against a numpy homogeneous-matrix batch;
-* a single call, median microseconds, q in, position and quaternion out:
-  dq_fk's ``chain.pose(q)`` against a pure-Python 3x4 matrix loop on floats,
-  and PyKDL's ChainFkSolverPos_recursive.
+* one call, median microseconds, q in, position and quaternion out: dq_fk's
+  ``chain.fk(q)`` and ``chain.pose(q)`` on the compiled (numba) and the
+  numpy backend, a pure-Python 3x4 matrix loop, PyKDL's
+  ChainFkSolverPos_recursive, and, when bench/setup_peers.sh has made
+  .ws/peers, pinocchio, DQ Robotics and Robotics Toolbox;
+* a batch of N configurations, ns per configuration (best round):
+  ``chain.fk(Q)``, ``chain.pose(Q)``, ``chain.fk_all(Q)`` on both backends
+  against a numpy structure-of-arrays matrix batch written as well as we can
+  (bench/fk_baselines.py) and its all-frames variant, loops of the peers,
+  ``dq_fk.position`` and ``dq_fk.orientation`` of a batch;
+* the first call of a new chain in a new process, with a cold and a warm
+  kernel cache;
+* how the cost grows with the number of joints (6, 7, 12, 30) and with N
+  (1, 10, 1e3, 1e6).
 
-Timings interleave the contenders round by round so that the machine's noise
-falls on all of them alike; the figures that matter are the ratios. The
-targets (issue "dq_fk core"): batch at least 1.5x faster than the numpy
-matrix baseline, single call at most 1.25x the pure-Python baseline.
+Contenders run interleaved, round by round, so the machine's noise falls on
+all alike; the figures that matter are the ratios, printed against the
+targets of the issues "dq_fk core" and "Fastest forward kinematics".
 
-    .ws/venv/bin/python bench/fk_bench.py [--n 100000] [--rounds 15]
+    .ws/venv/bin/python bench/fk_bench.py [--n 100000] [--rounds 15] [--quick]
 """
 
 import argparse
+import json
 import math
 import os
 import statistics
+import subprocess
 import sys
+import tempfile
 import time
 
 import numpy as np
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "src"))
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+sys.path.insert(0, os.path.join(ROOT, "src"))
 
 import dq_fk  # noqa: E402
+from fk_baselines import KdlChain, MatrixBatch, MatrixLoop  # noqa: E402
 
-CONFIG = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
-                      "config", "lirl15_dh.yaml")
-BATCH_TARGET = 1.5     # dq_fk batch at least this much faster than numpy matrices
-SINGLE_TARGET = 1.25   # dq_fk single call at most this multiple of pure Python
-
-
-# -- baselines ---------------------------------------------------------------
-
-class MatrixBatch:
-    """Homogeneous matrices in numpy, structure of arrays over chunks.
-
-    The constant parts of each DH matrix (cos and sin of alpha, a, d, the
-    theta offset) are computed once; per chunk, each of the twelve entries of
-    the running 3x4 transform is one array, updated by the matrix product
-    written out entry by entry (the structural zero of the DH matrix skipped).
-    """
-
-    def __init__(self, chain, chunk=4096):
-        self.rows = [(j.theta_offset, j.d, j.a, math.cos(j.alpha), math.sin(j.alpha))
-                     for j in chain.joints]
-        self.chunk = chunk
-
-    def __call__(self, q):
-        out = np.empty((len(q), 3, 4))
-        for start in range(0, len(q), self.chunk):
-            block = q[start:start + self.chunk]
-            theta = block.T + np.array([r[0] for r in self.rows])[:, None]
-            cos_t, sin_t = np.cos(theta), np.sin(theta)
-            m = [[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0]]
-            for i, (_, d, a, ca, sa) in enumerate(self.rows):
-                ct, st = cos_t[i], sin_t[i]
-                a00, a01, a02, a03 = ct, -st * ca, st * sa, a * ct
-                a10, a11, a12, a13 = st, ct * ca, -ct * sa, a * st
-                m = [[r0 * a00 + r1 * a10,
-                      r0 * a01 + r1 * a11 + r2 * sa,
-                      r0 * a02 + r1 * a12 + r2 * ca,
-                      r0 * a03 + r1 * a13 + r2 * d + r3]
-                     for r0, r1, r2, r3 in m]
-            block_out = out[start:start + self.chunk]
-            for r in range(3):
-                for c in range(4):
-                    block_out[:, r, c] = m[r][c]
-        return out
+CONFIG = os.path.join(ROOT, "config", "lirl15_dh.yaml")
+PEERS_PYTHON = os.path.join(ROOT, ".ws", "peers", "bin", "python")
+TARGETS = [
+    # (what, ours, baseline, kind, bound): kind "at most" ratio ours/baseline,
+    # "faster" ratio baseline/ours
+    ("compiled fk(q), one call", "numba fk(q)", "PyKDL", "at most", 0.25),
+    ("compiled pose(q), one call", "numba pose(q)", "PyKDL", "at most", 0.25),
+    ("compiled fk(Q), batch", "numba fk(Q)", "numpy matrices", "faster", 3.0),
+    ("compiled pose(Q), batch", "numba pose(Q)", "numpy matrices", "faster", 3.0),
+    ("compiled fk_all(Q), batch", "numba fk_all(Q)", "numpy matrices, all frames",
+     "faster", 2.0),
+    ("numpy pose(Q), batch", "numpy pose(Q)", "numpy matrices", "faster", 1.5),
+    ("numpy fk(q), one call", "numpy fk(q)", "pure Python 3x4", "at most", 1.25),
+]
 
 
-class MatrixLoop:
-    """A 3x4 homogeneous transform on Python floats, one link at a time."""
-
-    def __init__(self, chain):
-        self.rows = [(j.theta_offset, j.d, j.a, math.cos(j.alpha), math.sin(j.alpha))
-                     for j in chain.joints]
-
-    def __call__(self, q):
-        cos, sin = math.cos, math.sin
-        r00, r01, r02, px = 1.0, 0.0, 0.0, 0.0
-        r10, r11, r12, py = 0.0, 1.0, 0.0, 0.0
-        r20, r21, r22, pz = 0.0, 0.0, 1.0, 0.0
-        for qi, (offset, d, a, ca, sa) in zip(q, self.rows):
-            theta = qi + offset
-            ct, st = cos(theta), sin(theta)
-            b01, b02, b11, b12 = -st * ca, st * sa, ct * ca, -ct * sa
-            act, ast = a * ct, a * st
-            r00, r01, r02, px = (r00 * ct + r01 * st, r00 * b01 + r01 * b11 + r02 * sa,
-                                 r00 * b02 + r01 * b12 + r02 * ca,
-                                 r00 * act + r01 * ast + r02 * d + px)
-            r10, r11, r12, py = (r10 * ct + r11 * st, r10 * b01 + r11 * b11 + r12 * sa,
-                                 r10 * b02 + r11 * b12 + r12 * ca,
-                                 r10 * act + r11 * ast + r12 * d + py)
-            r20, r21, r22, pz = (r20 * ct + r21 * st, r20 * b01 + r21 * b11 + r22 * sa,
-                                 r20 * b02 + r21 * b12 + r22 * ca,
-                                 r20 * act + r21 * ast + r22 * d + pz)
-        return (px, py, pz), _quaternion_of(r00, r01, r02, r10, r11, r12, r20, r21, r22)
-
-
-def _quaternion_of(r00, r01, r02, r10, r11, r12, r20, r21, r22):
-    """(w, x, y, z) of a rotation matrix, Shepperd's branch on the largest."""
-    trace = r00 + r11 + r22
-    if trace > 0.0:
-        s = 2.0 * math.sqrt(1.0 + trace)
-        return (0.25 * s, (r21 - r12) / s, (r02 - r20) / s, (r10 - r01) / s)
-    if r00 > r11 and r00 > r22:
-        s = 2.0 * math.sqrt(1.0 + r00 - r11 - r22)
-        return ((r21 - r12) / s, 0.25 * s, (r01 + r10) / s, (r02 + r20) / s)
-    if r11 > r22:
-        s = 2.0 * math.sqrt(1.0 + r11 - r00 - r22)
-        return ((r02 - r20) / s, (r01 + r10) / s, 0.25 * s, (r12 + r21) / s)
-    s = 2.0 * math.sqrt(1.0 + r22 - r00 - r11)
-    return ((r10 - r01) / s, (r02 + r20) / s, (r12 + r21) / s, 0.25 * s)
-
-
-class KDL:
-    """PyKDL's recursive FK solver on the same DH table."""
-
-    def __init__(self, chain):
-        import PyKDL
-        kdl_chain = PyKDL.Chain()
-        for j in chain.joints:
-            kdl_chain.addSegment(PyKDL.Segment(
-                PyKDL.Joint(PyKDL.Joint.RotZ),
-                PyKDL.Frame.DH(j.a, j.alpha, j.d, j.theta_offset)))
-        self.chain = kdl_chain  # the solver holds a C++ reference to it
-        self.solver = PyKDL.ChainFkSolverPos_recursive(kdl_chain)
-        self.joints = PyKDL.JntArray(chain.dof)
-        self.frame = PyKDL.Frame()
-        self.dof = chain.dof
-
-    def __call__(self, q):
-        joints = self.joints
-        for i in range(self.dof):
-            joints[i] = q[i]
-        self.solver.JntToCart(joints, self.frame)
-        x, y, z, w = self.frame.M.GetQuaternion()
-        p = self.frame.p
-        return (p[0], p[1], p[2]), (w, x, y, z)
-
-
-# -- timing ------------------------------------------------------------------
-
-def time_batch(contenders, q, rounds):
-    """Best-of-rounds seconds per call for each (name, function), interleaved."""
+def best_per_call(contenders, argument, rounds):
+    """Best-of-rounds seconds of one call for each (name, function), interleaved."""
     best = {name: math.inf for name, _ in contenders}
     for _ in range(rounds):
         for name, function in contenders:
             start = time.perf_counter()
-            function(q)
+            function(argument)
             best[name] = min(best[name], time.perf_counter() - start)
     return best
 
 
-def time_single(contenders, configurations, rounds, calls):
-    """Median seconds per call for each (name, function), interleaved."""
-    samples = {name: [] for name, _ in contenders}
+def median_single(contenders, rounds, calls):
+    """Median seconds per call; each contender is (name, function, inputs)."""
+    samples = {name: [] for name, _, _ in contenders}
     for r in range(rounds):
-        qs = configurations[(r * calls) % len(configurations):][:calls]
-        for name, function in contenders:
+        for name, function, inputs in contenders:
+            block = inputs[(r * calls) % len(inputs):][:calls]
             start = time.perf_counter()
-            for q in qs:
+            for q in block:
                 function(q)
-            samples[name].append((time.perf_counter() - start) / len(qs))
+            samples[name].append((time.perf_counter() - start) / len(block))
     return {name: statistics.median(values) for name, values in samples.items()}
 
 
-def check_agreement(chain, q, matrix_batch, matrix_loop, kdl):
-    positions = dq_fk.position(chain.fk(q[:200]))
-    worst = np.abs(positions - matrix_batch(q[:200])[:, :, 3]).max()
+def agreement(chain, q):
+    """Worst difference (m, quaternion) between every contender and the others."""
+    reference = MatrixBatch(chain)(q[:200])
+    worst = 0.0
+    for backend in ("numba", "numpy"):
+        positions, _ = chain.pose(q[:200], backend=backend)
+        worst = max(worst, np.abs(positions - reference[:, :, 3]).max())
+        frames = chain.fk_all(q[:50], backend=backend)
+        all_frames = MatrixBatch(chain, all_frames=True)(q[:50])
+        worst = max(worst, np.abs(dq_fk.position(frames) - all_frames[..., 3]).max())
+    loop, kdl = MatrixLoop(chain), KdlChain(chain)
     for k in range(20):
-        p, r = chain.pose(q[k].tolist())
-        for other in (matrix_loop, kdl):
-            p2, r2 = other(q[k].tolist())
+        p, r = chain.pose(q[k])
+        others = [loop(q[k].tolist())]
+        if kdl is not None:
+            p2, (x, y, z, w) = kdl(q[k].tolist())
+            others.append((p2, (w, x, y, z)))
+        for p2, r2 in others:
             sign = 1.0 if np.dot(r, r2) >= 0 else -1.0
             worst = max(worst, np.abs(np.subtract(p, p2)).max(),
                         np.abs(np.subtract(r, np.multiply(sign, r2))).max())
     return worst
+
+
+def single_calls(chain, q, rounds, calls):
+    arrays = [row.copy() for row in q[:5000]]
+    lists = q[:5000].tolist()
+    loop, kdl = MatrixLoop(chain), KdlChain(chain)
+    contenders = [
+        ("numba fk(q)", lambda v: chain.fk(v, backend="numba"), arrays),
+        ("numba pose(q)", lambda v: chain.pose(v, backend="numba"), arrays),
+        ("numba fk(q), q a list", lambda v: chain.fk(v, backend="numba"), lists),
+        ("numpy fk(q)", lambda v: chain.fk(v, backend="numpy"), lists),
+        ("numpy pose(q)", lambda v: chain.pose(v, backend="numpy"), lists),
+        ("pure Python 3x4", loop, lists),
+    ]
+    if kdl is not None:
+        contenders.append(("PyKDL", kdl, lists))
+        contenders.append(("PyKDL JntToCart alone", lambda _: kdl.solve_only(), lists))
+    return {name: t * 1e6 for name, t in median_single(contenders, rounds, calls).items()}
+
+
+def batches(chain, q, rounds):
+    matrices, all_frames = MatrixBatch(chain), MatrixBatch(chain, all_frames=True)
+    contenders = [(f"{backend} {name}(Q)", (lambda f, b: lambda v: f(v, backend=b))(
+                      getattr(chain, name), backend))
+                  for backend in ("numba", "numpy") for name in ("fk", "pose", "fk_all")]
+    contenders += [("numpy matrices", matrices),
+                   ("numpy matrices, all frames", all_frames)]
+    best = best_per_call(contenders, q, rounds)
+    per_config = {name: t / len(q) * 1e9 for name, t in best.items()}
+    dq = chain.fk(q)
+    readout = {}
+    for backend in ("numba", "numpy"):
+        os.environ["DQ_FK_BACKEND"] = backend
+        readout[f"{backend} position(D)"] = _readout(dq_fk.position, dq, rounds, backend)
+        readout[f"{backend} orientation(D)"] = _readout(dq_fk.orientation, dq, rounds, backend)
+    del os.environ["DQ_FK_BACKEND"]
+    kdl = KdlChain(chain)
+    if kdl is not None:
+        rows = q[:len(q) // 10].tolist()
+        start = time.perf_counter()
+        for row in rows:
+            kdl(row)
+        per_config["PyKDL (Python loop)"] = (time.perf_counter() - start) / len(rows) * 1e9
+    return per_config, readout
+
+
+def _readout(function, dq, rounds, backend):
+    from dq_fk.algebra import backend as backends
+    backends.cached_default.cache_clear()
+    seconds = min(best_per_call([("f", function)], dq, rounds).values())
+    backends.cached_default.cache_clear()
+    return seconds / len(dq) * 1e9
+
+
+def peers(chain, q, rounds, calls):
+    """The peers' figures from .ws/peers, or the reason there are none."""
+    if not os.path.exists(PEERS_PYTHON):
+        return None, "not measured: run bench/setup_peers.sh first (makes .ws/peers)"
+    rows = [[j.theta_offset, j.d, j.a, j.alpha] for j in chain.joints]
+    job = json.dumps({"rows": rows, "q": q[:5000].tolist(), "rounds": rounds,
+                      "calls": calls})
+    result = subprocess.run([PEERS_PYTHON, os.path.join(HERE, "fk_peers.py")],
+                            input=job, capture_output=True, text=True, timeout=900)
+    if result.returncode != 0:
+        return None, f"fk_peers.py failed: {result.stderr.strip()[-300:]}"
+    report = json.loads(result.stdout)
+    ours = dq_fk.position(chain.fk(q[:20]))
+    for name, positions in report["positions"].items():
+        off = np.abs(np.array(positions) - ours).max()
+        if off > 1e-9:
+            return None, f"{name} disagrees with dq_fk by {off:.2e} m: not reported"
+    return report["contenders"], None
+
+
+FIRST_CALL = """
+import time
+start = time.perf_counter()
+import numpy as np, dq_fk
+imported = time.perf_counter()
+chain = dq_fk.DHChain.from_yaml({config!r})
+loaded = time.perf_counter()
+chain.fk(np.zeros(chain.dof))
+single = time.perf_counter()
+chain.fk(np.zeros((1000, chain.dof)))
+batch = time.perf_counter()
+print(imported - start, loaded - imported, single - loaded, batch - single)
+"""
+
+
+def first_calls(backend):
+    """Seconds of (import, table, first single call, first batch), cold and warm cache."""
+    code = FIRST_CALL.format(config=CONFIG)
+    figures = {}
+    with tempfile.TemporaryDirectory() as cache:
+        env = dict(os.environ, PYTHONPATH=os.path.join(ROOT, "src"),
+                   DQ_FK_CACHE_DIR=cache, DQ_FK_BACKEND=backend)
+        for run in ("cold", "warm"):
+            out = subprocess.run([sys.executable, "-c", code], env=env,
+                                 capture_output=True, text=True, timeout=600)
+            if out.returncode != 0:
+                raise SystemExit(f"fk_bench: first-call run failed: {out.stderr}")
+            figures[run] = [float(v) for v in out.stdout.split()]
+    return figures
+
+
+def random_chain(dof, seed):
+    rng = np.random.default_rng(seed)
+    joints = [dq_fk.DHJoint(f"j{i}", "revolute", rng.uniform(-1, 1), rng.uniform(0, 0.3),
+                            rng.uniform(0, 0.3), rng.choice([0.0, math.pi / 2, -math.pi / 2]),
+                            lower=-math.pi, upper=math.pi)
+              for i in range(dof)]
+    return dq_fk.DHChain(joints, name=f"random{dof}")
+
+
+def scaling(sizes, dofs, rounds):
+    """ns per configuration of fk(Q) (numba, numpy) and the matrix batch."""
+    table = {}
+    for dof in dofs:
+        chain = random_chain(dof, seed=dof)
+        matrices = MatrixBatch(chain)
+        chain.fk(np.zeros((2, dof)), backend="numba")     # compile outside the timing
+        for n in sizes:
+            q = np.random.default_rng(n).uniform(-math.pi, math.pi, (n, dof))
+            repeat = max(1, min(rounds, int(2e6 // (n * dof))))
+            contenders = [("numba", lambda v: chain.fk(v, backend="numba")),
+                          ("numpy", lambda v: chain.fk(v, backend="numpy")),
+                          ("matrices", matrices)]
+            if n == 1:   # one configuration: the single-call paths
+                contenders = [("numba", lambda v: chain.fk(v[0], backend="numba")),
+                              ("numpy", lambda v: chain.fk(v[0].tolist(), backend="numpy")),
+                              ("matrices", lambda v: MatrixLoop(chain)(v[0].tolist()))]
+            best = best_per_call(contenders, q, max(repeat, 20 if n <= 10 else 3))
+            table[(dof, n)] = {name: t / n * 1e9 for name, t in best.items()}
+    return table
+
+
+def report(args):
+    chain = dq_fk.DHChain.from_yaml(CONFIG)
+    q = np.random.default_rng(2024).uniform(chain.lower_limits, chain.upper_limits,
+                                            (args.n, chain.dof))
+    chain.fk(q[:2], backend="numba")
+    chain.pose(q[:2], backend="numba")
+    chain.fk_all(q[:2], backend="numba")
+    chain.fk(q[0], backend="numba")
+    chain.pose(q[0], backend="numba")
+    worst = agreement(chain, q)
+    if worst > 1e-12:
+        sys.exit(f"fk_bench: contenders disagree by {worst:.2e}; not timing")
+    from numba import __version__ as numba_version
+    print(f"LIRL15 forward kinematics: N = {args.n}, {args.rounds} rounds; numpy "
+          f"{np.__version__}, numba {numba_version}, Python {sys.version.split()[0]}, "
+          f"{os.cpu_count()} cores")
+    print(f"contenders agree within {worst:.1e} (positions m, quaternions)\n")
+
+    single = single_calls(chain, q, args.rounds, args.calls)
+    peer_figures, peer_note = (None, "not measured (--no-peers)") if args.no_peers \
+        else peers(chain, q, max(3, args.rounds // 3), args.calls)
+    print("one call, q in, position and quaternion out: median us")
+    for name, value in single.items():
+        print(f"  {name:<34} {value:8.2f}")
+    for name, figures in (peer_figures or {}).items():
+        text = f"{figures['single_us']:8.2f}" if "single_us" in figures else figures["error"]
+        print(f"  {name:<34} {text}")
+    if peer_note:
+        print(f"  peers: {peer_note}")
+
+    per_config, readout = batches(chain, q, args.rounds)
+    print("\nbatch, ns per configuration (best round)")
+    for name, value in per_config.items():
+        print(f"  {name:<34} {value:8.1f}")
+    for name, figures in (peer_figures or {}).items():
+        if "loop_ns" in figures:
+            print(f"  {name + ' (Python loop)':<34} {figures['loop_ns']:8.1f}")
+    for name, value in readout.items():
+        print(f"  {name:<34} {value:8.1f}")
+
+    figures = {**single, **per_config}
+    print("\ntargets")
+    for what, ours, baseline, kind, bound in TARGETS:
+        if ours not in figures or baseline not in figures:
+            print(f"  {what}: not measured ({baseline} missing)")
+            continue
+        if kind == "at most":
+            ratio = figures[ours] / figures[baseline]
+            met = ratio <= bound
+            text = f"{ratio:.2f}x {baseline} (target <= {bound}x)"
+        else:
+            ratio = figures[baseline] / figures[ours]
+            met = ratio >= bound
+            text = f"{ratio:.2f}x faster than {baseline} (target >= {bound}x)"
+        print(f"  {what:<28} {text}: {'MET' if met else 'MISSED'}")
+
+    print("\nfirst call of a new chain in a new process, seconds: import dq_fk, "
+          "read the table, first fk(q), first fk(Q) of 1000")
+    for backend in ("numba", "numpy"):
+        for run, values in first_calls(backend).items():
+            print(f"  {backend:<6} {run} cache  " + "  ".join(f"{v:6.3f}" for v in values))
+
+    if args.quick:
+        return 0
+    sizes, dofs = (1, 10, 1000, 1_000_000), (6, 7, 12, 30)
+    table = scaling(sizes, dofs, args.rounds)
+    print("\nscaling, ns per configuration of fk: numba / numpy / numpy matrices "
+          "(N = 1: the one-call paths, pure Python 3x4 for matrices)")
+    print("  joints " + "".join(f"{f'N = {n:g}':>26}" for n in sizes))
+    for dof in dofs:
+        cells = ["{numba:7.0f} {numpy:7.0f} {matrices:7.0f}".format(**table[(dof, n)])
+                 for n in sizes]
+        print(f"  {dof:>6} " + "".join(f"{c:>26}" for c in cells))
+    return 0
 
 
 def main(argv=None):
@@ -190,50 +323,10 @@ def main(argv=None):
     parser.add_argument("--n", type=int, default=100_000, help="batch size")
     parser.add_argument("--rounds", type=int, default=15, help="timing rounds")
     parser.add_argument("--calls", type=int, default=2000, help="single calls per round")
-    args = parser.parse_args(argv)
-
-    chain = dq_fk.DHChain.from_yaml(CONFIG)
-    rng = np.random.default_rng(2024)
-    q = rng.uniform(chain.lower_limits, chain.upper_limits, (args.n, chain.dof))
-    matrix_batch, matrix_loop, kdl = MatrixBatch(chain), MatrixLoop(chain), KDL(chain)
-    worst = check_agreement(chain, q, matrix_batch, matrix_loop, kdl)
-    if worst > 1e-12:
-        sys.exit(f"fk_bench: contenders disagree by {worst:.2e}; not timing")
-
-    def kdl_batch(configurations):
-        for row in configurations.tolist():
-            kdl(row)
-
-    batch = time_batch([("dq_fk", chain.fk), ("numpy matrices", matrix_batch)],
-                       q, args.rounds)
-    kdl_q = q[:args.n // 10]
-    kdl_per_config = min(time_batch([("PyKDL", kdl_batch)], kdl_q, 3).values()) / len(kdl_q)
-    lists = q[:5000].tolist()
-    single = time_single([("dq_fk", chain.pose), ("pure Python 3x4", matrix_loop),
-                          ("PyKDL", kdl)], lists, args.rounds, args.calls)
-
-    ns = {name: t / args.n * 1e9 for name, t in batch.items()}
-    ns["PyKDL (loop)"] = kdl_per_config * 1e9
-    us = {name: t * 1e6 for name, t in single.items()}
-    batch_speedup = ns["numpy matrices"] / ns["dq_fk"]
-    single_ratio = us["dq_fk"] / us["pure Python 3x4"]
-
-    print(f"LIRL15 forward kinematics, N = {args.n}, {args.rounds} rounds, "
-          f"numpy {np.__version__}, Python {sys.version.split()[0]}")
-    print(f"contenders agree within {worst:.1e} (positions m, quaternions)")
-    print()
-    print("batch, ns per configuration (best round)")
-    for name, value in ns.items():
-        print(f"  {name:<18} {value:9.1f}")
-    print(f"  numpy matrices / dq_fk = {batch_speedup:.2f}x faster "
-          f"(target >= {BATCH_TARGET}x): {'MET' if batch_speedup >= BATCH_TARGET else 'MISSED'}")
-    print()
-    print("single call, q in, position and quaternion out, median us")
-    for name, value in us.items():
-        print(f"  {name:<18} {value:9.2f}")
-    print(f"  dq_fk / pure Python 3x4 = {single_ratio:.2f}x "
-          f"(target <= {SINGLE_TARGET}x): {'MET' if single_ratio <= SINGLE_TARGET else 'MISSED'}")
-    return 0
+    parser.add_argument("--quick", action="store_true", help="no scaling table")
+    parser.add_argument("--no-peers", action="store_true",
+                        help="leave out pinocchio, DQ Robotics, Robotics Toolbox")
+    return report(parser.parse_args(argv))
 
 
 if __name__ == "__main__":

@@ -16,8 +16,9 @@ The batch's trigonometry is computed before, on whole arrays by numpy
 the scalar libm calls a compiled loop would make, and those would cost more
 than all the arithmetic. The arguments of every cosine and sine in a
 program are affine in the inputs (half joint angles plus offsets), so they
-are one matrix product. Chunks run on all cores when there are many: the
-kernels release the GIL and numpy's ufuncs do too.
+are computed first by a third compiled kernel, ``angles``. Chunks run on
+all cores when there are many: the kernels release the GIL and numpy's
+ufuncs do too.
 
 The generated source is written to a file named by its SHA-256 in the cache
 folder (``DQ_FK_CACHE_DIR``, else ``$XDG_CACHE_HOME/dq_fk`` or
@@ -102,8 +103,8 @@ def render_numba(program, name):
         trig = (np.zeros((0, len(program.inputs))), np.zeros(0)), None
     source = _module_source(program, name, trig)
     module = _load(source, name)
-    return CompiledKernels(module.single, module.batch, trig[0], program.outputs,
-                           len(program.inputs), source)
+    return CompiledKernels(module.single, module.angles, module.batch,
+                           len(trig[0][1]), program.outputs, source)
 
 
 def _module_source(program, name, trig):
@@ -122,6 +123,16 @@ def _module_source(program, name, trig):
         + "".join(f"    {line}\n" for line in lines)
         + "".join(f"    out[{j}] = {v}\n" for j, v in enumerate(outputs))
         + "    return True\n")
+    a, b = trig[0]
+    terms = [" + ".join([f"{a[j, i]!r} * q[{i}]" for i in range(k) if a[j, i]]
+                        + [repr(float(b[j]))]) for j in range(len(b))]
+    angles = (
+        "@njit('void(float64[:, ::1], float64[:, ::1])', cache=True, nogil=True)\n"
+        "def angles(Q, out):\n"
+        "    for r in range(out.shape[0]):\n"
+        "        q = Q[r]\n"
+        + "".join(f"        out[r, {j}] = {t}\n" for j, t in enumerate(terms))
+        + ("" if terms else "        pass\n"))
     lines, outputs = straight_line(program, trig[1])
     rows = "".join(f"        {v} = Q[i, {j}]\n" for j, v in enumerate(program.inputs)
                    if _used(program, v))
@@ -135,7 +146,7 @@ def _module_source(program, name, trig):
         + "".join(f"        out[i, {j}] = {v}\n" for j, v in enumerate(outputs)))
     return (f'"""dq_fk kernel {name}: generated, do not edit."""\n'
             f"import numpy as np\nfrom math import cos, sin, isfinite\n"
-            f"from numba import njit\n\n\n{single}\n\n{batch}")
+            f"from numba import njit\n\n\n{single}\n\n{angles}\n\n{batch}")
 
 
 def _used(program, variable):
@@ -201,13 +212,12 @@ def _forget_cache(path):
 class CompiledKernels:
     """A program's compiled single and batch kernels, and how to run the batch."""
 
-    def __init__(self, single, batch, arguments, width, inputs, source):
+    def __init__(self, single, angles, batch, trigonometric, width, source):
         self.single = single
+        self._angles = angles
         self._batch = batch
-        self._a_transposed = np.ascontiguousarray(arguments[0].T)
-        self._b = arguments[1]
+        self._trigonometric = trigonometric
         self.width = width
-        self.inputs = inputs
         self.source = source
 
     def run_batch(self, values, out=None):
@@ -226,7 +236,7 @@ class CompiledKernels:
         return out
 
     def _run_chunks(self, values, out, starts):
-        m = self._b.shape[0]
+        m = self._trigonometric
         rows = min(BATCH_CHUNK, values.shape[0])
         angles = np.empty((rows, m))
         cosines = np.empty((rows, m))
@@ -235,8 +245,7 @@ class CompiledKernels:
             stop = min(start + BATCH_CHUNK, values.shape[0])
             c = stop - start
             a, cos_c, sin_c = angles[:c], cosines[:c], sines[:c]
-            np.matmul(values[start:stop], self._a_transposed, out=a)
-            a += self._b
+            self._angles(values[start:stop], a)
             np.cos(a, out=cos_c)
             np.sin(a, out=sin_c)
             self._batch(values[start:stop], cos_c, sin_c, out[start:stop])
