@@ -50,7 +50,7 @@ import xml.etree.ElementTree as ElementTree
 import numpy as np
 import pytest
 import yaml
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, event, example, given, settings
 from hypothesis import strategies as st
 from lxml import etree as lxml_etree
 
@@ -60,7 +60,7 @@ from dq_fk.description.model_check import compare
 from dq_fk import JointTrajectory
 from dq_fk.description.trajectory_files import LIMIT_SLACK
 from dq_fk import KinematicTree
-from oracle import chain_matrices, matrix_of_dq
+from oracle import LIRL15_ROWS, chain_matrices, matrix_of_dq
 from urdf_oracle import MatrixURDF
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -828,16 +828,64 @@ def package(tmp_path_factory):
     return home
 
 
+AGREE = 1e-11        # the oracles agree within this: check must say 0
+DISAGREE = 1e-6      # ... differ by more than this: check must say 1 (tolerance 1e-9)
+
+
+def oracle_frame_errors(text, configurations=40, seed=9):
+    """{frame: worst difference} between the URDF and the LIRL15 table, by the oracles.
+
+    The URDF through urdf_oracle.MatrixURDF (ElementTree, 4x4 matrices), the
+    table through oracle.chain_matrices (LIRL15_ROWS), at random
+    configurations within the table's limits, as ``dq-fk check`` compares
+    them: DH frames 1..6 (``link_1``..``link_6``) and ``tool0`` (DH frame 6)
+    in DH frame 0 (``base_link``), URDF joints taken by the DH joints' names,
+    the others at zero.
+    """
+    urdf = MatrixURDF(plain_xml(text))
+    rng = np.random.default_rng(seed)
+    worst = {}
+    for q in rng.uniform(LIRL15.lower_limits, LIRL15.upper_limits, (configurations, 6)):
+        poses = urdf.link_poses(dict(zip(LIRL15.joint_names, q)))
+        base = np.linalg.inv(poses["base_link"])
+        dh = chain_matrices(LIRL15_ROWS, q)
+        for frame, expected in [(f"link_{i}", m) for i, m in enumerate(dh, start=1)] + \
+                [("tool0", dh[-1])]:
+            difference = np.abs(base @ poses[frame] - expected).max()
+            worst[frame] = max(worst.get(frame, 0.0), difference)
+    return worst
+
+
 @fuzz(20)
 @given(st.one_of(byte_mutations(ORIGINALS[URDF_FILES[0]]),
                  token_mutations(ORIGINALS[URDF_FILES[0]], URDF_NASTY),
                  urdf_tree_mutations(ORIGINALS[URDF_FILES[0]])))
+@example(ORIGINALS[URDF_FILES[0]])                                           # agrees: 0
+@example(ORIGINALS[URDF_FILES[0]].replace(b'xyz="0.15 0 0"', b'xyz="0.16 0 0"', 1))  # 1
+@example(ORIGINALS[URDF_FILES[0]].replace(b"</robot>", b"</robo>"))          # unreadable: 2
 def test_cli_check_on_mutated_urdfs(package, data):
+    """Exit 2 exactly when the URDF cannot be read or matched to the table;
+    otherwise 0 or 1 as two oracles that share no code with dq_fk decide."""
     path = str(package / "urdf" / "mutated.urdf")
     with open(path, "wb") as stream:
         stream.write(data)
     result = dq_fk("check", "--dh", LIRL15_DH, "--urdf", path, "--samples", "20")
     assert_clean_exit(result, allowed=(0, 1, 2))
+    event(f"exit {result.returncode}")
+    try:   # what the command reads and matches, done here
+        compare(LIRL15, KinematicTree.from_file(path), samples=1)
+    except InputError as error:
+        assert result.returncode == 2, (str(error), result.stdout)
+        assert result.stderr.strip() == f"dq-fk: error: {error}"
+        return
+    assert result.returncode != 2, result.stderr
+    worst = oracle_frame_errors(data.decode("utf-8"))
+    if max(worst.values()) <= AGREE:
+        assert result.returncode == 0, (worst, result.stderr)
+    elif max(worst.values()) > DISAGREE:
+        assert result.returncode == 1, (worst, result.stdout)
+        named = re.search(r"first (\S+):", result.stderr)[1]
+        assert worst[named] > 1e-9, (named, worst)
 
 
 OLD = "<!-- the old content, which a failed write must leave -->\n"
@@ -893,16 +941,30 @@ def test_write_atomically_leaves_the_old_file_when_the_rename_fails(folder, monk
     assert output.read_text() == OLD and _leftovers(folder) == []
 
 
-@pytest.mark.parametrize("change", [
-    ("robot: lirl15", 'robot: "a\\nb"'), ("name: joint_1,", 'name: "joint\\u2028one",'),
-    ("robot: lirl15", 'robot: "\\ud800"'), ("d: 0.450", "d: 1" + "0" * 400),
-    ("alpha: -pi/2", "alpha: -pi/0"), ("  zero: [", '  "a\x1eb": ['),
-    ("d: 0.450", "d: 1.0e+10")])
-def test_cli_regressions_are_one_line(folder, change):
-    """Found by the fuzzers: a traceback, or an error over two lines, before."""
+@pytest.mark.parametrize("change, named", [
+    (("robot: lirl15", 'robot: "a\\nb"'), "robot: "),
+    (("name: joint_1,", 'name: "joint\\u2028one",'), "joints[0].name: "),
+    (("robot: lirl15", 'robot: "\\ud800"'), "robot: "),
+    (("d: 0.450", "d: 1" + "0" * 400), "joints[0] (joint_1).d: "),
+    (("alpha: -pi/2", "alpha: -pi/0"), "joints[0] (joint_1).alpha: "),
+    (("  zero: [", '  "a\x1eb": ['), "line 23"),
+    (("d: 0.450", "d: 1.0e+10"), "joints[0] (joint_1).d: ")])
+def test_cli_regressions_are_one_line(folder, change, named):
+    """Found by the fuzzers: a traceback, or an error over two lines, before.
+
+    Each change alone turns the shipped table, which both commands take
+    (exit 0), into one line naming the file and the field or line (exit 2).
+    """
     path = folder / "regression.yaml"
-    path.write_text(ORIGINALS[LIRL15_DH].decode().replace(*change, 1))
-    for command in (["fk", "--named", "nameless", "--all"], ["urdf", "--output", "-"]):
-        result = dq_fk(command[0], "--dh", str(path), *command[1:])
-        assert_clean_exit(result)
-        assert result.returncode == 2
+    commands = (["fk", "--named", "ready", "--all"], ["urdf", "--output", "-"])
+    text = ORIGINALS[LIRL15_DH].decode()
+    assert change[0] in text
+    for content, status in ((text, 0), (text.replace(*change, 1), 2)):
+        path.write_text(content)
+        for command in commands:
+            result = dq_fk(command[0], "--dh", str(path), *command[1:])
+            assert_clean_exit(result)
+            assert result.returncode == status, (command, result.stderr)
+            if status:
+                assert result.stderr.startswith(f"dq-fk: error: {path}: "), result.stderr
+                assert named in result.stderr, result.stderr
