@@ -5,10 +5,12 @@
        printed on this terminal. -->
   <arg name="model" default="$(find lirl15)/urdf/lirl15.urdf"
        doc="URDF of the robot (loaded as robot_description)"/>
+  <arg name="mode" default="dh"
+       doc="dh: frames from the paper's algorithm on the DH table `dh` (DH mode); urdf: every URDF joint as a dual quaternion, no DH table (URDF mode)"/>
   <arg name="dh" default="$(find lirl15)/config/lirl15_dh.yaml"
-       doc="DH table: frames from the paper's algorithm (DH mode); empty for URDF mode"/>
+       doc="DH table of DH mode: an absolute path, package://, or a path relative to the lirl15 package"/>
   <arg name="trajectory" default="$(find lirl15)/config/trajectories/circle.yaml"
-       doc="joint-space trajectory (YAML or CSV) that the player drives"/>
+       doc="joint-space trajectory (YAML or CSV) that the player drives: absolute, package://, or relative to the lirl15 package"/>
   <arg name="loop" default="true" doc="play the trajectory over and over"/>
   <arg name="gui" default="false"
        doc="joint_state_publisher_gui sliders instead of the trajectory player"/>
@@ -19,14 +21,13 @@
   <arg name="marker_rate" default="10"
        doc="Hz of the end-effector marker (a magenta sphere at the FK pose, in base_link); 0: none"/>
 
-  <param name="robot_description" textfile="$(arg model)"/>
-
-  <node name="dq_transform_publisher" pkg="lirl15" type="dq_transform_publisher"
-        output="screen" respawn="true">
-    <param name="dh_file" value="$(arg dh)"/>
-    <param name="print_rate" value="$(arg print_rate)"/>
-    <param name="marker_rate" value="$(arg marker_rate)"/>
-  </node>
+  <include file="$(find lirl15)/launch/transform_publisher.launch">
+    <arg name="model" value="$(arg model)"/>
+    <arg name="mode" value="$(arg mode)"/>
+    <arg name="dh" value="$(arg dh)"/>
+    <arg name="print_rate" value="$(arg print_rate)"/>
+    <arg name="marker_rate" value="$(arg marker_rate)"/>
+  </include>
 
   <node if="$(arg gui)" name="joint_state_publisher_gui"
         pkg="joint_state_publisher_gui" type="joint_state_publisher_gui"/>

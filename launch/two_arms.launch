@@ -4,15 +4,17 @@
        Each arm lives in its own namespace (left, right) with its own
        robot_description, tf_prefix, dual quaternion transform publisher
        (DH mode) and trajectory player, so its joint states are
-       /<arm>/joint_states and its frames <arm>/base_link ... <arm>/tool0.
-       A static transform world -> <arm>/base_link places each arm; the
-       arms stand side by side, both facing +x, 1.6 m apart (y = +0.8 and
-       y = -0.8 by default). Frames: world (fixed, z up), then each arm's
-       frames as in urdf/lirl15.urdf. -->
+       /<arm>/joint_states and its frames <arm>/base_link ... <arm>/tool0
+       (placed_arm.launch). A static transform world -> <arm>/base_link
+       places each arm; the arms stand side by side, both facing +x, 1.6 m
+       apart (y = +0.8 and y = -0.8 by default). Frames: world (fixed, z up),
+       then each arm's frames as in urdf/lirl15.urdf. -->
   <arg name="model" default="$(find lirl15)/urdf/lirl15.urdf"
        doc="URDF of each arm (loaded as left/robot_description and right/robot_description)"/>
+  <arg name="mode" default="dh"
+       doc="dh: frames from the paper's algorithm on the DH table `dh` (DH mode); urdf: every URDF joint as a dual quaternion, no DH table (URDF mode)"/>
   <arg name="dh" default="$(find lirl15)/config/lirl15_dh.yaml"
-       doc="DH table: frames from the paper's algorithm (DH mode); empty for URDF mode"/>
+       doc="DH table of DH mode: an absolute path, package://, or a path relative to the lirl15 package"/>
   <arg name="left_trajectory" default="$(find lirl15)/config/trajectories/wave.yaml"
        doc="joint-space trajectory (YAML or CSV) of the left arm"/>
   <arg name="right_trajectory" default="$(find lirl15)/config/trajectories/circle.yaml"
@@ -26,41 +28,16 @@
   <arg name="rviz" default="true" doc="start RViz (false on a machine with no display)"/>
   <arg name="rvizconfig" default="$(find lirl15)/rviz/two_arms.rviz" doc="RViz configuration"/>
 
-  <group ns="left">
-    <param name="robot_description" textfile="$(arg model)"/>
-    <param name="tf_prefix" value="left"/>
-    <node name="base_placement" pkg="tf2_ros" type="static_transform_publisher"
-          args="$(arg left_base) world left/base_link"/>
-    <node name="dq_transform_publisher" pkg="lirl15" type="dq_transform_publisher"
-          respawn="true">
-      <param name="dh_file" value="$(arg dh)"/>
-      <param name="publish_frequency" value="1000"/>
-      <param name="print_rate" value="0"/>
-    </node>
-    <node name="trajectory_player" pkg="lirl15" type="trajectory_player">
-      <param name="trajectory" value="$(arg left_trajectory)"/>
-      <param name="rate" value="$(arg rate)"/>
-      <param name="loop" value="$(arg loop)"/>
-    </node>
-  </group>
-
-  <group ns="right">
-    <param name="robot_description" textfile="$(arg model)"/>
-    <param name="tf_prefix" value="right"/>
-    <node name="base_placement" pkg="tf2_ros" type="static_transform_publisher"
-          args="$(arg right_base) world right/base_link"/>
-    <node name="dq_transform_publisher" pkg="lirl15" type="dq_transform_publisher"
-          respawn="true">
-      <param name="dh_file" value="$(arg dh)"/>
-      <param name="publish_frequency" value="1000"/>
-      <param name="print_rate" value="0"/>
-    </node>
-    <node name="trajectory_player" pkg="lirl15" type="trajectory_player">
-      <param name="trajectory" value="$(arg right_trajectory)"/>
-      <param name="rate" value="$(arg rate)"/>
-      <param name="loop" value="$(arg loop)"/>
-    </node>
-  </group>
+  <include file="$(find lirl15)/launch/placed_arm.launch" pass_all_args="true">
+    <arg name="arm" value="left"/>
+    <arg name="base" value="$(arg left_base)"/>
+    <arg name="trajectory" value="$(arg left_trajectory)"/>
+  </include>
+  <include file="$(find lirl15)/launch/placed_arm.launch" pass_all_args="true">
+    <arg name="arm" value="right"/>
+    <arg name="base" value="$(arg right_base)"/>
+    <arg name="trajectory" value="$(arg right_trajectory)"/>
+  </include>
 
   <node if="$(arg rviz)" name="rviz" pkg="rviz" type="rviz"
         args="-d $(arg rvizconfig)" required="true"/>

@@ -3,10 +3,14 @@
 ``TransformPublisherNode`` is the dual quaternion transform publisher, a
 drop-in for robot_state_publisher with the same topics and private
 parameters (``publish_frequency``, ``ignore_timestamp``, ``use_tf_static``,
-``tf_prefix``) plus ``~dh_file`` (DH mode), ``~print_rate`` and
-``~print_frame`` (the pose printed live), and ``~marker_rate`` (a sphere at
-that pose on ``~end_effector_marker``). ``TrajectoryPlayerNode`` publishes joint states along a
-trajectory file.
+``tf_prefix``) plus ``~mode`` and ``~dh_file`` (DH or URDF mode),
+``~print_rate`` and ``~print_frame`` (the pose printed live), and
+``~marker_rate`` (a sphere at that pose on ``~end_effector_marker``).
+``TrajectoryPlayerNode`` publishes joint states along a trajectory file.
+
+Both read their parameters through ``parameters`` (typed, files found
+relative to the package too), and stop on a configuration error with one
+line and exit status ``respawn.CONFIGURATION_ERROR``.
 """
 
 import sys
@@ -16,15 +20,15 @@ import tf2_ros
 from sensor_msgs.msg import JointState
 from visualization_msgs.msg import Marker
 
-
 from ..algebra.errors import InputError
 from ..algebra.quaternion import SignMemory
 from ..description.dh_yaml import load_dh_table
-from ..description.resources import resolve_resource
 from ..kinematics.kinematic_tree import KinematicTree
 from ..kinematics.trajectory import JointTrajectory
 from .master_watchdog import watch_master
 from .messages import joint_state, sphere_marker, transform_stamped
+from .parameters import file_parameter, read_parameter
+from .respawn import CONFIGURATION_ERROR
 from .transform_publisher import TransformPublisher, pose_header, pose_line
 
 # A warning with the same key is logged at most once in this many seconds.
@@ -57,75 +61,82 @@ class RateLimitedWarnings:
 
 def _fail(message):
     rospy.logfatal(message)
-    sys.exit(1)
+    sys.exit(CONFIGURATION_ERROR)
 
 
 def _robot_model(node):
-    """``(parameter name, KinematicTree)`` of ``robot_description``, or exit."""
+    """``(parameter name, KinematicTree)`` of ``robot_description``; ``InputError``."""
     key = rospy.search_param("robot_description") or "robot_description"
     if not rospy.has_param(key):
-        _fail(f"{node}: no URDF: parameter {rospy.resolve_name(key)} is not set")
-    try:
-        tree = KinematicTree.from_urdf_string(rospy.get_param(key),
-                                              source=rospy.resolve_name(key))
-    except InputError as error:
-        _fail(f"{node}: {error}")
+        raise InputError(f"no URDF: parameter {rospy.resolve_name(key)} is not set")
+    tree = KinematicTree.from_urdf_string(read_parameter(key, "", str),
+                                          source=rospy.resolve_name(key))
     for note in tree.urdf_warnings:
         rospy.logwarn(f"{node}: {note}")
     return key, tree
 
 
-def _resolved_path(path):
-    """A ``package://`` or plain path, without any shell evaluation."""
-    resolved = resolve_resource(path)
-    if resolved is None:
-        raise InputError(f"{path}: package not found")
-    return resolved
-
-
 class TransformPublisherNode:
 
     def __init__(self):
-        frequency = float(rospy.get_param("~publish_frequency", 50.0))
-        ignore_timestamp = bool(rospy.get_param("~ignore_timestamp", False))
-        self.use_tf_static = bool(rospy.get_param("~use_tf_static", True))
-        prefix_key = rospy.search_param("tf_prefix")
-        tf_prefix = rospy.get_param(prefix_key, "") if prefix_key else ""
-        dh_file = rospy.get_param("~dh_file", "")
-        description_key, tree = _robot_model("dq_transform_publisher")
         try:
-            chain = load_dh_table(_resolved_path(dh_file)) if dh_file else None
-            self.core = TransformPublisher(tree, chain, frequency,
-                                           ignore_timestamp, str(tf_prefix))
-            self.print_frame = rospy.get_param("~print_frame", "") or \
-                self.core.default_print_frame()
-            tree.link_index(self.print_frame)
+            settings = self._configure()
         except InputError as error:
             _fail(f"dq_transform_publisher: {error}")
-        self.shared_params = [description_key, prefix_key]   # for the master watchdog
         self.warn = RateLimitedWarnings()
         self.broadcaster = tf2_ros.TransformBroadcaster()
-        self._publish_fixed(frequency)
+        self._publish_fixed(settings["publish_frequency"])
         self.subscriber = rospy.Subscriber("joint_states", JointState,
                                            self.on_joint_state, queue_size=100,
                                            tcp_nodelay=True)
-        mode = f"DH mode ({dh_file})" if chain else "URDF mode"
-        rospy.loginfo(f"dq_transform_publisher: {tree.name}, {mode}, "
+        tree = self.core.tree
+        rospy.loginfo(f"dq_transform_publisher: {tree.name}, {settings['mode']}, "
                       f"{len(tree.movable_joints)} moving and "
                       f"{len(tree.joints) - len(tree.movable_joints)} fixed joints")
         self._printed = 0
         self._signs = SignMemory()   # the printed quaternion's sign, line to line
         self._started = rospy.get_time()
-        print_rate = float(rospy.get_param("~print_rate", 2.0))
-        if print_rate > 0:
-            self._print_timer = rospy.Timer(rospy.Duration(1.0 / print_rate),
+        if settings["print_rate"] > 0:
+            self._print_timer = rospy.Timer(rospy.Duration(1.0 / settings["print_rate"]),
                                             self._print_pose)
-        marker_rate = float(rospy.get_param("~marker_rate", 0.0))
-        if marker_rate > 0:
+        if settings["marker_rate"] > 0:
             self.marker_publisher = rospy.Publisher(
                 "~end_effector_marker", Marker, queue_size=1, latch=True)
-            self._marker_timer = rospy.Timer(rospy.Duration(1.0 / marker_rate),
+            self._marker_timer = rospy.Timer(rospy.Duration(1.0 / settings["marker_rate"]),
                                              self._publish_marker)
+
+    def _configure(self):
+        """Read every parameter and the model; ``InputError`` on any problem."""
+        settings = {
+            "publish_frequency": read_parameter("~publish_frequency", 50.0, float),
+            "print_rate": read_parameter("~print_rate", 2.0, float, minimum=0),
+            "marker_rate": read_parameter("~marker_rate", 0.0, float, minimum=0)}
+        ignore_timestamp = read_parameter("~ignore_timestamp", False, bool)
+        self.use_tf_static = read_parameter("~use_tf_static", True, bool)
+        prefix_key = rospy.search_param("tf_prefix")
+        tf_prefix = read_parameter(prefix_key, "", str) if prefix_key else ""
+        mode = read_parameter("~mode", "", str, choices=("dh", "urdf", ""))
+        dh_file = read_parameter("~dh_file", "", str)
+        print_frame = read_parameter("~print_frame", "", str)
+        if mode == "dh" and not dh_file:
+            raise InputError(f"parameter {rospy.resolve_name('~mode')} is dh, but "
+                             f"{rospy.resolve_name('~dh_file')} (the DH table) is not set")
+        description_key, tree = _robot_model("dq_transform_publisher")
+        chain = None
+        if mode == "dh" or (not mode and dh_file):
+            chain = load_dh_table(file_parameter("~dh_file", dh_file))
+            settings["mode"] = f"DH mode ({dh_file})"
+        else:
+            settings["mode"] = "URDF mode" + (" (~dh_file ignored)" if dh_file else "")
+        self.core = TransformPublisher(tree, chain, settings["publish_frequency"],
+                                       ignore_timestamp, tf_prefix)
+        self.print_frame = print_frame or self.core.default_print_frame()
+        try:
+            tree.link_index(self.print_frame)
+        except InputError as error:
+            raise InputError(f"parameter {rospy.resolve_name('~print_frame')}: {error}") from None
+        self.shared_params = [description_key, prefix_key]   # for the master watchdog
+        return settings
 
     @staticmethod
     def spin():
@@ -196,24 +207,22 @@ class TrajectoryPlayerNode:
     """
 
     def __init__(self):
-        path = rospy.get_param("~trajectory", "")
-        rate = float(rospy.get_param("~rate", 100.0))
-        self.loop = bool(rospy.get_param("~loop", False))
-        interpolation = rospy.get_param("~interpolation", "") or None
-        if not path:
-            _fail("trajectory_player: parameter ~trajectory (a trajectory file) is not set")
-        if not rate > 0:
-            _fail(f"trajectory_player: ~rate must be above 0, got {rate}")
-        description_key, tree = _robot_model("trajectory_player")
-        joints = [tree.joints_by_name[n] for n in tree.joint_names]
         try:
+            path = read_parameter("~trajectory", "", str)
+            rate = read_parameter("~rate", 100.0, float, above=0)
+            self.loop = read_parameter("~loop", False, bool)
+            interpolation = read_parameter("~interpolation", "", str) or None
+            self.subscribers = read_parameter("~subscribers", 1, int, minimum=0)
+            if not path:
+                raise InputError("parameter ~trajectory (a trajectory file) is not set")
+            description_key, tree = _robot_model("trajectory_player")
+            joints = [tree.joints_by_name[n] for n in tree.joint_names]
             self.trajectory = JointTrajectory.from_file(
-                _resolved_path(path), joints, interpolation)
+                file_parameter("~trajectory", path), joints, interpolation)
         except InputError as error:
             _fail(f"trajectory_player: {error}")
         self.joints = joints
         self.period = 1.0 / rate
-        self.subscribers = int(rospy.get_param("~subscribers", 1))
         self.shared_params = [description_key]   # for the master watchdog
         # 100 ms of messages: a subscriber stalled for less loses none.
         self.publisher = rospy.Publisher("joint_states", JointState,
