@@ -19,7 +19,7 @@
   <arg name="print_rate" default="2"
        doc="Hz at which the end-effector pose is printed; 0 turns printing off"/>
   <arg name="marker_rate" default="10"
-       doc="Hz of the end-effector marker (a magenta sphere at the FK pose, in base_link); 0: none"/>
+       doc="Hz of the end-effector marker (a magenta arrow from the FK tool pose along its z axis, in base_link); 0: none"/>
 
   <include file="$(find lirl15)/launch/transform_publisher.launch">
     <arg name="model" value="$(arg model)"/>

@@ -15,7 +15,7 @@
   <arg name="rvizconfig" default="$(find lirl15)/rviz/render.rviz"
        doc="RViz configuration; its Window Geometry sets the picture size"/>
   <arg name="marker_rate" default="30"
-       doc="Hz at which the end-effector marker (magenta sphere) is published; 0: none"/>
+       doc="Hz at which the end-effector marker (magenta arrow along the tool's z axis) is published; 0: none"/>
   <arg name="rviz_args" default=""
        doc="more RViz options, e.g. --disable-anti-aliasing"/>
 

@@ -20,7 +20,7 @@
   <arg name="print_rate" default="2"
        doc="Hz at which the end-effector pose is printed; 0 turns printing off"/>
   <arg name="marker_rate" default="10"
-       doc="Hz of the end-effector marker (a magenta sphere at the FK pose, in the root link); 0: none"/>
+       doc="Hz of the end-effector marker (a magenta arrow from the FK pose along its z axis, in the root link); 0: none"/>
   <arg name="output" default="screen"
        doc="screen: the node's output (the printed pose) on this terminal; log: in its log file"/>
 

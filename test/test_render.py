@@ -5,18 +5,21 @@ OpenGL), started through launch/render.launch by ``dq_fk.render.scene.Scene``
 with a ROS master of its own; joint_state_publisher holds one known
 configuration after another. At each:
 
-* the magenta sphere that the transform publisher places at the tool pose
-  computed by its dual-quaternion FK, published in base_link as a position
-  only (so no rotation and no TF of the tool reach it), shows on screen
-  within ``MARKER_TOLERANCE`` pixels of where the pinhole projection of
-  RViz's Orbit camera puts that pose, and within ``CAP_TOLERANCE`` of the
-  projection of its visible half (the other half is inside the flange).
-  The pose comes from an oracle that shares no code with dq_fk: the DH
-  table read here and multiplied out as 4x4 matrices (test/oracle.py);
+* the magenta arrow that the transform publisher draws from the tool pose
+  computed by its dual-quaternion FK along the tool's z axis, published in
+  base_link as two points (so no TF of the tool reaches it), shows on
+  screen: its pixels lie inside the pinhole projection (RViz's Orbit
+  camera) of the arrow at the oracle's tool pose, its far end within
+  ``TIP_TOLERANCE`` pixels of the projection's, and where it points
+  towards the camera it covers most of its projection. One configuration
+  has the flange turned away from the camera, where a marker at the tool
+  origin is hidden by the flange; the arrow must show there too. The pose
+  comes from an oracle that shares no code with dq_fk: the DH table read
+  here and multiplied out as 4x4 matrices (test/oracle.py);
 * the cyan flange disc of link_6, which RViz places through TF (every
   joint's rotation, sent to RViz in ROS's (x, y, z, w) order), is drawn
-  inside the projection of the flange's triangles and covers most of it, so
-  the flange sits at the marker;
+  inside the projection of the flange's triangles and, where it faces the
+  camera, covers most of it, so the flange sits at the marker;
 * the colours of the links (orange link_1, amber link_3, green link_5, blue
   link_6) show, each inside the projection of its own mesh.
 
@@ -54,11 +57,14 @@ SIZE = (640, 480)
 # The camera: an Orbit view, as project() below models it.
 CAMERA = dict(distance=1.9, yaw=0.45, pitch=0.35, focal=(0.45, 0.1, 0.8),
               fov=0.785398)
-# Joint values (rad), each joint away from zero, the flange facing the camera.
+# Joint values (rad), each joint away from zero: A, B, C with the flange
+# facing the camera (B straight at it), D with the tool pointing down and
+# away from it, so the flange hides its face.
 CONFIGURATIONS = {
     "A": [0.3, 0.2, -0.4, 0.5, -0.9, 0.7],
     "B": [math.pi / 4, math.pi / 6, -math.pi / 6, math.pi / 3, -math.pi / 4, math.pi / 2],
     "C": [-0.4, -0.3, 0.2, -0.6, -0.8, -1.1],
+    "D": [-0.3, 0.3, 0.4, 0.1, 1.3, 0.2],
 }
 JOINTS = [f"joint_{i}" for i in range(1, 7)]
 
@@ -71,9 +77,14 @@ CHROMA_TOLERANCE = math.radians(4.0)   # angle between a pixel's RGB and the col
 MIN_BRIGHTNESS = 40                    # shadows darker than this are not classified
 BACKGROUND = (48, 48, 48)              # rviz/render.rviz's Background Color
 
-MARKER_RADIUS = 0.02        # m, the node's sphere (0.04 m across)
-MARKER_TOLERANCE = 3.0      # px, marker centre against the projected FK pose
-CAP_TOLERANCE = 1.5         # px, ... against the projected visible half of the sphere
+# The node's marker (ros/nodes.py, ros/messages.arrow_marker): an arrow from
+# the tool origin along the tool's z axis, its head 2.5 shafts wide, 3 long.
+ARROW_LENGTH = 0.25         # m
+ARROW_SHAFT = 0.02          # m, diameter
+ARROW_HEAD = 0.05           # m, diameter of the head's base
+ARROW_HEAD_LENGTH = 0.06    # m
+TIP_TOLERANCE = 2.5         # px, far end of the magenta against the projected arrow's
+MIN_AXIS = 15               # px: an arrow seen more end-on than this has no far end
 FLANGE_TOLERANCE = 4.0      # px, cyan centre against the projected flange disc
 INSIDE = 0.95               # share of a colour's pixels inside its own mesh's projection
 COVERED = 0.6               # share of the flange's projection drawn cyan (or marker)
@@ -149,16 +160,21 @@ def mesh_triangles(body, colour=None):
     return np.concatenate(chunks)
 
 
+def camera_eye(camera=CAMERA):
+    """Where RViz's Orbit camera is: focal + distance * (cos yaw cos pitch,
+    sin yaw cos pitch, sin pitch), in base_link."""
+    yaw, pitch = camera["yaw"], camera["pitch"]
+    return np.array(camera["focal"], float) + camera["distance"] * np.array(
+        [math.cos(yaw) * math.cos(pitch), math.sin(yaw) * math.cos(pitch), math.sin(pitch)])
+
+
 def project(points, camera=CAMERA, size=SIZE):
     """Pixel coordinates (x right, y down; pixel centres at +0.5) of points
-    in base_link through RViz's Orbit camera: the eye at focal + distance *
-    (cos yaw cos pitch, sin yaw cos pitch, sin pitch), looking at the focal
-    point with z up, vertical field of view ``fov`` over the panel height."""
+    in base_link through RViz's Orbit camera (``camera_eye``), looking at the
+    focal point with z up, vertical field of view ``fov`` over the panel
+    height."""
     focal = np.array(camera["focal"], float)
-    yaw, pitch = camera["yaw"], camera["pitch"]
-    eye = focal + camera["distance"] * np.array([math.cos(yaw) * math.cos(pitch),
-                                                 math.sin(yaw) * math.cos(pitch),
-                                                 math.sin(pitch)])
+    eye = camera_eye(camera)
     forward = (focal - eye) / np.linalg.norm(focal - eye)
     right = np.cross(forward, [0.0, 0.0, 1.0])
     right /= np.linalg.norm(right)
@@ -185,26 +201,31 @@ def silhouette(triangles_in_base, size=SIZE, margin=MARGIN):
     return np.asarray(image) > 0
 
 
-def visible_cap_centre(pose_tool, count=6000):
-    """Projected centre of the part of the marker sphere (centred on the
-    tool origin) that the camera sees: the half in front of the flange face
-    (tool z >= 0; the other half is inside the flange disc), front-facing."""
-    golden = math.pi * (3.0 - math.sqrt(5.0))
-    k = np.arange(count) + 0.5
-    z = 1.0 - 2.0 * k / count
-    ring = np.sqrt(1.0 - z * z)
-    normals = np.stack([ring * np.cos(golden * k), ring * np.sin(golden * k), z], axis=-1)
-    centre_point = pose_tool[:3, 3]
-    points = centre_point + MARKER_RADIUS * normals
-    focal = np.array(CAMERA["focal"], float)
-    yaw, pitch = CAMERA["yaw"], CAMERA["pitch"]
-    eye = focal + CAMERA["distance"] * np.array([math.cos(yaw) * math.cos(pitch),
-                                                 math.sin(yaw) * math.cos(pitch),
-                                                 math.sin(pitch)])
-    facing = np.einsum("ij,ij->i", normals, eye - points) > 0
-    outside = (points - centre_point) @ pose_tool[:3, 2] >= 0
-    pixels = np.unique(np.floor(project(points[facing & outside])).astype(int), axis=0)
-    return pixels.mean(axis=0) + 0.5
+def arrow_triangles(pose_tool, sides=32):
+    """(t, 3, 3) triangles of the marker arrow in base_link: a cylinder from
+    the tool origin along the tool's z axis, then a cone to the tip."""
+    start, axis = pose_tool[:3, 3], pose_tool[:3, 2]
+    across = np.cross(axis, [1.0, 0.0, 0.0] if abs(axis[0]) < 0.9 else [0.0, 1.0, 0.0])
+    across /= np.linalg.norm(across)
+    other = np.cross(axis, across)
+    angles = np.linspace(0.0, 2 * math.pi, sides + 1)
+    ring = np.cos(angles)[:, None] * across + np.sin(angles)[:, None] * other
+    neck = start + (ARROW_LENGTH - ARROW_HEAD_LENGTH) * axis
+    tip = start + ARROW_LENGTH * axis
+    low, high = start + 0.5 * ARROW_SHAFT * ring, neck + 0.5 * ARROW_SHAFT * ring
+    head = neck + 0.5 * ARROW_HEAD * ring
+    triangles = []
+    for i in range(sides):
+        triangles += [(low[i], low[i + 1], high[i]), (high[i], low[i + 1], high[i + 1]),
+                      (start, low[i], low[i + 1]), (neck, head[i], head[i + 1]),
+                      (head[i], head[i + 1], tip)]
+    return np.array(triangles)
+
+
+def far_end(mask, origin, direction):
+    """How far (px) a mask reaches from ``origin`` along ``direction``."""
+    ys, xs = np.nonzero(mask)
+    return float(np.max((np.stack([xs, ys], axis=-1) + 0.5 - origin) @ direction))
 
 
 def in_base(pose, triangles):
@@ -347,24 +368,39 @@ def test_rviz_draws_the_arm_where_the_fk_puts_it(scene, name):
     poses = link_poses(q)
     failures, report = [], []
 
-    # The marker: the FK tool position, projected.
+    # The marker: the arrow at the FK tool pose, projected.
     marker = colour_mask(pixels, MARKER_MAGENTA)
-    expected = project(poses["tool0"][:3, 3])
+    # Does the tool's z axis (the flange's face, the arrow) point to the camera?
+    facing = (camera_eye() - poses["tool0"][:3, 3]) @ poses["tool0"][:3, 2] > 0
+    arrow = arrow_triangles(poses["tool0"])
     if marker.sum() < MIN_PIXELS:
         failures.append("no magenta marker on screen")
     else:
-        drawn = centre(marker)
-        marker_error = float(np.linalg.norm(drawn - expected))
-        cap = visible_cap_centre(poses["tool0"])
-        cap_error = float(np.linalg.norm(drawn - cap))
-        report.append(f"marker {marker_error:.2f} px (its visible half {cap_error:.2f} px)")
-        if marker_error > MARKER_TOLERANCE:
-            failures.append(f"marker drawn at {drawn.round(1)}, the FK pose projects to "
-                            f"{expected.round(1)}: {marker_error:.1f} px apart")
-        if cap_error > CAP_TOLERANCE:
-            failures.append(f"marker drawn at {drawn.round(1)}, its visible half (outside "
-                            f"the flange) projects to {cap.round(1)}: {cap_error:.1f} px "
-                            f"apart")
+        inside = float((marker & silhouette(arrow)).sum() / marker.sum())
+        start, end = project([poses["tool0"][:3, 3],
+                              poses["tool0"][:3, 3] + ARROW_LENGTH * poses["tool0"][:3, 2]])
+        report.append(f"marker: {marker.sum()} px, {inside:.0%} inside the arrow's projection")
+        if inside < INSIDE:
+            failures.append(f"{inside:.0%} of the magenta pixels lie in the projection of "
+                            f"the arrow at the FK tool pose (want {INSIDE:.0%})")
+        on_screen = np.all((end >= 3) & (end <= np.array(SIZE) - 3))
+        if np.linalg.norm(end - start) >= MIN_AXIS and on_screen:
+            direction = (end - start) / np.linalg.norm(end - start)
+            tight = silhouette(arrow, margin=0)
+            tip_error = far_end(marker, start, direction) - far_end(tight, start, direction)
+            report.append(f"its far end {tip_error:+.2f} px")
+            if abs(tip_error) > TIP_TOLERANCE:
+                failures.append(f"the magenta arrow ends {tip_error:+.1f} px from where the "
+                                f"arrow at the FK tool pose ends, along its projection")
+        elif not on_screen:
+            report.append("its far end off screen")
+        if facing:   # pointing at the camera: nothing hides it
+            tight = silhouette(arrow, margin=0)
+            covered = float((marker & tight).sum() / tight.sum())
+            report.append(f"covering {covered:.0%} of it")
+            if covered < COVERED:
+                failures.append(f"the magenta covers {covered:.0%} of the projected arrow "
+                                f"(want {COVERED:.0%})")
 
     # The flange: drawn through TF, inside its projection, covering it.
     flange = colour_mask(pixels, FLANGE_CYAN)
@@ -378,6 +414,9 @@ def test_rviz_draws_the_arm_where_the_fk_puts_it(scene, name):
         flange_error = float(np.linalg.norm(centre(flange) - centre(tight)))
         report.append(f"flange centre {flange_error:.2f} px, {inside:.0%} of it inside "
                       f"the projection, covering {covered:.0%}")
+        if not facing:   # the flange turned away: the wrist may hide it
+            report[-1] = f"flange turned away, {inside:.0%} of it inside the projection"
+            covered, flange_error = COVERED, 0.0
         if inside < INSIDE or covered < COVERED or flange_error > FLANGE_TOLERANCE:
             failures.append(
                 f"{inside:.0%} of the cyan pixels lie in the flange's projection (want "

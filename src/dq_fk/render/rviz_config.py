@@ -16,6 +16,9 @@ TF_DISPLAY = "TF"
 MARKER_DISPLAY = "EndEffectorMarker"
 ROBOT_DISPLAY = "RobotModel"
 TRAIL_LINK = "tool0"
+# With the TF display on, the links are drawn see-through, so that the DH
+# frames' axes and names inside them show (RViz draws no name on top).
+FRAMES_ROBOT_ALPHA = 0.6
 
 
 def load_rviz_config(path):
@@ -35,7 +38,8 @@ def load_rviz_config(path):
 
 def configure(config, view, size, displays=None, trail=None):
     """A copy of ``config`` with the camera, the window size, displays
-    switched on or off by name (``{name: bool}``), and the tool trail."""
+    switched on or off by name (``{name: bool}``), and the tool trail; the
+    robot see-through (``FRAMES_ROBOT_ALPHA``) when the TF display is on."""
     config = yaml.safe_load(yaml.safe_dump(config))
     view.write_into(config)
     width, height = size
@@ -47,6 +51,8 @@ def configure(config, view, size, displays=None, trail=None):
         name = display.get("Name")
         if displays and name in displays:
             display["Enabled"] = display["Value"] = bool(displays[name])
+        if displays and displays.get(TF_DISPLAY) and name == ROBOT_DISPLAY:
+            display["Alpha"] = FRAMES_ROBOT_ALPHA
         if trail is not None and name == ROBOT_DISPLAY:
             links = display.setdefault("Links", {})
             links.setdefault(TRAIL_LINK, {"Alpha": 1, "Show Axes": False})

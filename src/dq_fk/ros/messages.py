@@ -5,12 +5,12 @@ translation of eq. 19 and the rotation of eq. 20 in ROS's ``(x, y, z, w)``
 order; joint values become ``sensor_msgs/JointState``.
 """
 
-from geometry_msgs.msg import TransformStamped
+from geometry_msgs.msg import Point, TransformStamped
 from sensor_msgs.msg import JointState
 from visualization_msgs.msg import Marker
 
-from ..algebra.dual_quaternion import position
-from ..algebra.quaternion import hamilton
+from ..algebra.dual_quaternion import orientation, position
+from ..algebra.quaternion import hamilton, rotate_vectors
 
 
 def transform_stamped(parent, child, dq_parent_child, stamp):
@@ -45,18 +45,25 @@ def joint_state(names, positions, velocities, stamp):
     return message
 
 
-def sphere_marker(frame, dq_frame_point, stamp, diameter, rgba):
-    """A sphere at the position of ``dq_frame_point``, expressed in ``frame``."""
+def arrow_marker(frame, dq_frame_tool, stamp, length, shaft_diameter, rgba):
+    """An arrow from the position of ``dq_frame_tool`` along its z axis,
+    ``length`` long, expressed in ``frame``: where the tool is and where it
+    points. It starts at the tool's origin (on the flange face) and reaches
+    beyond the flange, so a flange turned away from the camera cannot hide it.
+    The head is 2.5 shaft diameters across and 3 long."""
+    start = position(dq_frame_tool)
+    end = start + length * rotate_vectors(orientation(dq_frame_tool), [0.0, 0.0, 1.0])
     message = Marker()
     message.header.stamp = stamp
     message.header.frame_id = frame
     message.ns = "end_effector"
-    message.type = Marker.SPHERE
+    message.type = Marker.ARROW
     message.action = Marker.ADD
-    p = message.pose.position
-    p.x, p.y, p.z = position(dq_frame_point).tolist()
+    message.points = [Point(*start.tolist()), Point(*end.tolist())]
     message.pose.orientation.w = 1.0
-    message.scale.x = message.scale.y = message.scale.z = diameter
+    message.scale.x = shaft_diameter
+    message.scale.y = 2.5 * shaft_diameter
+    message.scale.z = 3.0 * shaft_diameter
     c = message.color
     c.r, c.g, c.b, c.a = rgba
     return message

@@ -5,7 +5,8 @@ drop-in for robot_state_publisher with the same topics and private
 parameters (``publish_frequency``, ``ignore_timestamp``, ``use_tf_static``,
 ``tf_prefix``) plus ``~mode`` and ``~dh_file`` (DH or URDF mode),
 ``~print_rate`` and ``~print_frame`` (the pose printed live), and
-``~marker_rate`` (a sphere at that pose on ``~end_effector_marker``).
+``~marker_rate`` (an arrow from that pose along its z axis on
+``~end_effector_marker``).
 ``TrajectoryPlayerNode`` publishes joint states along a trajectory file.
 
 Both read their parameters through ``parameters`` (typed, files found
@@ -26,7 +27,7 @@ from ..description.dh_yaml import load_dh_table
 from ..kinematics.kinematic_tree import KinematicTree
 from ..kinematics.trajectory import JointTrajectory
 from .master_watchdog import watch_master
-from .messages import joint_state, sphere_marker, transform_stamped
+from .messages import arrow_marker, joint_state, transform_stamped
 from .parameters import file_parameter, read_parameter
 from .respawn import CONFIGURATION_ERROR
 from .transform_publisher import TransformPublisher, pose_header, pose_line
@@ -37,7 +38,11 @@ WARNING_PERIOD = 10.0
 HEADER_EVERY = 20
 # The end-effector marker: magenta, a colour no mesh uses.
 MARKER_RGBA = (1.0, 0.0, 1.0, 1.0)
-MARKER_DIAMETER = 0.04
+# An arrow along the tool's z axis from its origin: longer than the flange
+# is wide (0.126 m) and than the TF display's axes (0.1 m), so it shows
+# whichever way the flange faces.
+MARKER_LENGTH = 0.25
+MARKER_SHAFT_DIAMETER = 0.02
 
 
 class RateLimitedWarnings:
@@ -176,13 +181,14 @@ class TransformPublisherNode:
                       f"dq_transform_publisher: dropped a JointState: {error!r}")
 
     def _publish_marker(self, _event):
-        """A sphere where the dual-quaternion FK puts the printed frame,
-        expressed in the root link, so it does not depend on that frame's TF."""
+        """An arrow from where the dual-quaternion FK puts the printed frame,
+        along its z axis, expressed in the root link, so it does not depend
+        on that frame's TF."""
         if self.core.latest_positions:
-            self.marker_publisher.publish(sphere_marker(
+            self.marker_publisher.publish(arrow_marker(
                 self.core.frame(self.core.tree.root),
                 self.core.pose_of(self.print_frame), rospy.Time(0),
-                MARKER_DIAMETER, MARKER_RGBA))
+                MARKER_LENGTH, MARKER_SHAFT_DIAMETER, MARKER_RGBA))
 
     def _print_pose(self, _event):
         if not self.core.latest_positions:
