@@ -20,9 +20,9 @@ import numpy as np
 import pytest
 
 import dq_fk
-from dq_fk.algebra.quaternion import SignMemory
+from dq_fk.algebra.quaternion import SignMemory, canonical_signs
 from dq_fk.cli import main
-from dq_fk.render.plot import plot_trajectory, sample_tool_poses
+from dq_fk.render.plot import plot_trajectory, sample_tool_poses, unwrapped_rpy
 from dq_fk.ros.transform_publisher import pose_line
 from oracle import LIRL15_ROWS, chain_matrices, matrix_of_pose
 
@@ -192,6 +192,16 @@ def test_no_minus_zero_and_no_minus_180_anywhere(capsys):
         assert all(round(v, 6) != round(-math.pi, 6) for v in record["rpy"]), record
     # the arm's zero configuration has the tool's roll at a half turn
     assert "+180.000" in fk_text(np.zeros(6), capsys)
+
+
+def test_the_plot_draws_a_half_turn_roll_at_plus_180():
+    """The demo's tool pointing down, w a rounding noise of either sign: the
+    plot's roll is +180 degrees throughout, as the node prints it."""
+    w = 2e-7 * np.random.default_rng(4).choice([-1.0, 1.0], 50)
+    w[0] = -2e-7                 # the first sample alone gives -180 (unwrap keeps it)
+    q = np.stack([w, np.sqrt(1 - w * w), 0 * w, 0 * w], axis=-1)
+    rpy = np.degrees(unwrapped_rpy(canonical_signs(q)))
+    np.testing.assert_allclose(rpy, [[180.0, 0.0, 0.0]] * 50, atol=1e-4)
 
 
 @pytest.mark.parametrize("q", [[0.0, 1.0, 0.0, 0.0], [0.3, -0.5, 0.6, -0.548]])

@@ -29,7 +29,7 @@ import numpy as np
 
 from ..algebra.dual_quaternion import orientation, position
 from ..algebra.errors import InputError
-from ..algebra.quaternion import canonical_signs, rpy_from_quat
+from ..algebra.quaternion import canonical_signs, rpy_from_quat, wrap_rpy
 from ..description.files import atomic_output
 
 DEFAULT_SAMPLES = 500
@@ -37,6 +37,8 @@ FIGURE_SIZE = (12.0, 8.0)     # inches
 DPI = 100
 # Roll and yaw are undefined this close (rad) to pitch +-90 degrees.
 GIMBAL_LOCK = np.radians(1.0)
+# Half the last place (rad) of the node's angles, printed in degrees to 2 decimals.
+PRINTED_MARGIN = np.radians(0.005)
 
 
 def sample_tool_poses(chain, trajectory, samples=DEFAULT_SAMPLES):
@@ -56,8 +58,10 @@ def sample_tool_poses(chain, trajectory, samples=DEFAULT_SAMPLES):
 
 def unwrapped_rpy(quaternions):
     """``(T, 3)`` roll, pitch, yaw (rad), each stretch unwrapped; roll and yaw
-    NaN where the pitch is within ``GIMBAL_LOCK`` of +-90 degrees."""
-    rpy = rpy_from_quat(quaternions)
+    NaN where the pitch is within ``GIMBAL_LOCK`` of +-90 degrees. A stretch
+    starts in (-180, 180] degrees as the node prints angles (``wrap_rpy``),
+    so a roll of a half turn plots at +180, not at -180."""
+    rpy = wrap_rpy(rpy_from_quat(quaternions), PRINTED_MARGIN)
     locked = np.abs(np.abs(rpy[:, 1]) - 0.5 * np.pi) < GIMBAL_LOCK
     rpy[locked, 0] = rpy[locked, 2] = np.nan
     edges = np.flatnonzero(np.diff(np.concatenate([[1], locked, [1]]).astype(int)))
