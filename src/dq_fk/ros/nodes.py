@@ -11,10 +11,14 @@ parameters (``publish_frequency``, ``ignore_timestamp``, ``use_tf_static``,
 
 Both read their parameters through ``parameters`` (typed, files found
 relative to the package too), and stop on a configuration error with one
-line and exit status ``respawn.CONFIGURATION_ERROR``.
+line and exit status ``respawn.CONFIGURATION_ERROR``. Their timers and
+rates go on when the ROS clock jumps backwards (a bag played with
+``--loop --clock``, a simulation reset).
 """
 
 import sys
+import time
+import traceback
 
 import rospy
 import tf2_ros
@@ -30,12 +34,15 @@ from .master_watchdog import watch_master
 from .messages import arrow_marker, joint_state, transform_stamped
 from .parameters import file_parameter, read_parameter
 from .respawn import CONFIGURATION_ERROR
-from .transform_publisher import TransformPublisher, pose_header, pose_line
+from .transform_publisher import TransformPublisher, pose_header, pose_line, stale_note
 
 # A warning with the same key is logged at most once in this many seconds.
 WARNING_PERIOD = 10.0
 # The printed pose repeats its column titles every this many lines.
 HEADER_EVERY = 20
+# The printed pose is marked stale when the last joint state that moved
+# the frames is older than this (s, wall clock).
+STALE_AFTER = 1.0
 # The end-effector marker: magenta, a colour no mesh uses.
 MARKER_RGBA = (1.0, 0.0, 1.0, 1.0)
 # An arrow along the tool's z axis from its origin: longer than the flange
@@ -46,22 +53,38 @@ MARKER_SHAFT_DIAMETER = 0.02
 
 
 class RateLimitedWarnings:
-    """Log each kind of warning (its key) at most once per ``period``."""
+    """Log each kind of warning (its key) at most once per ``period``.
 
-    def __init__(self, period=WARNING_PERIOD):
+    On the wall clock, so that a simulated clock that stops or jumps does
+    not silence it or let it flood.
+    """
+
+    def __init__(self, period=WARNING_PERIOD, clock=time.monotonic):
         self.period = period
+        self.clock = clock
         self._last = {}
         self._suppressed = {}
+        self._traced = set()
 
     def __call__(self, key, message):
-        now = rospy.get_time()
+        now = self.clock()
         last = self._last.get(key)
-        if last is not None and 0.0 <= now - last < self.period:
+        if last is not None and now - last < self.period:
             self._suppressed[key] = self._suppressed.get(key, 0) + 1
             return
         more = self._suppressed.pop(key, 0)
         self._last[key] = now
         rospy.logwarn(message + (f" ({more} more like it since)" if more else ""))
+
+    def exception(self, key, message):
+        """In an ``except`` block: an error nobody expected (a bug). Its full
+        traceback the first time for ``key``, then rate-limited one-liners."""
+        if key in self._traced:
+            self(key, message)
+            return
+        self._traced.add(key)
+        self._last[key] = self.clock()
+        rospy.logerr(f"{message}\n{traceback.format_exc().rstrip()}")
 
 
 def _fail(message):
@@ -91,6 +114,7 @@ class TransformPublisherNode:
         self.warn = RateLimitedWarnings()
         self.broadcaster = tf2_ros.TransformBroadcaster()
         self._publish_fixed(settings["publish_frequency"])
+        self._fresh_at = time.monotonic()   # the last joint state that moved frames
         self.subscriber = rospy.Subscriber("joint_states", JointState,
                                            self.on_joint_state, queue_size=100,
                                            tcp_nodelay=True)
@@ -102,13 +126,13 @@ class TransformPublisherNode:
         self._signs = SignMemory()   # the printed quaternion's sign, line to line
         self._started = rospy.get_time()
         if settings["print_rate"] > 0:
-            self._print_timer = rospy.Timer(rospy.Duration(1.0 / settings["print_rate"]),
-                                            self._print_pose)
+            self._print_timer = self._every(settings["print_rate"], self._print_pose,
+                                            "printing the pose")
         if settings["marker_rate"] > 0:
             self.marker_publisher = rospy.Publisher(
                 "~end_effector_marker", Marker, queue_size=1, latch=True)
-            self._marker_timer = rospy.Timer(rospy.Duration(1.0 / settings["marker_rate"]),
-                                             self._publish_marker)
+            self._marker_timer = self._every(settings["marker_rate"], self._publish_marker,
+                                             "the end-effector marker")
 
     def _configure(self):
         """Read every parameter and the model; ``InputError`` on any problem."""
@@ -147,6 +171,26 @@ class TransformPublisherNode:
     def spin():
         rospy.spin()
 
+    def _every(self, rate, callback, what):
+        """Call ``callback()`` ``rate`` times a second (ROS time), for good.
+
+        ``reset=True``: a timer without it raises, and stops for ever, when
+        the clock jumps backwards.
+        """
+        return rospy.Timer(rospy.Duration(1.0 / rate), self._guarded(callback, what),
+                           reset=True)
+
+    def _guarded(self, callback, what):
+        """A timer callback that logs an exception of ``callback`` (its
+        traceback the first time) instead of ending the timer's thread."""
+        def tick(_event):
+            try:
+                callback()
+            except Exception as error:  # a bug: never stop the timer for it
+                self.warn.exception(("exception", what, type(error).__name__),
+                                    f"dq_transform_publisher: {what}: {error!r}")
+        return tick
+
     def _publish_fixed(self, frequency):
         fixed = self.core.fixed_transforms()
         if self.use_tf_static:
@@ -156,11 +200,11 @@ class TransformPublisherNode:
                 [transform_stamped(p, c, dq, stamp) for p, c, dq in fixed])
         elif fixed and frequency > 0:
             # robot_state_publisher's way: on /tf, half a second ahead.
-            def send(_event):
+            def send():
                 stamp = rospy.Time.now() + rospy.Duration(0.5)
                 self.broadcaster.sendTransform(
                     [transform_stamped(p, c, dq, stamp) for p, c, dq in fixed])
-            self._fixed_timer = rospy.Timer(rospy.Duration(1.0 / frequency), send)
+            self._fixed_timer = self._every(frequency, send, "the fixed frames")
 
     def on_joint_state(self, message):
         try:
@@ -176,29 +220,38 @@ class TransformPublisherNode:
                 self.broadcaster.sendTransform(
                     [transform_stamped(p, c, dq, stamp)
                      for p, c, dq in update.transforms])
+                self._fresh_at = time.monotonic()
         except Exception as error:  # a bad message must never stop the node
-            self.warn(("exception", type(error).__name__),
-                      f"dq_transform_publisher: dropped a JointState: {error!r}")
+            self.warn.exception(("exception", type(error).__name__),
+                                f"dq_transform_publisher: dropped a JointState: {error!r}")
 
-    def _publish_marker(self, _event):
+    def _publish_marker(self):
         """An arrow from where the dual-quaternion FK puts the printed frame,
         along its z axis, expressed in the root link, so it does not depend
         on that frame's TF."""
-        if self.core.latest_positions:
+        positions = self.core.latest_positions   # one snapshot, read once
+        if positions:
             self.marker_publisher.publish(arrow_marker(
                 self.core.frame(self.core.tree.root),
-                self.core.pose_of(self.print_frame), rospy.Time(0),
+                self.core.pose_of(self.print_frame, positions), rospy.Time(0),
                 MARKER_LENGTH, MARKER_SHAFT_DIAMETER, MARKER_RGBA))
 
-    def _print_pose(self, _event):
-        if not self.core.latest_positions:
+    def _print_pose(self):
+        fresh_at = self._fresh_at
+        positions = self.core.latest_positions   # one snapshot, read once
+        if not positions:
             return
+        now = rospy.get_time()
+        if now < self._started:   # the clock jumped back: t counts from there
+            self._started = now
         if self._printed % HEADER_EVERY == 0:
             print(pose_header(self.print_frame, self.core.frame(self.core.tree.root)),
                   flush=True)
         self._printed += 1
-        print(pose_line(rospy.get_time() - self._started,
-                        self.core.pose_of(self.print_frame), self._signs), flush=True)
+        line = pose_line(now - self._started,
+                         self.core.pose_of(self.print_frame, positions), self._signs)
+        age = time.monotonic() - fresh_at
+        print(line + stale_note(age) if age > STALE_AFTER else line, flush=True)
 
 
 class TrajectoryPlayerNode:
@@ -209,7 +262,8 @@ class TrajectoryPlayerNode:
     ``~subscribers`` (1): playback starts when that many subscribe to
     ``joint_states``, so the first waypoint is not lost. The robot's joints
     come from ``robot_description``; joints the file does not name are held
-    at zero (or the nearest limit), so every frame is published.
+    at zero (or the nearest limit), so every frame is published. When the
+    clock jumps back, the trajectory starts again.
     """
 
     def __init__(self):
@@ -239,19 +293,34 @@ class TrajectoryPlayerNode:
                       f"{self.trajectory.interpolation}, "
                       f"{'looping' if self.loop else 'once'}, {rate:g} Hz")
 
+    def _wait(self, condition):
+        """Until ``condition()`` or shutdown, on the wall clock (a simulated
+        clock may not run yet); False on shutdown."""
+        while not condition():
+            if rospy.is_shutdown():
+                return False
+            time.sleep(0.02)
+        return True
+
     def spin(self):
         rospy.loginfo(f"trajectory_player: waiting for {self.subscribers} "
                       f"subscriber(s) on {self.publisher.resolved_name}")
-        while self.publisher.get_num_connections() < self.subscribers:
-            rospy.sleep(0.05)
-        rate = rospy.Rate(1.0 / self.period)
-        start = None
+        if not self._wait(lambda: self.publisher.get_num_connections() >= self.subscribers) \
+                or not self._wait(lambda: not rospy.Time.now().is_zero()):   # /clock
+            return
+        rate = rospy.Rate(1.0 / self.period, reset=True)   # (goes on after a jump back)
+        start = last = None
         while not rospy.is_shutdown():
             now = rospy.Time.now()
             # The first message is time 0 of the trajectory, so a listener
             # knows where the trajectory starts from its stamp alone.
-            if start is None or now < start:   # (or the clock jumped back)
+            if start is None or now < last:
+                if start is not None:
+                    rospy.loginfo("trajectory_player: the clock jumped back "
+                                  f"({last.to_sec():.3f} s -> {now.to_sec():.3f} s): "
+                                  "starting the trajectory again")
                 start = now
+            last = now
             elapsed = (now - start).to_sec()
             positions, velocities = self.trajectory.sample_joints(
                 self.joints, elapsed, loop=self.loop)

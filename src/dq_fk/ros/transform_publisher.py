@@ -28,6 +28,7 @@ writes for it (``description.dh_urdf_names``).
 import math
 from collections import Counter
 from dataclasses import dataclass, field
+from types import MappingProxyType
 
 import numpy as np
 
@@ -40,11 +41,6 @@ from ..kinematics.dh_convention import h_x, moved, screw, screw_components, z_sc
 
 # The node refuses a DH table and URDF that disagree by more than this.
 AGREEMENT_TOLERANCE = 1e-9
-# Stamps come as float seconds (rospy's to_sec), which at today's epoch hold
-# a stamp to about 0.24 us, while robot_state_publisher compares integer
-# nanoseconds: two joint states exactly 1 / publish_frequency apart can
-# differ by a hair less in float seconds. A joint is due this much early.
-STAMP_RESOLUTION = 5e-7
 
 
 @dataclass
@@ -80,7 +76,11 @@ class TransformPublisher:
         self._last_now = -math.inf
         if chain is not None:
             self._dh_joints = self._dh_mode_joints(chain, tree)
-        self.latest_positions = {}
+        # {joint: value} of the latest joint states, read by the node's timer
+        # threads while ``update`` runs in its subscriber thread: a read-only
+        # snapshot, replaced whole (one reference assignment), so a reader
+        # that takes it once sees one consistent set of values.
+        self.latest_positions = MappingProxyType({})
 
     def frame(self, link):
         return f"{self.prefix}/{link}" if self.prefix else link
@@ -142,7 +142,7 @@ class TransformPublisher:
         result.transforms = self._transforms(due, warn)
         for name in due:
             self._last_stamp[name] = stamp
-        self.latest_positions.update(due)
+        self.latest_positions = MappingProxyType({**self.latest_positions, **due})
         return result
 
     def _valid_values(self, names, positions, warn):
@@ -182,8 +182,7 @@ class TransformPublisher:
 
     def _due(self, name, stamp):
         last = self._last_stamp.get(name)
-        return last is None or (stamp > last and
-                                stamp - last >= self.interval - STAMP_RESOLUTION)
+        return last is None or (stamp > last and stamp - last >= self.interval)
 
     def _transforms(self, due, warn):
         """``(parent, child, dq)`` of the joints in ``due`` (name -> value).
@@ -285,13 +284,14 @@ class TransformPublisher:
             return f"link_{self.chain.dof}"
         return self.tree.link_names[-1]
 
-    def pose_of(self, link):
-        """Pose of ``link`` in the root at the latest positions.
+    def pose_of(self, link, positions=None):
+        """Pose of ``link`` in the root at ``positions`` (a snapshot of
+        ``latest_positions``; by default the latest).
 
         In DH mode a DH frame or the tool comes from the chain, the product
         of eq. 17 links (eq. 18); other links come from the tree.
         """
-        latest = self.latest_positions
+        latest = self.latest_positions if positions is None else positions
         if self.chain is not None:
             q = [latest.get(n, 0.0) for n in self.chain.joint_names]
             if link == TOOL_LINK:
@@ -331,3 +331,8 @@ def pose_line(seconds, dq, signs=None):
     return (f"{seconds:10.3f} | {p[0]:+8.4f} {p[1]:+8.4f} {p[2]:+8.4f}     | "
             f"{r[0]:+7.4f} {r[1]:+7.4f} {r[2]:+7.4f} {r[3]:+7.4f} | "
             f"{rpy[0]:+7.2f} {rpy[1]:+7.2f} {rpy[2]:+7.2f}")
+
+
+def stale_note(age):
+    """Said after a ``pose_line`` when the last joint state is ``age`` s old."""
+    return f"   stale: last joint state {age:.1f} s ago"
