@@ -27,6 +27,7 @@ catkin_install_python(PROGRAMS
   scripts/dq-fk
   scripts/dq_transform_publisher
   scripts/trajectory_player
+  scripts/joint_state_sliders
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
 )
 

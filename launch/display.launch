@@ -13,7 +13,7 @@
        doc="joint-space trajectory (YAML or CSV) that the player drives: absolute, package://, or relative to the lirl15 package"/>
   <arg name="loop" default="true" doc="play the trajectory over and over"/>
   <arg name="gui" default="false"
-       doc="joint_state_publisher_gui sliders instead of the trajectory player"/>
+       doc="sliders (joint_state_publisher_gui, its Debian 12 bug worked around) instead of the trajectory player"/>
   <arg name="rviz" default="true" doc="start RViz (false on a machine with no display)"/>
   <arg name="rvizconfig" default="$(find lirl15)/rviz/lirl15.rviz" doc="RViz configuration"/>
   <arg name="print_rate" default="2"
@@ -29,8 +29,8 @@
     <arg name="marker_rate" value="$(arg marker_rate)"/>
   </include>
 
-  <node if="$(arg gui)" name="joint_state_publisher_gui"
-        pkg="joint_state_publisher_gui" type="joint_state_publisher_gui"/>
+  <node if="$(arg gui)" name="joint_state_publisher_gui" pkg="lirl15"
+        type="joint_state_sliders"/>
   <node unless="$(arg gui)" name="trajectory_player" pkg="lirl15"
         type="trajectory_player" output="screen">
     <param name="trajectory" value="$(arg trajectory)"/>

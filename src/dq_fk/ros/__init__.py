@@ -2,9 +2,12 @@
 
 ``transform_publisher`` is what the node publishes, without ROS (tested
 without a master); ``messages`` is the one place that builds and reads ROS
-messages; ``nodes`` holds the nodes, the only code that talks to rospy's
-public API; ``master_watchdog`` is the only module that touches rospy's
-internals (checked against rospy 1.15).
+messages; ``nodes`` holds the nodes, which read their parameters through
+``parameters`` (typed; file paths found relative to the package too);
+``respawn`` starts the transform publisher again after a crash, never after
+a configuration error; ``sliders`` is joint_state_publisher_gui with its
+Debian 12 bug fixed; ``master_watchdog`` is the only module that touches
+rospy's internals (checked against rospy 1.15.15).
 
 Imports: every room below (algebra, kinematics, description), rospy and
 the ROS message packages; importing this package itself imports nothing,
