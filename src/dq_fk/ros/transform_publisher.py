@@ -41,6 +41,11 @@ from ..kinematics.dh_convention import h_x, moved, screw, screw_components, z_sc
 
 # The node refuses a DH table and URDF that disagree by more than this.
 AGREEMENT_TOLERANCE = 1e-9
+# Stamps come as float seconds (rospy's to_sec), which at today's epoch hold
+# a stamp to about 0.24 us, while robot_state_publisher compares integer
+# nanoseconds: two joint states exactly 1 / publish_frequency apart can
+# differ by a hair less in float seconds. A joint is due this much early.
+STAMP_RESOLUTION = 5e-7
 
 
 @dataclass
@@ -182,7 +187,8 @@ class TransformPublisher:
 
     def _due(self, name, stamp):
         last = self._last_stamp.get(name)
-        return last is None or (stamp > last and stamp - last >= self.interval)
+        return last is None or (stamp > last and
+                                stamp - last >= self.interval - STAMP_RESOLUTION)
 
     def _transforms(self, due, warn):
         """``(parent, child, dq)`` of the joints in ``due`` (name -> value).
