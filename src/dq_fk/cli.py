@@ -9,12 +9,11 @@ import sys
 
 import numpy as np
 
-from .algebra.dual_quaternion import orientation, position
 from .algebra.errors import InputError, one_line, shown
-from .algebra.quaternion import canonical_sign, rpy_from_quat, wrap_rpy, xyzw_from_wxyz
 from .description.dh_yaml import load_dh_table
 from .description.files import write_atomically
 from .description.model_check import compare
+from .description.pose_report import format_pose, limit_warnings, overflow, pose_record
 from .description.urdf_from_dh import generator_tolerance, urdf_from_dh
 from .kinematics.dh_convention import REVOLUTE
 from .kinematics.kinematic_tree import KinematicTree
@@ -235,77 +234,20 @@ def _configuration(args, chain):
     return q
 
 
-# dq-fk fk prints 6 decimals (3 for degrees); angles that would print as
-# -180 degrees are given as +180, in the JSON too.
-DECIMALS = 6
-# Half the last printed place of the coarser of rad (6 decimals) and deg (3).
-ANGLE_MARGIN = math.radians(0.5e-3)
-
-
-def _pose_record(name, dq):
-    quat = canonical_sign(orientation(dq))
-    rpy = wrap_rpy(rpy_from_quat(quat), ANGLE_MARGIN)
-    # (+ 0.0: JSON gets 0.0 where the arithmetic left -0.0)
-    return {"frame": name, "position": (position(dq) + 0.0).tolist(),
-            "quaternion_wxyz": (quat + 0.0).tolist(),
-            "quaternion_xyzw": (xyzw_from_wxyz(quat) + 0.0).tolist(),
-            "rpy": (rpy + 0.0).tolist(), "rpy_deg": (np.degrees(rpy) + 0.0).tolist()}
-
-
-def _format_pose(record):
-    def row(values, digits=DECIMALS):
-        # rounded first, so -1e-17 prints as +0.000000, not -0.000000
-        return "  ".join(f"{round(v, digits) + 0.0:+.{digits}f}" for v in values)
-    return "\n".join([
-        f"{record['frame']}:",
-        f"  position (m)          {row(record['position'])}",
-        f"  quaternion (w,x,y,z)  {row(record['quaternion_wxyz'])}",
-        f"  quaternion (x,y,z,w)  {row(record['quaternion_xyzw'])}  (ROS)",
-        f"  rpy (rad)             {row(record['rpy'])}",
-        f"  rpy (deg)             {row(record['rpy_deg'], DECIMALS // 2)}",
-    ])
-
-
-def _warn_outside_limits(args, chain, q):
-    """One line on stderr per joint value outside the table's limits, in the
-    units it was given in (as the node warns about joint states)."""
-    for joint, value in zip(chain.joints, q):
-        if joint.lower <= value <= joint.upper:
-            continue
-        scale, unit = (1.0, "m") if joint.type != REVOLUTE else \
-            ((math.degrees(1.0), "deg") if args.deg else (1.0, "rad"))
-        print(f"dq-fk: warning: joint {joint.name!r} at {value * scale:.6g} {unit} "
-              f"is outside its limits [{joint.lower * scale:.6g}, "
-              f"{joint.upper * scale:.6g}] {unit}", file=sys.stderr)
-
-
-def _check_finite(args, chain, q, poses):
-    """An ``InputError`` where a pose overflowed (a prismatic value of 1e308),
-    so no nan is printed or written into JSON."""
-    for name, dq in poses:
-        if not np.all(np.isfinite(dq)):
-            given = f"--named {args.named}" if args.named is not None else "--q"
-            # only a length overflows: sines and cosines of any angle are finite
-            lengths = [(abs(v), j.name, v) for j, v in zip(chain.joints, q)
-                       if j.type != REVOLUTE]
-            culprit = (f"prismatic joint {max(lengths)[1]!r} at "
-                       f"{max(lengths)[2]:.6g} m is too far out" if lengths
-                       else "the joint values are too large")
-            raise InputError(f"{given}: the pose of the {name} overflows (not "
-                             f"finite): {culprit}")
-
-
 def command_fk(args):
     chain = load_dh_table(args.dh)
     q = _configuration(args, chain)
-    _warn_outside_limits(args, chain, q)
+    for warning in limit_warnings(chain.joints, q, degrees=args.deg):
+        print(f"dq-fk: warning: {warning}", file=sys.stderr)
     poses = []
     if args.all:
         poses = [(f"frame {i + 1} ({joint.name})", dq)
                  for i, (joint, dq) in enumerate(zip(chain.joints, chain.fk_all(q)))]
     poses.append(("tool", chain.fk(q)))
-    _check_finite(args, chain, q, poses)
-    records = [_pose_record(name, dq) for name, dq in poses]
+    problem = overflow(chain.joints, q, poses)
+    if problem:
+        raise InputError(f"{'--named ' + args.named if args.named else '--q'}: {problem}")
+    records = [pose_record(name, dq) for name, dq in poses]
     if args.json:
         print(json.dumps({"robot": chain.name, "dh": args.dh,
                           "convention": chain.convention,
@@ -317,7 +259,7 @@ def command_fk(args):
           + (f", {args.named}" if args.named else ""))
     print(f"q (rad | m): {values}")
     print("poses in the base frame:")
-    print("\n".join(_format_pose(r) for r in records))
+    print("\n".join(format_pose(r) for r in records))
     return 0
 
 
