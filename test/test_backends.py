@@ -218,3 +218,24 @@ def test_compiled_kernels_are_kept_on_disk_keyed_by_their_source(tmp_path):
     # the second process loaded what the first compiled: nothing new written
     assert sorted(p.name for p in folder.glob("*.py")) == sources
     assert sorted(p.name for p in (folder / "__pycache__").iterdir()) == compiled
+
+
+def test_a_cache_that_cannot_be_used_still_gives_compiled_kernels(monkeypatch, tmp_path):
+    monkeypatch.setenv("DQ_FK_CACHE_DIR", str(tmp_path))
+    real, calls = numba_backend._execute, []
+
+    def refuse_the_cache(module_name, path):
+        calls.append(path)
+        if len(calls) <= 2:    # the cache entry and its second try both fail
+            raise RuntimeError("cannot cache function 'single': no locator available")
+        return real(module_name, path)
+
+    monkeypatch.setattr(numba_backend, "_execute", refuse_the_cache)
+    rows = [("revolute", 0.1, 0.2, 0.3, 0.4), ("prismatic", 0.5, 0.6, 0.7, 0.8)]
+    chain = chain_of(rows, DHChain)     # a program no cache has seen
+    q = configurations(5, 2, seed=1)
+    got = chain.fk(q, backend="numba")
+    assert len(calls) == 3 and not calls[-1].startswith(str(tmp_path))
+    for k in range(len(q)):
+        np.testing.assert_allclose(matrix_of_dq(got[k]), chain_matrices(rows, q[k])[-1],
+                                   atol=TOL)

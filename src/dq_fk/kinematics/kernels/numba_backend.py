@@ -178,11 +178,17 @@ def _load(source, name):
             continue
     with _lock:   # numba's compiler is not to be entered twice at once
         try:
-            module = _execute(module_name, path)
+            return _execute(module_name, path)
         except Exception:   # a cache entry of another numba, or damaged
             _forget_cache(path)
-            module = _execute(module_name, path)
-    return module
+        try:
+            return _execute(module_name, path)
+        except Exception:   # no cache to be had here: compile for this process
+            path = os.path.join(tempfile.mkdtemp(prefix="dq_fk_kernels_"),
+                                f"{module_name}.py")
+            with open(path, "w", encoding="utf-8") as stream:
+                stream.write(source.replace("cache=True", "cache=False"))
+            return _execute(module_name, path)
 
 
 def _execute(module_name, path):
