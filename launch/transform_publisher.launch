@@ -7,8 +7,8 @@
        The node is required: a configuration error (a file not found, a DH
        table that disagrees with the URDF, a parameter of the wrong type)
        gives one line and ends the launch, instead of a restart every
-       second for ever. After a crash at run time the node starts itself
-       again (scripts/dq_transform_publisher, dq_fk.ros.respawn). -->
+       second for ever. After a crash at run time the node is started again
+       (the script's respawn option, dq_fk.ros.respawn). -->
   <arg name="model" default="$(find lirl15)/urdf/lirl15.urdf"
        doc="URDF of the robot (loaded as robot_description)"/>
   <arg name="mode" default="dh"
@@ -27,7 +27,7 @@
   <param name="robot_description" textfile="$(arg model)"/>
 
   <node name="dq_transform_publisher" pkg="lirl15" type="dq_transform_publisher"
-        output="$(arg output)" required="true">
+        args="--respawn" output="$(arg output)" required="true">
     <param name="mode" value="$(arg mode)"/>
     <!-- (the table only in DH mode: the node would say it ignores it) -->
     <param name="dh_file" value="$(eval arg('dh') if arg('mode') == 'dh' else '')"/>

@@ -4,9 +4,9 @@ roslaunch's ``respawn="true"`` starts a node again whatever ended it, so a
 node that stops on a configuration error (a wrong ``dh:=`` path, a DH table
 that disagrees with the URDF, ``print_rate:=abc``) came back once a second,
 for ever, each time with the same error. So the launch files start the
-transform publisher with ``required="true"``, and its script runs the node
-under ``respawning``: the node runs in a child process (a fork, before rospy
-is imported), and when the child
+transform publisher with ``required="true"`` and ``--respawn``, with which
+its script runs the node under ``respawning``: the node runs in a child
+process (a fork, before rospy is imported), and when the child
 
 * exits with ``CONFIGURATION_ERROR`` (2: the node said why, in one line) or
   0 (a shutdown asked for through ROS: ``rosnode kill``, a node of the same
