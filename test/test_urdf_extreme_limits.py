@@ -101,3 +101,32 @@ def test_the_tolerance_grows_with_the_magnitudes_from_1e_12(tmp_path):
     assert values == sorted(values) and values[0] < values[-1] <= USABLE
     # rounding of 3e4 rad, about 3e4 eps, is within it
     assert values[2] >= 3e4 * np.finfo(float).eps * math.pi
+
+
+def test_limits_of_1e308_everywhere_are_one_line_and_check_samples_within_reach(tmp_path):
+    path = tmp_path / "huge.yaml"
+    path.write_text(
+        "robot: huge\nconvention: standard\nunits: {length: m, angle: rad}\njoints:\n"
+        "  - {name: j1, type: revolute, theta_offset: 0, d: 0.1, a: 0.2, alpha: 0,"
+        " lower: -1e308, upper: 1e308}\n"
+        "  - {name: j2, type: prismatic, theta_offset: 0, d: 0.1, a: 0.2, alpha: 0,"
+        " lower: -1e308, upper: 1e308}\n")
+    result = dq_fk_command("urdf", "--dh", str(path), "-o", str(tmp_path / "huge.urdf"))
+    assert result.returncode == 2 and len(result.stderr.splitlines()) == 1, result.stderr
+    assert "Warning" not in result.stderr and "too large" in result.stderr
+    # the same limits on the LIRL15 table checked against its sane URDF:
+    # sampled within reach, so no overflow and no traceback
+    urdf = tmp_path / "lirl15.urdf"
+    assert dq_fk_command("urdf", "--dh", LIRL15, "-o", str(urdf)).returncode == 0
+    text = open(LIRL15).read()
+    for joint in ("joint_1", "joint_2", "joint_3", "joint_4", "joint_5", "joint_6"):
+        start = text.index(f"name: {joint},")
+        line_end = text.index("\n", start)
+        line = text[start:line_end]
+        line = line[:line.index("lower:")] + "lower: -1e308, upper: 1e308}"
+        text = text[:start] + line + text[line_end:]
+    wide = tmp_path / "wide.yaml"
+    wide.write_text(text)
+    result = dq_fk_command("check", "--dh", str(wide), "--urdf", str(urdf))
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert "Traceback" not in result.stderr

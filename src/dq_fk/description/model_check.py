@@ -19,6 +19,9 @@ from .dh_urdf_names import TOOL_LINK, link_name
 # Joints without finite limits are sampled over half a turn either way
 # (-pi..pi: one whole turn in all).
 _UNBOUNDED = math.pi
+# Limits beyond this (rad or m) are sampled within it: a range of 1e308
+# overflows the sampler, and no table is checked anywhere near there.
+_WIDEST = 1e6
 
 
 @dataclass(frozen=True)
@@ -61,6 +64,7 @@ def compare(chain, tree, frames=None, samples=1000, seed=0):
     rng = np.random.default_rng(seed)
     low = np.where(np.isfinite(chain.lower_limits), chain.lower_limits, -_UNBOUNDED)
     high = np.where(np.isfinite(chain.upper_limits), chain.upper_limits, _UNBOUNDED)
+    low, high = np.clip(low, -_WIDEST, _WIDEST), np.clip(high, -_WIDEST, _WIDEST)
     q = rng.uniform(low, high, (samples, chain.dof))
     q_tree = np.zeros((samples, len(tree.joint_names)))
     q_tree[:, columns] = q

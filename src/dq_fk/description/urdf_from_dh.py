@@ -119,13 +119,14 @@ def generator_tolerance(chain, source):
         reach += abs(joint.a) + abs(joint.d)
     reach += sum(travel for travel, _ in travels)
     angle, angle_joint = max(angles, key=lambda pair: pair[0])
-    rounding = ROUNDING_FACTOR * np.finfo(float).eps
+    rounding = ROUNDING_FACTOR * float(np.finfo(float).eps)   # (floats: inf, no warning)
     tolerance = rounding * (1.0 + angle) * (1.0 + reach)
     if tolerance <= USABLE_TOLERANCE:
         return max(MIN_TOLERANCE, tolerance)
     travel, travel_joint = max(travels, key=lambda pair: pair[0])
-    if angle * (1.0 + reach) >= travel * (1.0 + angle):   # the angle weighs more
-        largest = USABLE_TOLERANCE / (rounding * (1.0 + reach)) - 1.0
+    largest = USABLE_TOLERANCE / (rounding * (1.0 + reach)) - 1.0
+    # the angle weighs more, unless the reach alone is too much
+    if largest > 0.0 and angle * (1.0 + reach) >= travel * (1.0 + angle):
         what = (f"joint {angle_joint!r}: an angle of {angle:.3g} rad (limit, "
                 f"offset or twist) is too large")
         advice = (f"keep angles within {largest:.2g} rad (a joint that turns "
