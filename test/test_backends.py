@@ -239,3 +239,15 @@ def test_a_cache_that_cannot_be_used_still_gives_compiled_kernels(monkeypatch, t
     for k in range(len(q)):
         np.testing.assert_allclose(matrix_of_dq(got[k]), chain_matrices(rows, q[k])[-1],
                                    atol=TOL)
+
+
+def test_a_process_can_choose_its_backend():
+    code = ("import sys, numpy as np, dq_fk\n"
+            "from dq_fk.algebra import backend\n"
+            "backend.choose('numpy')\n"
+            "dq_fk.DHChain.from_yaml(%r).fk(np.zeros((3, 6)))\n"
+            "print(backend.cached_default(), 'numba' in sys.modules)\n"
+            % os.path.join(ROOT, "config", "lirl15_dh.yaml"))
+    result = _python(code, DQ_FK_BACKEND="auto")
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.split() == ["numpy", "False"]

@@ -1,8 +1,8 @@
 """Which backend computes: numba (compiled) when it is importable, or numpy.
 
 ``DQ_FK_BACKEND`` (``auto``, ``numba`` or ``numpy``) forces a choice for the
-process; the evaluating calls of the models also take ``backend=``. With
-``numpy`` numba is never imported.
+process, ``choose`` makes one in code; the evaluating calls of the models
+also take ``backend=``. With ``numpy`` numba is never imported.
 """
 
 import functools
@@ -45,7 +45,16 @@ def check_backend(backend):
     return backend
 
 
+_CHOSEN = []
+
+
+def choose(backend):
+    """Make ``backend`` what ``backend=None`` means in this process."""
+    _CHOSEN[:] = [check_backend(backend)]
+    cached_default.cache_clear()
+
+
 @functools.lru_cache(maxsize=None)
 def cached_default():
-    """``default_backend()``, worked out once per process."""
-    return default_backend()
+    """The process's backend: the one chosen, else ``default_backend()``."""
+    return _CHOSEN[0] if _CHOSEN else default_backend()
