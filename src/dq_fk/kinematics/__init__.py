@@ -2,7 +2,8 @@
 
 Holds the DH conventions (``dh_convention``, defined once), DH chains
 (``dh_chain``), URDF-shaped kinematic trees (``kinematic_tree``), the
-kernels generated per model behind their forward kinematics (``kernels/``)
+kernels generated per model behind their forward kinematics and Jacobians
+(``kernels/``, ``jacobians``), inverse kinematics (``inverse_kinematics``)
 and joint-space trajectories as sampled in time (``trajectory``).
 
 Imports: ``dq_fk.algebra`` and numpy, nothing else of ours. Kinematics knows

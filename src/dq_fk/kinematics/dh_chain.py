@@ -14,8 +14,8 @@ import numpy as np
 from ..algebra.checks import as_array, joint_values
 from ..algebra.dual_quaternion import IDENTITY, dq_multiply
 from ..algebra.errors import InputError
-from . import file_readers
-from .dh_convention import (AXIS_VECTORS, JOINT_TYPES, MODIFIED,
+from . import file_readers, inverse_kinematics, jacobians
+from .dh_convention import (AXIS_VECTORS, JOINT_TYPES, MODIFIED, REVOLUTE,
                             SCREW_ELEMENTS, STANDARD, moved, row_screws,
                             screw)
 from .kernels.kernel_set import KernelSet
@@ -144,12 +144,18 @@ class DHChain:
     # -- generated kernels -------------------------------------------------
 
     def _program(self, output):
-        """The program of ``output``: "dq", "pose" or "frames"."""
+        """The program of ``output``: "dq", "pose", "frames" or one of
+        ``jacobians``' outputs."""
         program = Program([f"q{i}" for i in range(self.dof)])
         state = DualQuaternionState(program, self._base)
+        screws = []   # each joint's frame, for the Jacobians
         for index, joint in enumerate(self._joints):
             q = (1.0, f"q{index}")
             for axis, angle, distance, moving in row_screws(self.convention, joint):
+                if moving is not None and jacobians.is_jacobian_output(output):
+                    screws.append(jacobians.JointScrew(
+                        ((index, 1.0),), joint.type == REVOLUTE,
+                        state.copy().components(), AXIS_VECTORS[axis]))
                 rotation = _half_angle_rotation(
                     program, axis, angle, q if moving == "angle" else None)
                 if moving == "distance":
@@ -164,6 +170,9 @@ class DHChain:
             if output == "frames":
                 for value in state.components():
                     program.output(value)
+        if jacobians.is_jacobian_output(output):
+            state.transform(self._tool)
+            return jacobians.add_outputs(program, screws, state, self.dof, output)
         if output != "frames":
             state.transform(self._tool)
             values = (state.components() if output == "dq" else
@@ -196,6 +205,52 @@ class DHChain:
         if isinstance(out, tuple):
             return out[:3], out[3:]
         return out[..., :3], out[..., 3:]
+
+    # -- Jacobians and inverse kinematics (``jacobians``, ``inverse_kinematics``)
+
+    def pose_jacobian(self, q, backend=None):
+        """``d fk / d q``: ``(8, n)`` for ``(n,)``, ``(N, 8, n)`` for ``(N, n)``.
+
+        Rows in the component order of ``fk``; column ``i`` is
+        ``0.5 xi_i fk(q)``, ``xi_i`` joint ``i``'s screw axis in the base frame.
+        """
+        return self._matrix("pose_jacobian", q, backend)
+
+    def jacobian(self, q, frame="base", backend=None):
+        """Geometric Jacobian ``(6, n)`` (``(N, 6, n)``): linear velocity of the
+        tool point (m/s) then angular velocity (rad/s) per unit joint speed,
+        in the base frame or, with ``frame="tool"``, in the tool frame."""
+        return self._matrix(jacobians.jacobian_output("jacobian", frame), q, backend)
+
+    def manipulability(self, q, backend=None):
+        """Yoshikawa's manipulability of the geometric Jacobian: ``()`` or ``(N,)``."""
+        return jacobians.manipulability(self.jacobian(q, backend=backend))
+
+    def smallest_singular_value(self, q, backend=None):
+        """The geometric Jacobian's smallest singular value: 0 at a singularity."""
+        return jacobians.smallest_singular_value(self.jacobian(q, backend=backend))
+
+    def ik(self, target, q0=None, **options):
+        """Joint values that put the tool at ``target`` (an ``IKResult``).
+
+        ``target``: a unit dual quaternion ``(8,)`` or ``(N, 8)``, or a pair
+        ``(position (3,), quaternion (w, x, y, z))``, batched alike. ``q0``:
+        the first seed (default: the middle of the limits). ``options``: see
+        ``inverse_kinematics.solve``.
+        """
+        return inverse_kinematics.solve(self.ik_problem(), target, q0, **options)
+
+    def _matrix(self, output, q, backend):
+        out = self._kernels.call(output, q, self.check_configuration, backend)
+        return jacobians.reshape(out, jacobians.OUTPUT_ROWS[output], self.dof)
+
+    def ik_problem(self):
+        return inverse_kinematics.Problem(
+            self.joint_names, self.lower_limits, self.upper_limits,
+            np.array([j.type == REVOLUTE for j in self._joints]),
+            lambda values, backend: self._kernels.evaluate(
+                jacobians.IK_STEP, values, backend),
+            self.name or "DH chain")
 
     # -- input checks -------------------------------------------------------
 

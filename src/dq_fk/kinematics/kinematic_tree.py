@@ -22,7 +22,7 @@ import numpy as np
 from ..algebra.checks import joint_values
 from ..algebra.dual_quaternion import IDENTITY
 from ..algebra.errors import InputError
-from . import file_readers
+from . import file_readers, inverse_kinematics, jacobians
 from .kernels.kernel_set import KernelSet
 from .kernels.program import DualQuaternionState, Program
 
@@ -130,21 +130,85 @@ class KinematicTree:
         """``q`` as a float array ``(..., n)`` of ``joint_names`` values."""
         return joint_values(q, self.joint_names)
 
+    # -- Jacobians and inverse kinematics of one link (``jacobians``,
+    # ``inverse_kinematics``), by default the one leaf link ---------------
+
+    def pose_jacobian(self, q, link=None, backend=None):
+        """``d pose / d q`` of ``link`` in the root: ``(8, n)`` or ``(N, 8, n)``,
+        columns the ``joint_names`` (a mimic joint counts in its master's)."""
+        return self._matrix("pose_jacobian", q, link, backend)
+
+    def jacobian(self, q, link=None, frame="base", backend=None):
+        """Geometric Jacobian of ``link`` ``(6, n)`` (``(N, 6, n)``): linear,
+        then angular velocity, in the root frame or (``frame="tool"``) the link's."""
+        return self._matrix(jacobians.jacobian_output("jacobian", frame), q, link,
+                            backend)
+
+    def manipulability(self, q, link=None, backend=None):
+        """Yoshikawa's manipulability of ``link``'s geometric Jacobian."""
+        return jacobians.manipulability(self.jacobian(q, link, backend=backend))
+
+    def smallest_singular_value(self, q, link=None, backend=None):
+        """The smallest singular value of ``link``'s geometric Jacobian."""
+        return jacobians.smallest_singular_value(self.jacobian(q, link,
+                                                               backend=backend))
+
+    def ik(self, target, q0=None, link=None, **options):
+        """Joint values that put ``link`` at ``target``: see ``DHChain.ik``."""
+        return inverse_kinematics.solve(self.ik_problem(link), target, q0, **options)
+
+    def end_link(self, link=None):
+        """``link``, checked, or the tree's one leaf link when None."""
+        if link is not None:
+            self.link_index(link)
+            return link
+        parents = {j.parent for j in self.joints}
+        leaves = [n for n in self.link_names if n not in parents]
+        if len(leaves) != 1:
+            raise InputError(f"{self.source}: link: the tree has "
+                             f"{len(leaves)} leaf links ({', '.join(leaves)}); "
+                             f"say which")
+        return leaves[0]
+
+    def ik_problem(self, link=None):
+        output = f"{jacobians.IK_STEP}_{self.link_index(self.end_link(link))}"
+        revolute = [self.joints_by_name[n].type in ROTATING_TYPES
+                    for n in self.joint_names]
+        return inverse_kinematics.Problem(
+            self.joint_names, self.lower_limits, self.upper_limits,
+            np.array(revolute, dtype=bool),
+            lambda values, backend: self._kernels.evaluate(output, values, backend),
+            self.name or self.source)
+
+    def _matrix(self, output, q, link, backend):
+        index = self.link_index(self.end_link(link))
+        out = self._kernels.call(f"{output}_{index}", q, self.check_configuration,
+                                 backend)
+        return jacobians.reshape(out, jacobians.OUTPUT_ROWS[output],
+                                 len(self.joint_names))
+
     def _program(self, output):
         """The program of ``output``: "links" (every link in the root, from
-        the values of ``joint_names``, mimic joints followed inside) or
+        the values of ``joint_names``, mimic joints followed inside),
         "moving" (each movable joint's child in its parent, from the values
-        of every movable joint)."""
-        if output == "links":
+        of every movable joint), or a ``jacobians`` output and a link index
+        ("jacobian_3")."""
+        kind, _, index = output.rpartition("_")
+        if output == "links" or jacobians.is_jacobian_output(kind):
             program = Program([f"q{i}" for i in range(len(self.joint_names))])
             weights, offsets = self._mimic_rows
-            variable = {}
+            variable, columns = {}, {}
             for joint, row, offset in zip(self.movable_joints, weights, offsets):
                 master = int(np.flatnonzero(row)[0]) if np.any(row) else None
                 value = float(offset) if master is None else program.add(
                     [program.scale((1.0, f"q{master}"), float(row[master])),
                      float(offset)])
                 variable[joint.name] = value
+                columns[joint.name] = () if master is None else \
+                    ((master, float(row[master])),)
+            if output != "links":
+                return self._jacobian_program(program, kind, int(index),
+                                              variable, columns)
             states = {self.root: DualQuaternionState(program, IDENTITY)}
             for joint in self.joints_parent_first:
                 state = states[joint.parent].copy()
@@ -165,11 +229,31 @@ class KinematicTree:
         return program
 
 
-def _apply_joint(program, state, joint, variable):
-    """Right-multiply ``state`` by ``origin * motion(q)`` of ``joint``."""
+    def _jacobian_program(self, program, kind, link_index, variable, columns):
+        """``kind`` of the link ``link_names[link_index]``: the joints from
+        the root to it, each screw recorded in the frame of its origin."""
+        parent_joint = {j.child: j for j in self.joints}
+        path, link = [], self.link_names[link_index]
+        while link in parent_joint:
+            path.append(parent_joint[link])
+            link = parent_joint[link].parent
+        state, screws = DualQuaternionState(program, IDENTITY), []
+        for joint in reversed(path):
+            _apply_joint(program, state, joint, variable, screws, columns)
+        return jacobians.add_outputs(program, screws, state,
+                                     len(self.joint_names), kind)
+
+
+def _apply_joint(program, state, joint, variable, screws=None, columns=None):
+    """Right-multiply ``state`` by ``origin * motion(q)`` of ``joint``;
+    with ``screws``, add the joint's screw (``jacobians.JointScrew``) to it."""
     state.transform(joint.origin)
     if joint.type == FIXED:
         return
+    if screws is not None:
+        screws.append(jacobians.JointScrew(
+            columns[joint.name], joint.type in ROTATING_TYPES,
+            state.copy().components(), tuple(joint.axis)))
     q = variable[joint.name]
     if joint.type in ROTATING_TYPES:
         if isinstance(q, float):   # a mimic joint that does not move
