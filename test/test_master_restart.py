@@ -34,6 +34,7 @@ import yaml
 from dq_fk.system.ports import free_port
 from dq_fk.system.processes import Children
 from oracle import matrix_of_pose
+from ros_graph import wait_until
 from urdf_oracle import MatrixURDF
 
 URDF = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
@@ -64,16 +65,6 @@ def run(env, *argv, timeout=DEADLINE):
                               timeout=timeout, stdin=subprocess.DEVNULL)
     except subprocess.TimeoutExpired:
         return None
-
-
-def wait_until(condition, what, deadline=DEADLINE, step=0.2):
-    end = time.monotonic() + deadline
-    while True:
-        result = condition()
-        if result:
-            return result
-        assert time.monotonic() < end, f"timed out after {deadline:g} s waiting for {what}"
-        time.sleep(step)
 
 
 def master_pid(env):

@@ -9,6 +9,7 @@ import sys
 
 import numpy as np
 
+from .algebra.backend import BACKEND_ENV, choose
 from .algebra.errors import InputError, one_line, shown
 from .description.dh_yaml import load_dh_table
 from .description.files import write_atomically
@@ -356,6 +357,10 @@ def command_plot(args):
 
 def main(argv=None):
     args = build_parser().parse_args(argv)
+    if not os.environ.get(BACKEND_ENV):
+        # One command evaluates a few models once: numba's import and
+        # compilation would cost more (0.5 s warm, 2 s cold) than they save.
+        choose("numpy")
     try:
         return {"fk": command_fk, "urdf": command_urdf,
                 "check": command_check, "render": command_render,

@@ -1,10 +1,11 @@
 #!/usr/bin/env python3
 """rostest: the demo's graph (launch/display.launch) survives its faults.
 
-Against launch/display.launch without RViz (the node has ``respawn="true"``
-there), one fault after another, each started from a graph that works:
+Against launch/display.launch without RViz (the node runs with
+``--respawn`` there: src/dq_fk/ros/respawn.py starts it again after a crash),
+one fault after another, each started from a graph that works:
 
-1. the node is killed (SIGKILL): roslaunch starts it again (a new pid), it
+1. the node is killed (SIGKILL): it is started again (a new pid), it
    sends /tf_static again (latched: this test, already subscribed, gets
    it) and /tf resumes for the joint states that keep coming;
 2. the joint-state source goes silent (the player is stopped with SIGSTOP

@@ -199,8 +199,10 @@ class Scene:
                 "rviz_args:=" + ("" if self.anti_aliasing else "--disable-anti-aliasing")]
         if self.model:
             argv.append(f"model:={os.path.abspath(self.model)}")
-        if self.dh is not None:
-            argv.append(f"dh:={os.path.abspath(self.dh) if self.dh else ''}")
+        if self.dh:
+            argv += ["mode:=dh", f"dh:={os.path.abspath(self.dh)}"]
+        elif self.dh is not None:   # '' asks for URDF mode
+            argv.append("mode:=urdf")
         self.progress("starting RViz (roslaunch lirl15 render.launch)")
         self.launch = self._start("roslaunch", argv)
         self.wait_for(lambda image: share_of_colour(image, self.background) > 0.2,

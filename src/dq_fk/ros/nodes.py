@@ -16,6 +16,7 @@ rates go on when the ROS clock jumps backwards (a bag played with
 ``--loop --clock``, a simulation reset).
 """
 
+import os
 import sys
 import time
 import traceback
@@ -25,6 +26,7 @@ import tf2_ros
 from sensor_msgs.msg import JointState
 from visualization_msgs.msg import Marker
 
+from ..algebra.backend import BACKEND_ENV, choose
 from ..algebra.errors import InputError
 from ..algebra.quaternion import SignMemory
 from ..description.dh_yaml import load_dh_table
@@ -334,6 +336,14 @@ class TrajectoryPlayerNode:
 
 def run(node_class, name):
     """``init_node``, build the node, run it; what every script in scripts/ does."""
+    if not os.environ.get(BACKEND_ENV):
+        # A node's work per message is a handful of transforms on floats:
+        # the compiled backend saves about 2 us of the 11-18 us the core
+        # spends on a LIRL15 joint state (of about 230 us a message takes
+        # through rospy, p50), and costs numba's import, its kernels'
+        # loading and about 100 MiB (measured: 43 MiB against 140 MiB of
+        # resident memory). So numpy, unless DQ_FK_BACKEND says otherwise.
+        choose("numpy")
     rospy.init_node(name)
     try:
         node = node_class()
