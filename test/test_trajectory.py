@@ -20,6 +20,7 @@ import pytest
 
 from dq_fk import DHChain, DHJoint, InputError, position
 from dq_fk import JointTrajectory
+from dq_fk.kinematics.trajectory import SampledTrajectory
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 LIRL15 = DHChain.from_yaml(os.path.join(ROOT, "config", "lirl15_dh.yaml"))
@@ -293,13 +294,16 @@ def test_there_are_shipped_trajectories():
 
 @pytest.mark.parametrize("path", SHIPPED, ids=os.path.basename)
 def test_shipped_trajectory_loads_and_stays_sane(path):
-    trajectory = JointTrajectory.from_file(path, LIRL15.joints)
+    # (programs of task-space moves need the kinematics; the others ignore it)
+    trajectory = JointTrajectory.from_file(path, LIRL15.joints, model=LIRL15)
     assert trajectory.joint_names == LIRL15.joint_names
     t = np.linspace(0, trajectory.duration, 20_001)
     q = trajectory.sample(t)[0]
     assert np.all(q >= LIRL15.lower_limits) and np.all(q <= LIRL15.upper_limits)
-    # Every one ends where it starts, so a looping player never jumps.
-    np.testing.assert_array_equal(trajectory.positions[0], trajectory.positions[-1])
+    # Every one ends where it starts, so a looping player never jumps (a
+    # program's last knot is solved by inverse kinematics: to 1e-9).
+    np.testing.assert_allclose(trajectory.positions[0], trajectory.positions[-1],
+                               rtol=0, atol=1e-9 if isinstance(trajectory, SampledTrajectory) else 0)
     frames = position(LIRL15.fk_all(q))
     assert np.all(frames[..., 2] > 0.05), "a DH frame comes within 5 cm of the floor"
 

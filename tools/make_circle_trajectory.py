@@ -2,11 +2,12 @@
 
 The tool points straight down and its tip goes once round a horizontal
 circle, like a pen on a table. The joint values of each waypoint come from
-damped-least-squares inverse kinematics on dq_fk's forward kinematics with a
-finite-difference Jacobian, each solve started from the previous waypoint's
-solution so that all waypoints stay on one arm configuration.
+the library's inverse kinematics (``DHChain.ik``), each solve started from
+the previous waypoint's solution so that all waypoints stay on one arm
+configuration. config/trajectories/circle_program.yaml draws the same circle
+with two move_circular segments, sampled by the library at load time.
 
-Run from the repository root: .ws/venv/bin/python tools/make_circle_trajectory.py
+Run from the repository root: .ws/venv/bin/python tools/make_circle_trajectory.py [OUTPUT]
 """
 
 import os
@@ -25,24 +26,13 @@ WAYPOINTS = 64                          # 5.625 deg of circle apart
 PERIOD = 8.0                            # s for one round
 
 
-def pose_error(chain, q, target):
-    """Position error (m) and rotation error (rad, axis times angle for small angles)."""
-    m = dq_fk.matrix_from_dq(chain.fk(q))
-    rotation = 0.5 * np.cross(m[:3, :3], TOOL_DOWN, axis=0).sum(axis=1)
-    return np.concatenate([target - m[:3, 3], rotation])
-
-
-def solve(chain, q, target, damping=1e-3, step=1e-7):
-    for _ in range(100):
-        error = pose_error(chain, q, target)
-        if np.linalg.norm(error) < 1e-12:
-            return q
-        jacobian = np.column_stack([
-            (error - pose_error(chain, q + step * np.eye(len(q))[i], target)) / step
-            for i in range(len(q))])
-        q = q + jacobian.T @ np.linalg.solve(
-            jacobian @ jacobian.T + damping ** 2 * np.eye(6), error)
-    raise RuntimeError(f"no inverse kinematics solution for {target}")
+def solve(chain, q, point):
+    """Joint values near ``q`` with the tool at ``point``, pointing down."""
+    result = chain.ik((point, dq_fk.quat_from_matrix(TOOL_DOWN)), q0=q, seeds=1)
+    if not result.success:
+        raise RuntimeError(f"no inverse kinematics solution for {point}: "
+                           f"{result.describe()}")
+    return result.q
 
 
 def main():
@@ -57,7 +47,9 @@ def main():
         values = ", ".join(f"{v:9.4f}" for v in np.round(np.degrees(q), 4) + 0.0)
         lines.append(f"  - {{time_from_start: {PERIOD * k / WAYPOINTS:5.3f}, "
                      f"positions: [{values}]}}")
-    with open(os.path.join(ROOT, "config", "trajectories", "circle.yaml"), "w") as out:
+    output = sys.argv[1] if len(sys.argv) > 1 else os.path.join(
+        ROOT, "config", "trajectories", "circle.yaml")
+    with open(output, "w") as out:
         out.write(HEADER.format(radius=RADIUS, centre=CENTRE.tolist(),
                                 waypoints=WAYPOINTS, period=PERIOD))
         out.write("\n".join(lines) + "\n")

@@ -343,7 +343,7 @@ def command_render(args):
 def command_plot(args):
     from .render.plot import plot_trajectory
     chain = load_dh_table(args.dh)
-    trajectory = JointTrajectory.from_file(args.trajectory, chain.joints)
+    trajectory = JointTrajectory.from_file(args.trajectory, chain.joints, model=chain)
     output = args.output or (os.path.splitext(os.path.basename(args.trajectory))[0]
                              + "_plot.png")
     summary = plot_trajectory(chain, trajectory, output, samples=args.samples)

@@ -1,4 +1,5 @@
-"""Trajectory files: joint-space waypoints in YAML or CSV.
+"""Trajectory files: joint-space waypoints in YAML or CSV, and programs of
+joint and task-space moves in YAML.
 
 YAML (``.yaml``, ``.yml``)::
 
@@ -17,7 +18,34 @@ its unit in brackets, time first::
     2.0,30,150
 
 A file may name any subset of the robot's joints, in any order; the
-trajectory carries exactly those. Every problem is an ``InputError`` whose
+trajectory carries exactly those.
+
+A program (YAML with ``segments`` instead of ``waypoints``) mixes joint and
+task-space moves, like a robot program (``kinematics.task_space``)::
+
+    joint_names: [joint_1, joint_2, joint_3, joint_4, joint_5, joint_6]
+    units: {angle: deg, length: m}
+    interpolation: quintic        # each segment's time law
+    tool_frame: tool0             # optional: the URDF link the poses are of
+    segments:
+      - move_joint: {positions: [0, 0, 0, 0, 90, 0]}      # the start
+      - move_linear: {position: [0.9, -0.3, 0.35], rpy: [180, 0, 0], duration: 2.5}
+      - move_linear: {position: [0.9, -0.3, 0.10], speed: 0.25}
+      - wait: {duration: 0.5}
+      - move_circular: {via: {position: [0.85, 0.2, 0.35]},
+                        position: [0.65, 0.0, 0.35], duration: 4}
+
+The first segment is a ``move_joint`` without a duration: where the program
+starts. Every other segment takes a ``duration`` (s), or for ``move_linear``
+and ``move_circular`` a ``speed`` (the file's length unit per second, along
+the path, on average). Poses are of the tool (a DH table's tool, or
+``tool_frame``) in the robot's base frame: ``position`` in the file's length
+unit, the orientation as ``rpy`` (roll, pitch, yaw about the fixed x, y, z
+axes, in the angle unit) or ``quaternion_wxyz``; without either the tool
+keeps its orientation. A ``via`` takes ``position`` and optionally an
+orientation the tool passes through there. The robot's joints that
+``joint_names`` leaves out start at zero (or the nearest limit), and the
+whole robot is in the trajectory. Every problem is an ``InputError`` whose
 message starts with the file, then the field (``waypoints[2].positions
 (joint_3)``; a CSV message also gives the line).
 
@@ -34,7 +62,8 @@ import re
 import numpy as np
 
 from ..algebra.errors import InputError, shown
-from ..kinematics import file_readers
+from ..algebra.quaternion import quat_from_rpy
+from ..kinematics import file_readers, task_space
 from ..kinematics.trajectory import INTERPOLATIONS, JointTrajectory
 from .files import (ANGLE_UNITS, LENGTH_UNITS, MIB, FieldReader, read_text,
                     read_yaml)
@@ -54,23 +83,37 @@ _UNITS_BY_JOINT_TYPE = {"revolute": ANGLE_UNITS, "continuous": ANGLE_UNITS,
 LIMIT_SLACK = 1e-9
 
 _TOP_FIELDS = {"joint_names", "units", "interpolation", "waypoints"}
+_PROGRAM_FIELDS = {"joint_names", "units", "interpolation", "tool_frame", "segments"}
+_POSE_FIELDS = {"position", "rpy", "quaternion_wxyz"}
+_SEGMENT_FIELDS = {"move_joint": {"positions", "duration"},
+                   "move_linear": _POSE_FIELDS | {"duration", "speed"},
+                   "move_circular": _POSE_FIELDS | {"via", "duration", "speed"},
+                   "wait": {"duration"}}
+# A quaternion written to four decimals is 1e-4 from unit; it is normalised.
+UNIT_QUATERNION_SLACK = 1e-3
 _WAYPOINT_FIELDS = {"time_from_start", "positions"}
 _HEADER_CELL = re.compile(r"^\s*([^\s\[\]]+)\s*\[\s*([^\s\[\]]+)\s*\]\s*$")
 
 
-def read_trajectory(path, joints, interpolation=None):
+def read_trajectory(path, joints, interpolation=None, model=None):
     """The ``JointTrajectory`` in a YAML or CSV file, checked against the robot.
 
     ``joints`` are the robot's commandable joints: objects with ``name``,
     ``type`` (revolute, continuous or prismatic), ``lower`` and ``upper``
     (rad or m), such as ``DHChain.joints``. The file's values are converted
     by joint type and must lie within the limits. ``interpolation``, if
-    given, overrides the file's.
+    given, overrides the file's. A program (``segments``) becomes a
+    ``SampledTrajectory``; its task-space moves need ``model``.
     """
     reader = FieldReader(path)
     extension = os.path.splitext(str(path))[1].lower()
     if extension in (".yaml", ".yml"):
-        columns, units, times, values, in_file = _parse_yaml(reader, joints)
+        document = read_yaml(reader.path, MAX_YAML_BYTES,
+                             "YAML trajectory (write a longer one as CSV)")
+        if isinstance(document, dict) and "segments" in document:
+            return _read_program(reader, document, joints, interpolation, model)
+        columns, units, times, values, in_file = _parse_yaml(reader, document,
+                                                             joints)
     elif extension == ".csv":
         columns, units, times, values = _parse_csv(reader, joints)
         in_file = None
@@ -87,11 +130,8 @@ def read_trajectory(path, joints, interpolation=None):
     return trajectory
 
 
-def _parse_yaml(reader, joints):
-    document = read_yaml(reader.path, MAX_YAML_BYTES,
-                         "YAML trajectory (write a longer one as CSV)")
-    content = reader.mapping(document, "top level", _TOP_FIELDS,
-                             required=("joint_names", "units", "waypoints"))
+def _header(reader, content, joints):
+    """``(names, robot joints, unit of each, (angle unit, length unit))``."""
     raw_names = content["joint_names"]
     if not isinstance(raw_names, list) or not raw_names:
         reader.fail("joint_names", f"expected a non-empty list, got "
@@ -108,6 +148,14 @@ def _parse_yaml(reader, joints):
     interpolation = content.get("interpolation")
     if interpolation is not None:
         reader.text(interpolation, "interpolation", INTERPOLATIONS)
+    return names, columns, column_units, (angle, length)
+
+
+def _parse_yaml(reader, document, joints):
+    content = reader.mapping(document, "top level", _TOP_FIELDS,
+                             required=("joint_names", "units", "waypoints"))
+    names, columns, column_units, _ = _header(reader, content, joints)
+    interpolation = content.get("interpolation")
     waypoints = content["waypoints"]
     if not isinstance(waypoints, list) or not waypoints:
         reader.fail("waypoints", f"expected a non-empty list, got "
@@ -202,16 +250,117 @@ def _robot_joints(reader, names, joints, field):
     return [robot[n] for n in names]
 
 
-def _check_limits(reader, columns, units, scales, values):
+def _check_limits(reader, columns, units, scales, values, rows=None):
+    """Each value within its joint's limits; ``rows`` names the rows' fields
+    (default ``waypoints[k]``)."""
     for k, row in enumerate(values):
         for joint, unit, scale, value in zip(columns, units, scales, row):
-            field = f"waypoints[{k}].positions ({joint.name})"
+            field = f"{rows[k] if rows else f'waypoints[{k}]'}.positions ({joint.name})"
             if value * scale < joint.lower - LIMIT_SLACK:
                 reader.fail(field, f"{value:.10g} {unit} is below the lower "
                                    f"limit {joint.lower / scale:.10g} {unit}")
             if value * scale > joint.upper + LIMIT_SLACK:
                 reader.fail(field, f"{value:.10g} {unit} is above the upper "
                                    f"limit {joint.upper / scale:.10g} {unit}")
+
+
+def _read_program(reader, document, joints, interpolation, model):
+    """The ``SampledTrajectory`` of a program of segments."""
+    content = reader.mapping(document, "top level", _PROGRAM_FIELDS,
+                             required=("joint_names", "units", "segments"))
+    names, columns, column_units, units = _header(reader, content, joints)
+    link = (reader.text(content["tool_frame"], "tool_frame")
+            if "tool_frame" in content else None)
+    raw = content["segments"]
+    if not isinstance(raw, list) or not raw:
+        reader.fail("segments", f"expected a non-empty list, got {shown(raw)}")
+    scales = [_UNITS_BY_JOINT_TYPE[j.type][u] for j, u in zip(columns, column_units)]
+    segments = [_segment(reader, item, k, columns, column_units, scales, units)
+                for k, item in enumerate(raw)]
+    first = segments[0]
+    if not isinstance(first, task_space.MoveJoint) or first.duration is not None:
+        reader.fail("segments[0]", "expected the start: a move_joint without a "
+                                   "duration, like {move_joint: {positions: [...]}}")
+    for segment in segments[1:]:
+        if isinstance(segment, task_space.MoveJoint) and segment.duration is None:
+            reader.fail(segment.label, "duration: missing (only segments[0], the "
+                                       "start, has none)")
+    return task_space.sample_program(
+        joints, first.positions, segments[1:],
+        interpolation or content.get("interpolation") or "quintic", reader.path,
+        model, link)
+
+
+def _segment(reader, raw, k, columns, column_units, scales, units):
+    field = f"segments[{k}]"
+    if not isinstance(raw, dict) or len(raw) != 1:
+        reader.fail(field, f"expected one of {', '.join(_SEGMENT_FIELDS)} with its "
+                           f"fields, like {{move_linear: {{position: [0.9, 0, 0.3], "
+                           f"duration: 2}}}}, got {shown(raw)}")
+    kind, body = next(iter(raw.items()))
+    if kind not in _SEGMENT_FIELDS:
+        reader.fail(field, f"{shown(kind)} is not one of {', '.join(_SEGMENT_FIELDS)}")
+    where, label = f"{field}.{kind}", f"{field} ({kind})"
+    body = reader.mapping(body, where, _SEGMENT_FIELDS[kind])
+    duration = _positive(reader, body, "duration", where)
+    if kind == "move_joint":
+        row = reader.numbers(body.get("positions"), f"{where}.positions", len(columns))
+        _check_limits(reader, columns, column_units, scales, [row], [where])
+        return task_space.MoveJoint(label, {j.name: v * scale for j, v, scale
+                                            in zip(columns, row, scales)}, duration)
+    if kind == "wait":
+        if duration is None:
+            reader.fail(f"{where}.duration", "missing")
+        return task_space.Wait(label, duration)
+    speed = _positive(reader, body, "speed", where, LENGTH_UNITS[units[1]])
+    if (duration is None) == (speed is None):
+        reader.fail(where, "give a duration (s) or a speed, one of them")
+    position, rotation = _pose(reader, body, where, units, required=True)
+    if kind == "move_linear":
+        return task_space.MoveLinear(label, position, rotation, duration, speed)
+    via = reader.mapping(body.get("via"), f"{where}.via", _POSE_FIELDS,
+                         required=("position",))
+    via_position, via_rotation = _pose(reader, via, f"{where}.via", units)
+    return task_space.MoveCircular(label, via_position, via_rotation, position,
+                                   rotation, duration, speed)
+
+
+def _positive(reader, body, key, where, scale=1.0):
+    if key not in body:
+        return None
+    value = reader.number(body[key], f"{where}.{key}")
+    if not value > 0:
+        reader.fail(f"{where}.{key}", f"{value:g} is not positive")
+    return value * scale
+
+
+def _pose(reader, body, where, units, required=False):
+    """``(position (m), rotation quaternion or None)`` of a pose's fields."""
+    if "position" not in body:
+        reader.fail(f"{where}.position", "missing")
+    metres = LENGTH_UNITS[units[1]]
+    position = np.array([reader.length(v, f"{where}.position[{i}]", metres) for i, v in
+                         enumerate(_list(reader, body["position"], 3, f"{where}.position"))])
+    if "rpy" in body and "quaternion_wxyz" in body:
+        reader.fail(where, "give rpy or quaternion_wxyz, not both")
+    if "rpy" in body:
+        rpy = reader.numbers(body["rpy"], f"{where}.rpy", 3)
+        return position, quat_from_rpy(np.array(rpy) * ANGLE_UNITS[units[0]])
+    if "quaternion_wxyz" in body:
+        quaternion = np.array(reader.numbers(body["quaternion_wxyz"],
+                                             f"{where}.quaternion_wxyz", 4))
+        norm = float(np.linalg.norm(quaternion))
+        if abs(norm - 1.0) > UNIT_QUATERNION_SLACK:
+            reader.fail(f"{where}.quaternion_wxyz", f"not a unit quaternion (norm "
+                                                    f"{norm:.6g})")
+        return position, quaternion / norm
+    return position, None
+
+
+def _list(reader, value, count, field):
+    if not isinstance(value, list) or len(value) != count:
+        reader.fail(field, f"expected a list of {count} numbers, got {shown(value)}")
+    return value
 
 
 file_readers.register("trajectory", read_trajectory)

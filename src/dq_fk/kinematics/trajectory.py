@@ -97,17 +97,20 @@ class JointTrajectory:
         self.positions.flags.writeable = False
 
     @classmethod
-    def from_file(cls, path, joints, interpolation=None):
+    def from_file(cls, path, joints, interpolation=None, model=None):
         """The trajectory in a YAML or CSV file, checked against the robot.
 
         ``joints`` are the robot's commandable joints: objects with ``name``,
         ``type`` (revolute, continuous or prismatic), ``lower`` and ``upper``
         (rad or m), such as ``DHChain.joints``. The file's values are
         converted by joint type and must lie within the limits.
-        ``interpolation``, if given, overrides the file's. Read by
+        ``interpolation``, if given, overrides the file's. A program of
+        task-space moves (``move_linear``, ``move_circular``) needs the
+        robot's kinematics, ``model`` (a ``DHChain`` or ``KinematicTree``
+        with those joints), and becomes a ``SampledTrajectory``. Read by
         ``dq_fk.description.trajectory_files``.
         """
-        return file_readers.read("trajectory", path, joints, interpolation)
+        return file_readers.read("trajectory", path, joints, interpolation, model)
 
     @property
     def duration(self):
@@ -121,19 +124,11 @@ class JointTrajectory:
         (or any shape ``S``) gives two ``(T, n)`` (``S + (n,)``) arrays, rad
         and rad/s or m and m/s. ``loop`` wraps ``t`` modulo ``duration``.
         """
-        try:
-            t = np.asarray(t, dtype=float)
-        except (TypeError, ValueError):
-            raise self._error("t", f"expected times in seconds, "
-                                   f"got {shown(t)}") from None
-        if not np.all(np.isfinite(t)):
-            raise self._error("t", "contains NaN or Inf")
+        t = self._sample_times(t, loop)
         if len(self.times) == 1:
             positions = np.broadcast_to(self.positions[0],
                                         t.shape + self.positions[0].shape)
             return positions.copy(), np.zeros(positions.shape)
-        if loop:
-            t = np.mod(t, self.duration)
         # Segment k runs from waypoint k to k + 1; times outside the
         # trajectory fall in the first or last segment with u clipped.
         k = np.clip(np.searchsorted(self.times, t, side="right") - 1,
@@ -141,11 +136,7 @@ class JointTrajectory:
         start, span = self.times[k], self.times[k + 1] - self.times[k]
         u = np.clip((t - start) / span, 0.0, 1.0)[..., None]
         step = self.positions[k + 1] - self.positions[k]
-        if self.interpolation == "quintic":
-            blend = u ** 3 * (10.0 + u * (-15.0 + 6.0 * u))
-            rate = 30.0 * u ** 2 * (1.0 - u) ** 2
-        else:
-            blend, rate = u, np.ones_like(u)
+        blend, rate = time_law(u, self.interpolation)
         moving = ((t >= self.times[0]) & (t < self.times[-1]))[..., None]
         velocities = np.where(moving, step * rate / span[..., None], 0.0)
         return self.positions[k] + step * blend, velocities
@@ -170,6 +161,17 @@ class JointTrajectory:
                 all_positions[..., index] = held_value(joint)
         return all_positions, all_velocities
 
+    def _sample_times(self, t, loop):
+        """``t`` as a float array, checked, wrapped by ``duration`` if ``loop``."""
+        try:
+            t = np.asarray(t, dtype=float)
+        except (TypeError, ValueError):
+            raise self._error("t", f"expected times in seconds, "
+                                   f"got {shown(t)}") from None
+        if not np.all(np.isfinite(t)):
+            raise self._error("t", "contains NaN or Inf")
+        return np.mod(t, self.duration) if loop and len(self.times) > 1 else t
+
     def _array(self, value, field):
         try:
             return np.array(value, dtype=float)
@@ -179,3 +181,59 @@ class JointTrajectory:
 
     def _error(self, field, message):
         return InputError(one_line(f"{self.source}: {field}: {message}"))
+
+
+def time_law(u, interpolation):
+    """``(s, ds/du)`` of the fraction ``u`` in [0, 1] of a segment's time:
+    how far along the segment (0 to 1) and how fast."""
+    if interpolation == "quintic":
+        return (u ** 3 * (10.0 + u * (-15.0 + 6.0 * u)),
+                30.0 * u ** 2 * (1.0 - u) ** 2)
+    return u, np.ones_like(u)
+
+
+class SampledTrajectory(JointTrajectory):
+    """A trajectory sampled densely at load time, played by cubic Hermite
+    interpolation of positions and velocities.
+
+    What a program of task-space moves becomes (``kinematics.task_space``):
+    at every knot ``times[k]`` the joint values ``positions[k]`` come from
+    inverse kinematics and the velocities from the Jacobian, so between
+    knots the tool stays on its path to the fourth order of the knot spacing.
+    ``departures[k]`` is the velocity leaving knot ``k``, ``arrivals[k]``
+    arriving at it (they differ where linear segments meet). ``segments``
+    lists ``(label, start time, end time)``; ``interpolation`` is the time
+    law of each segment (quintic or linear).
+    """
+
+    def __init__(self, joint_names, times, positions, departures, arrivals,
+                 interpolation="quintic", source="", segments=()):
+        super().__init__(joint_names, times, positions, interpolation, source)
+        self.departures = self._array(departures, "departures")
+        self.arrivals = self._array(arrivals, "arrivals")
+        for name, array in (("departures", self.departures),
+                            ("arrivals", self.arrivals)):
+            if array.shape != self.positions.shape or not np.all(np.isfinite(array)):
+                raise self._error(name, f"expected finite velocities of shape "
+                                        f"{self.positions.shape}")
+            array.flags.writeable = False
+        self.segments = list(segments)
+
+    def sample(self, t, loop=False):
+        """As ``JointTrajectory.sample``, by cubic Hermite interpolation."""
+        if len(self.times) == 1:
+            return super().sample(t, loop)
+        t = self._sample_times(t, loop)
+        k = np.clip(np.searchsorted(self.times, t, side="right") - 1,
+                    0, len(self.times) - 2)
+        span = (self.times[k + 1] - self.times[k])[..., None]
+        u = np.clip((t - self.times[k]) / span[..., 0], 0.0, 1.0)[..., None]
+        p0, p1 = self.positions[k], self.positions[k + 1]
+        m0, m1 = self.departures[k] * span, self.arrivals[k + 1] * span
+        u2, u3 = u * u, u * u * u
+        positions = ((2 * u3 - 3 * u2 + 1) * p0 + (u3 - 2 * u2 + u) * m0
+                     + (3 * u2 - 2 * u3) * p1 + (u3 - u2) * m1)
+        velocities = ((6 * u2 - 6 * u) * (p0 - p1) + (3 * u2 - 4 * u + 1) * m0
+                      + (3 * u2 - 2 * u) * m1) / span
+        moving = ((t >= self.times[0]) & (t < self.times[-1]))[..., None]
+        return positions, np.where(moving, velocities, 0.0)

@@ -134,7 +134,7 @@ def run_render(job, progress=None):
     progress = progress or Progress()
     tree = KinematicTree.from_file(job.model, check_meshes=True)
     joints = [tree.joints_by_name[n] for n in tree.joint_names]
-    trajectory = JointTrajectory.from_file(job.trajectory, joints)
+    trajectory = JointTrajectory.from_file(job.trajectory, joints, model=tree)
     if job.dh:
         from ..description.dh_yaml import load_dh_table
         load_dh_table(job.dh)

@@ -280,7 +280,7 @@ class TrajectoryPlayerNode:
             description_key, tree = _robot_model("trajectory_player")
             joints = [tree.joints_by_name[n] for n in tree.joint_names]
             self.trajectory = JointTrajectory.from_file(
-                file_parameter("~trajectory", path), joints, interpolation)
+                file_parameter("~trajectory", path), joints, interpolation, model=tree)
         except InputError as error:
             _fail(f"trajectory_player: {error}")
         self.joints = joints

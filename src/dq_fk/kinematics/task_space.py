@@ -1,0 +1,351 @@
+"""Robot programs: joint and task-space moves, sampled at load time into a
+``SampledTrajectory``, so that playback costs what a joint trajectory costs.
+
+A program starts at joint values and is a list of segments, each taking
+``duration`` seconds (or, for the task-space moves, the path's length at
+``speed``, an average: the path length over the duration):
+
+* ``MoveJoint``: to joint values, every joint at once (the joint-space
+  waypoints of ``JointTrajectory``);
+* ``MoveLinear``: the tool in a straight line to a pose, the orientation by
+  ScLERP (``task_paths.LinePath``);
+* ``MoveCircular``: the tool on the arc through a via point to a pose
+  (``task_paths.ArcPath``);
+* ``Wait``: stand still.
+
+Along a segment the path parameter follows the program's time law (quintic:
+stop at the end of every segment; linear: constant speed). Every
+``1 / rate`` seconds (a knot) inverse kinematics, started from the last
+knot's solution moved on by its velocity, gives the joint values, and the
+Jacobian the joint velocities of the path's twist; playback interpolates
+them (cubic Hermite). A task-space segment is refused, naming the segment
+and the time, where the pose is out of reach, needs a joint beyond its
+limits, comes nearer a singularity than ``SINGULAR_BELOW`` (the Jacobian's
+smallest singular value), or makes a joint jump (another configuration of
+the arm).
+"""
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..algebra.dual_quaternion import position
+from ..algebra.errors import InputError, one_line
+from ..algebra.quaternion import quat_conjugate, quat_multiply
+from .kinematic_tree import KinematicTree
+from .task_paths import ArcPath, LinePath
+from .trajectory import SampledTrajectory, held_value, time_law
+
+RATE = 100.0              # knots per second
+GUIDE_RATE = 20.0         # knots per second solved one after another
+SINGULAR_BELOW = 1e-3     # smallest singular value of the geometric Jacobian
+# A knot's joint value this far (rad or m) from where the knots before it
+# lead has jumped to another solution of the inverse kinematics.
+JUMP = 0.2
+AT_LIMIT = 1e-9
+# The tool stays within this of its path (m and rad): knots are solved to
+# well within it, and made denser (up to 2 ** REFINEMENTS times) until the
+# interpolation half-way between them is within half of it.
+PATH_TOLERANCE = 1e-9
+KNOT_TOLERANCE = 1e-11
+REFINEMENTS = 3
+
+
+@dataclass
+class MoveJoint:
+    label: str
+    positions: dict          # joint name -> rad or m
+    duration: float
+
+
+@dataclass
+class MoveLinear:
+    label: str
+    position: np.ndarray      # m, base frame
+    rotation: np.ndarray      # unit quaternion (w, x, y, z), or None: keep it
+    duration: float = None
+    speed: float = None       # m/s
+
+
+@dataclass
+class MoveCircular:
+    label: str
+    via: np.ndarray
+    via_rotation: np.ndarray  # or None: ScLERP straight from start to end
+    position: np.ndarray
+    rotation: np.ndarray
+    duration: float = None
+    speed: float = None
+
+
+@dataclass
+class Wait:
+    label: str
+    duration: float
+
+
+TASK_MOVES = (MoveLinear, MoveCircular)
+
+
+class ToolModel:
+    """The pose, Jacobian and IK of a model's tool: a chain's tool, or a
+    tree's ``link`` (default its one leaf)."""
+
+    def __init__(self, model, link=None):
+        self.model = model
+        self.joint_names = list(model.joint_names)
+        self.lower, self.upper = model.lower_limits, model.upper_limits
+        if isinstance(model, KinematicTree):
+            self.link = model.end_link(link)
+            self._index = model.link_index(self.link)
+            self._options = {"link": self.link}
+        else:
+            self.link, self._options = None, {}
+
+    def pose(self, q):
+        out = self.model.fk(q)
+        return out if self.link is None else out[..., self._index, :]
+
+    def jacobian(self, q):
+        return self.model.jacobian(q, **self._options)
+
+    def ik(self, target, q0=None, **options):
+        return self.model.ik(target, q0, **self._options, **options)
+
+
+def sample_program(joints, start, segments, interpolation, source, model=None,
+                   link=None, rate=RATE):
+    """The ``SampledTrajectory`` of a program for the robot's ``joints``.
+
+    ``start``: ``{joint name: value}`` (the others at ``held_value``);
+    ``model``: the robot's kinematics, needed by task-space moves.
+    """
+    names = [j.name for j in joints]
+    tool = None
+    if any(isinstance(s, TASK_MOVES) for s in segments):
+        if model is None:
+            raise InputError(f"{source}: segments: move_linear and move_circular "
+                             f"need the robot's kinematics (a DH table or URDF)")
+        try:
+            tool = ToolModel(model, link)
+        except InputError as error:
+            raise InputError(f"{source}: tool_frame: {error}") from None
+        if sorted(tool.joint_names) != sorted(names):
+            raise InputError(f"{source}: the kinematics' joints "
+                             f"({', '.join(tool.joint_names)}) are not the "
+                             f"trajectory's ({', '.join(names)})")
+    sampler = _Sampler(joints, tool, interpolation, source, rate)
+    q = np.array([start.get(j.name, held_value(j)) for j in joints], dtype=float)
+    sampler.begin(q)
+    for segment in segments:
+        sampler.segment(segment)
+    return sampler.trajectory()
+
+
+class _Sampler:
+    def __init__(self, joints, tool, interpolation, source, rate):
+        self.joints, self.tool = joints, tool
+        self.names = [j.name for j in joints]
+        # the tool model's joint order, as a permutation of ours
+        self.order = None if tool is None else \
+            [self.names.index(n) for n in tool.joint_names]
+        self.interpolation, self.source, self.rate = interpolation, source, rate
+        self.times, self.positions, self.arrivals, self.departures = [], [], [], []
+        self.labels = []
+
+    def begin(self, q):
+        self._knot(0.0, q, np.zeros_like(q))
+
+    def _knot(self, t, q, velocity):
+        self.times.append(t)
+        self.positions.append(q)
+        self.arrivals.append(velocity)
+        self.departures.append(velocity)
+
+    def _error(self, segment, t, message):
+        return InputError(one_line(f"{self.source}: {segment.label} at t = "
+                                   f"{t:.3f} s: {message}"))
+
+    def segment(self, segment):
+        t0, q0 = self.times[-1], self.positions[-1]
+        if isinstance(segment, TASK_MOVES):
+            path = self._path(segment, q0, t0)
+            duration = segment.duration
+            if duration is None:
+                if path.length < 1e-12:
+                    raise self._error(segment, t0, "the tool does not move: give a "
+                                                   "duration instead of a speed")
+                duration = path.length / segment.speed
+        else:
+            duration = segment.duration
+        count = max(1, math.ceil(duration * self.rate - 1e-9))
+        s0, ds0 = time_law(np.zeros(1), self.interpolation)
+        if isinstance(segment, Wait):
+            u = np.arange(1, count + 1) / count
+            values = np.repeat(q0[None], count, axis=0)
+            velocities = np.zeros_like(values)
+            leaving = np.zeros_like(q0)
+        elif isinstance(segment, MoveJoint):
+            u = np.arange(1, count + 1) / count
+            s, ds = time_law(u, self.interpolation)
+            q1 = np.array([segment.positions.get(n, v) for n, v in zip(self.names, q0)])
+            values = q0 + (q1 - q0) * s[:, None]
+            velocities = (q1 - q0) * ds[:, None] / duration
+            leaving = (q1 - q0) * ds0[0] / duration
+        else:
+            u, values, velocities, leaving = self._task_knots(segment, path, t0,
+                                                              duration, q0, count)
+        self.departures[-1] = leaving
+        for k in range(len(u)):
+            self._knot(t0 + duration * u[k], values[k], velocities[k])
+        self.departures[-1] = np.zeros_like(q0)
+        self.labels.append((segment.label, t0, t0 + duration))
+
+    def _path(self, segment, q0, t0):
+        start = self.tool.pose(q0[self.order])
+        end_rotation = start[:4] if segment.rotation is None else segment.rotation
+        try:
+            if isinstance(segment, MoveLinear):
+                return LinePath(start, segment.position, end_rotation)
+            return ArcPath(start, segment.via, segment.position, end_rotation,
+                           segment.via_rotation)
+        except InputError as error:
+            raise self._error(segment, t0, str(error)) from None
+
+    def _task_knots(self, segment, path, t0, duration, q0, count):
+        """``(u, joint values, velocities, velocity leaving q0)`` of a
+        task-space segment at ``count`` knots, or more where needed.
+
+        First a guide, knot by knot at ``GUIDE_RATE``, each solved from the
+        last one moved on by its velocity; then all the knots at once, each
+        from the guide's interpolation, twice as many until the tool stays
+        on its path between them too.
+        """
+        start = q0[self.order]
+        leaving = self._velocities(path, np.zeros(1), duration, start[None])[0]
+        guide_count = max(1, math.ceil(duration * GUIDE_RATE - 1e-9))
+        guide_u = np.arange(1, guide_count + 1) / guide_count
+        guide_q, guide_v = self._guide(segment, path, t0, duration, start, leaving,
+                                       guide_u)
+        guide = SampledTrajectory(
+            self.tool.joint_names, t0 + duration * np.concatenate([[0.0], guide_u]),
+            np.vstack([start, guide_q]), np.vstack([leaving, guide_v]),
+            np.vstack([leaving, guide_v]), source=self.source)
+        for _ in range(REFINEMENTS + 1):
+            u = np.arange(1, count + 1) / count
+            values, velocities = self._solve_all(segment, path, t0, duration, u,
+                                                 guide.sample(t0 + duration * u)[0])
+            worst = self._worst_between(path, start, values, velocities, leaving,
+                                        duration, u)
+            if worst <= PATH_TOLERANCE / 2:
+                back = np.argsort(self.order)   # the tool model's order -> ours
+                return u, values[:, back], velocities[:, back], leaving[back]
+            count *= 2
+        raise self._error(segment, t0, f"the tool leaves its path by {worst:.2g} "
+                          f"between knots {count / 2 / duration:g} per second: "
+                          f"the arm moves too fast here")
+
+    def _guide(self, segment, path, t0, duration, q, velocity, u):
+        values, velocities = [], []
+        s, _ = time_law(u, self.interpolation)
+        t_previous = t0
+        for k in range(len(u)):
+            t = t0 + duration * u[k]
+            guess = q + velocity * (t - t_previous)
+            result = self.tool.ik(path.pose(s[k]), q0=guess, seeds=1,
+                                  position_tolerance=KNOT_TOLERANCE,
+                                  rotation_tolerance=KNOT_TOLERANCE)
+            if not result.success:
+                raise self._error(segment, t, self._why(result, path.pose(s[k])))
+            self._check(segment, t, result.q[None], guess[None], t_previous)
+            q, t_previous = result.q, t
+            velocity = self._velocities(path, u[k:k + 1], duration, q[None])[0]
+            values.append(q)
+            velocities.append(velocity)
+        return np.array(values), np.array(velocities)
+
+    def _solve_all(self, segment, path, t0, duration, u, seeds):
+        s, _ = time_law(u, self.interpolation)
+        targets = path.pose(s)
+        result = self.tool.ik(targets, q0=seeds, seeds=1,
+                              position_tolerance=KNOT_TOLERANCE,
+                              rotation_tolerance=KNOT_TOLERANCE)
+        failed = np.flatnonzero(~result.success)
+        if failed.size:
+            k = failed[0]
+            single = self.tool.ik(targets[k], q0=seeds[k], seeds=1)
+            raise self._error(segment, t0 + duration * u[k],
+                              self._why(single, targets[k]))
+        self._check(segment, t0 + duration * u, result.q, seeds)
+        return result.q, self._velocities(path, u, duration, result.q)
+
+    def _check(self, segment, times, q, expected, since=None):
+        """No knot far from where it was expected (another configuration
+        of the arm), none near a singularity."""
+        times = np.atleast_1d(times)
+        jump = np.abs(q - expected)
+        if jump.max() > JUMP:
+            k, i = np.unravel_index(int(np.argmax(jump)), jump.shape)
+            when = "" if since is None else f" from t = {since:.3f} s"
+            raise self._error(segment, times[k], f"{self.tool.joint_names[i]} would "
+                              f"jump by {jump[k, i]:.3g}{when}: the path takes the "
+                              f"arm through a singularity or into another "
+                              f"configuration")
+        sigma = np.linalg.svd(self.tool.jacobian(q), compute_uv=False)[:, -1]
+        if sigma.min() < SINGULAR_BELOW:
+            k = int(np.argmin(sigma))
+            raise self._error(segment, times[k], f"the arm is at a singularity (the "
+                              f"Jacobian's smallest singular value is {sigma[k]:.2g}, "
+                              f"below {SINGULAR_BELOW:g})")
+
+    def _velocities(self, path, u, duration, q):
+        """Joint velocities ``(K, n)`` giving the tool the path's twist at
+        ``u`` (least squares, in the tool model's joint order)."""
+        s, ds = time_law(u, self.interpolation)
+        twists = path.rate(s) * (ds / duration)[:, None]
+        return (np.linalg.pinv(self.tool.jacobian(q)) @ twists[:, :, None])[:, :, 0]
+
+    def _worst_between(self, path, q0, values, velocities, leaving, duration, u):
+        """The largest distance (m or rad) from the path of the tool at the
+        middle of each interval between knots, as playback interpolates."""
+        knots = np.vstack([q0[None], values])
+        starts = np.vstack([leaving[None], velocities[:-1]])
+        step = duration / len(u)
+        middle = 0.5 * (knots[:-1] + knots[1:]) + step / 8 * (starts - velocities)
+        poses = self.tool.pose(middle[:, self.order])
+        s, _ = time_law(u - 0.5 / len(u), self.interpolation)
+        expected = path.pose(s)
+        position_error = np.linalg.norm(position(poses) - position(expected), axis=1)
+        relative = quat_multiply(quat_conjugate(poses[:, :4]), expected[:, :4])
+        rotation_error = 2 * np.arctan2(np.linalg.norm(relative[:, 1:], axis=1),
+                                        np.abs(relative[:, 0]))
+        return float(max(position_error.max(), rotation_error.max()))
+
+    def _why(self, result, target):
+        """Why no solution continues the path: a limit, reach or a singularity."""
+        names = self.tool.joint_names
+        types = {j.name: j.type for j in self.joints}
+        for i, (value, low, high) in enumerate(zip(result.q, self.tool.lower,
+                                                   self.tool.upper)):
+            unit = "m" if types[names[i]] == "prismatic" else "rad"
+            for limit, side in ((low, "lower"), (high, "upper")):
+                if abs(value - limit) <= AT_LIMIT:
+                    return (f"{names[i]} reaches its {side} limit ({limit:.6g} "
+                            f"{unit}); the "
+                            f"pose there is {result.position_error:.3g} m and "
+                            f"{result.rotation_error:.3g} rad off the path")
+        anywhere = self.tool.ik(target)
+        if anywhere.status == "unreachable":
+            return (f"the pose is out of reach (the closest pose found is "
+                    f"{anywhere.position_error:.3g} m and "
+                    f"{anywhere.rotation_error:.3g} rad away)")
+        if anywhere.status == "limited":
+            return "the pose needs a joint beyond its limits"
+        return ("the path takes the arm through a singularity (the pose is "
+                "reachable only in another configuration of the arm)")
+
+    def trajectory(self):
+        return SampledTrajectory(self.names, self.times, self.positions,
+                                 self.departures, self.arrivals, self.interpolation,
+                                 self.source, self.labels)

@@ -1,0 +1,245 @@
+"""Programs of joint and task-space moves, judged by the matrix oracle.
+
+The example programs in config/trajectories/ are loaded (inverse kinematics
+at load time) and played back as the player does (``sample``,
+``sample_joints``); every tool pose is computed again by test/oracle.py's
+4x4 matrices from the played joint values, and the paths are the ones the
+files state, written again here.
+"""
+
+import math
+import os
+import textwrap
+
+import numpy as np
+import pytest
+
+from dq_fk import DHChain, InputError, JointTrajectory, KinematicTree
+from oracle import LIRL15_ROWS, chain_matrices
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+TRAJECTORIES = os.path.join(ROOT, "config", "trajectories")
+LINE_TOLERANCE = 1e-9        # m and rad: the issue's bound
+TOOL_DOWN = np.diag([1.0, -1.0, -1.0])
+HEADER = ("joint_names: [joint_1, joint_2, joint_3, joint_4, joint_5, joint_6]\n"
+          "units: {angle: deg, length: m}\n")
+HOME = "- move_joint: {positions: [0, 0, 0, 0, 90, 0]}\n"
+
+
+@pytest.fixture(scope="module")
+def chain():
+    return DHChain.from_yaml(os.path.join(ROOT, "config", "lirl15_dh.yaml"))
+
+
+def oracle_tool(q):
+    return chain_matrices(LIRL15_ROWS, q)[-1]
+
+
+def rotation_distance(a, b):
+    return 2 * math.asin(min(1.0, np.linalg.norm(a - b) / (2 * math.sqrt(2))))
+
+
+def quintic(u):
+    return u ** 3 * (10 - 15 * u + 6 * u ** 2)
+
+
+def load(chain, name):
+    return JointTrajectory.from_file(os.path.join(TRAJECTORIES, name), chain.joints,
+                                     model=chain)
+
+
+# pick_and_place_program.yaml's lines: (start, end) of the tool point (m), as
+# the file states them; the first starts at home, where the oracle puts it.
+PICK_AND_PLACE_LINES = {
+    "segments[2] (move_linear)": ((0.9, -0.3, 0.35), (0.9, -0.3, 0.10)),
+    "segments[4] (move_linear)": ((0.9, -0.3, 0.10), (0.9, -0.3, 0.35)),
+    "segments[5] (move_linear)": ((0.9, -0.3, 0.35), (0.3, 0.8, 0.35)),
+    "segments[6] (move_linear)": ((0.3, 0.8, 0.35), (0.3, 0.8, 0.10)),
+    "segments[8] (move_linear)": ((0.3, 0.8, 0.10), (0.3, 0.8, 0.35)),
+}
+
+
+def test_the_pick_and_place_program_keeps_the_tool_on_its_lines(chain):
+    trajectory = load(chain, "pick_and_place_program.yaml")
+    assert [label for label, _, _ in trajectory.segments] == [
+        f"segments[{k}] ({kind})" for k, kind in enumerate(
+            ["move_linear", "move_linear", "wait", "move_linear", "move_linear",
+             "move_linear", "wait", "move_linear", "move_joint"], start=1)]
+    home = oracle_tool(np.radians([0, 0, 0, 0, 90, 0]))[:3, 3]
+    lines = dict(PICK_AND_PLACE_LINES)
+    lines["segments[1] (move_linear)"] = (tuple(home), (0.9, -0.3, 0.35))
+    rng = np.random.default_rng(12)
+    checked = 0
+    for label, start, end in trajectory.segments:
+        if label not in lines:
+            continue
+        p0, p1 = (np.array(p) for p in lines[label])
+        # the times the player samples (100 Hz from 0) and random ones
+        times = np.concatenate([np.arange(math.ceil(start * 100), end * 100) / 100,
+                                rng.uniform(start, end, 2000)])
+        positions, _ = trajectory.sample_joints(chain.joints, times)
+        for t, q in zip(times, positions):
+            m = oracle_tool(q)
+            along = p0 + quintic((t - start) / (end - start)) * (p1 - p0)
+            assert np.linalg.norm(m[:3, 3] - along) <= LINE_TOLERANCE, (label, t)
+            assert rotation_distance(m[:3, :3], TOOL_DOWN) <= LINE_TOLERANCE, (label, t)
+            checked += 1
+    assert checked > 6000
+    # at the ends of the segments it stands still, and it ends at home
+    _, velocities = trajectory.sample([s for _, s, _ in trajectory.segments])
+    assert np.abs(velocities).max() < 1e-9
+    np.testing.assert_allclose(trajectory.sample(trajectory.duration)[0],
+                               np.radians([0, 0, 0, 0, 90, 0]), atol=1e-12)
+    assert math.isclose(trajectory.duration, 12.5, abs_tol=1e-9)
+
+
+def test_the_circle_program_draws_circle_yaml_s_circle_at_constant_speed(chain):
+    trajectory = load(chain, "circle_program.yaml")
+    times = np.concatenate([np.arange(0, 800) / 100,
+                            np.random.default_rng(3).uniform(0, 8, 3000)])
+    positions, velocities = trajectory.sample(times)
+    for t, q, qdot in zip(times, positions, velocities):
+        m = oracle_tool(q)
+        angle = 2 * math.pi * t / 8.0
+        on_circle = np.array([0.85 + 0.2 * math.cos(angle), 0.2 * math.sin(angle), 0.35])
+        assert np.linalg.norm(m[:3, 3] - on_circle) <= LINE_TOLERANCE, t
+        assert rotation_distance(m[:3, :3], TOOL_DOWN) <= LINE_TOLERANCE, t
+    # the joint velocities move the tool at the circle's speed, by the oracle
+    h = 1e-6
+    for t in (0.5, 3.99, 4.01, 6.3):
+        q, qdot = trajectory.sample(t)
+        ahead, behind = oracle_tool(q + h * qdot), oracle_tool(q - h * qdot)
+        speed = np.linalg.norm(ahead[:3, 3] - behind[:3, 3]) / (2 * h)
+        assert math.isclose(speed, 2 * math.pi * 0.2 / 8.0, rel_tol=1e-6), t
+    # it matches circle.yaml (joint values rounded to 1e-4 deg)
+    old = JointTrajectory.from_file(os.path.join(TRAJECTORIES, "circle.yaml"),
+                                    chain.joints)
+    np.testing.assert_allclose(trajectory.sample(old.times)[0], old.positions,
+                               atol=math.radians(1e-4))
+    # looping: the end joins the start
+    np.testing.assert_allclose(trajectory.sample(8.0 + 1e-9, loop=True)[0],
+                               trajectory.sample(0.0)[0], atol=1e-7)
+
+
+def test_a_program_plays_on_the_urdf_tree_like_on_the_dh_table(chain):
+    tree = KinematicTree.from_file(os.path.join(ROOT, "urdf", "lirl15.urdf"))
+    joints = [tree.joints_by_name[n] for n in tree.joint_names]
+    on_tree = JointTrajectory.from_file(os.path.join(TRAJECTORIES, "circle_program.yaml"),
+                                        joints, model=tree)
+    on_chain = load(chain, "circle_program.yaml")
+    times = np.linspace(0, 8, 97)
+    np.testing.assert_allclose(on_tree.sample(times)[0], on_chain.sample(times)[0],
+                               atol=1e-9)
+
+
+def program(tmp_path, *parts, name="program.yaml"):
+    """A program file of segments, each part a run of lines (any indent)."""
+    path = tmp_path / name
+    body = "".join(textwrap.indent(textwrap.dedent(part), "  ") for part in parts)
+    path.write_text(HEADER + "segments:\n" + body)
+    return str(path)
+
+
+def refused(chain, path, model=True):
+    with pytest.raises(InputError) as caught:
+        JointTrajectory.from_file(path, chain.joints, model=chain if model else None)
+    return str(caught.value)
+
+
+def segment_time(message):
+    return float(message.split(" at t = ")[1].split(" s:")[0])
+
+
+def test_segments_that_leave_the_workspace_a_limit_or_cross_a_singularity_are_refused(
+        chain, tmp_path):
+    out_of_reach = refused(chain, program(tmp_path, HOME, """\
+        - move_linear: {position: [2.5, 0, 0.5], duration: 2}
+        """))
+    assert "segments[1] (move_linear) at t = " in out_of_reach
+    assert "the pose is out of reach" in out_of_reach
+    assert 0.0 < segment_time(out_of_reach) < 2.0
+    # round the base behind it: joint_1 would have to pass 180 deg (limit 170)
+    past_limit = refused(chain, program(tmp_path, """\
+        - move_joint: {positions: [150, 0, 0, 0, 90, 0]}
+        - move_circular: {via: {position: [-0.81, 0, 1.07]},
+                          position: [-0.7015, -0.405, 1.07], duration: 4}
+        """))
+    assert "segments[1] (move_circular) at t = " in past_limit
+    assert "joint_1 reaches its upper limit (2.967 rad)" in past_limit
+    # 170 deg of the 300 deg arc: 150 + 170 * 360/300 ... by time, near the middle
+    assert 1.0 < segment_time(past_limit) < 3.0
+    # a straight line through the axis of joint_1: the shoulder singularity
+    singular = refused(chain, program(tmp_path, """\
+        - move_joint: {positions: [45, -30, -20, 0, 50, 0]}
+        - wait: {duration: 1}
+        - move_linear: {position: [-0.3, -0.3, 1.0], duration: 3}
+        """))
+    assert "segments[2] (move_linear) at t = " in singular
+    assert "singularity" in singular
+    assert 1.0 < segment_time(singular) < 4.0
+
+
+@pytest.mark.parametrize("body, expected", [
+    (("- move_linear: {position: [0.9, 0, 0.5], duration: 1}\n",),
+     "segments[0]: expected the start: a move_joint without a duration"),
+    ((HOME, "- move_joint: {positions: [0, 0, 0, 0, 0, 0]}\n"),
+     "segments[1] (move_joint): duration: missing"),
+    ((HOME, "- move_linear: {position: [0.9, 0, 0.5], duration: 1, speed: 0.1}\n"),
+     "segments[1].move_linear: give a duration (s) or a speed, one of them"),
+    ((HOME, "- move_linear: {position: [0.9, 0, 0.5]}\n"),
+     "segments[1].move_linear: give a duration (s) or a speed, one of them"),
+    ((HOME, "- move_linear: {position: [0.9, 0, 0.5], duration: -1}\n"),
+     "segments[1].move_linear.duration: -1 is not positive"),
+    ((HOME, "- jump: {duration: 1}\n"),
+     "segments[1]: 'jump' is not one of move_joint, move_linear, move_circular, wait"),
+    ((HOME, "- move_linear: {position: [0.9, 0], duration: 1}\n"),
+     "segments[1].move_linear.position: expected a list of 3 numbers"),
+    ((HOME, "- move_linear: {position: [0.9, 0, 0.5], rpy: [0, 0, 0],"
+            " quaternion_wxyz: [1, 0, 0, 0], duration: 1}\n"),
+     "segments[1].move_linear: give rpy or quaternion_wxyz, not both"),
+    ((HOME, "- move_linear: {position: [0.9, 0, 0.5], quaternion_wxyz: [1, 1, 0, 0],"
+            " duration: 1}\n"),
+     "segments[1].move_linear.quaternion_wxyz: not a unit quaternion (norm 1.41421)"),
+    ((HOME, "- move_circular: {via: {position: [0.9, 0, 0.8]}, position: [1.0, 0, 0.5],"
+            " duration: 2}\n"),
+     "segments[1] (move_circular) at t = 0.000 s: the via position is on the line"),
+    ((HOME, "- move_circular: {position: [1.0, 0, 0.5], duration: 2}\n"),
+     "segments[1].move_circular.via: expected a mapping, got nothing"),
+    ((HOME, "- move_linear: {position: [0.81, 0, 1.07], speed: 0.1}\n"),
+     "segments[1] (move_linear) at t = 0.000 s: the tool does not move: give a duration"),
+    ((HOME, "- move_joint: {positions: [0, 0, 0, 0, 200, 0], duration: 1}\n"),
+     "segments[1].move_joint.positions (joint_5): 200 deg is above the upper limit"),
+    ((HOME, "- wait: {}\n"),
+     "segments[1].wait.duration: missing"),
+])
+def test_bad_programs_are_refused_naming_the_segment_and_field(chain, tmp_path, body,
+                                                               expected):
+    message = refused(chain, program(tmp_path, *body))
+    assert message.startswith(str(tmp_path / "program.yaml") + ": "), message
+    assert expected in message, message
+    assert "\n" not in message
+
+
+def test_task_moves_need_the_kinematics_and_a_known_tool_frame(chain, tmp_path):
+    path = program(tmp_path, HOME, "- move_linear: {position: [0.9, 0, 0.5], duration: 2}\n")
+    assert "move_linear and move_circular need the robot's kinematics" in \
+        refused(chain, path, model=False)
+    tree = KinematicTree.from_file(os.path.join(ROOT, "urdf", "lirl15.urdf"))
+    joints = [tree.joints_by_name[n] for n in tree.joint_names]
+    framed = tmp_path / "framed.yaml"
+    framed.write_text(HEADER + "tool_frame: hand\nsegments:\n  " + HOME +
+                      "  - move_linear: {position: [0.9, 0, 0.5], duration: 2}\n")
+    with pytest.raises(InputError, match=r"framed.yaml: tool_frame: .*no link 'hand'"):
+        JointTrajectory.from_file(str(framed), joints, model=tree)
+    # joint moves and waits alone need no kinematics
+    plain = program(tmp_path, HOME, "- wait: {duration: 1}\n",
+                    "- move_joint: {positions: [10, 0, 0, 0, 90, 0], duration: 2}\n",
+                    name="plain.yaml")
+    trajectory = JointTrajectory.from_file(plain, chain.joints)
+    assert math.isclose(trajectory.duration, 3.0)
+    np.testing.assert_allclose(trajectory.sample(3.0)[0], np.radians([10, 0, 0, 0, 90, 0]),
+                               atol=1e-12)
+    # half-way through the quintic joint move, half-way in joint space
+    np.testing.assert_allclose(trajectory.sample(2.0)[0], np.radians([5, 0, 0, 0, 90, 0]),
+                               atol=1e-9)
