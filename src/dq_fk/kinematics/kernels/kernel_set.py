@@ -25,7 +25,6 @@ from .python_backend import render_python
 
 _RENDER = {"python": render_python, "numpy": render_numpy,
            "numba": numba_backend.render_numba}
-_FLOAT = np.dtype(float)
 _USABLE = set()   # backends checked to run here
 
 
@@ -72,7 +71,8 @@ class KernelSet:
         The fast paths for one configuration: a float array goes to the
         compiled kernel unchecked (it checks length and finiteness itself), a
         sequence of numbers to the kernel on floats. With ``tuples`` one
-        configuration gives a tuple of floats instead of an array.
+        configuration gives a tuple of floats instead of an array (the
+        program must have at most ``numba_backend.TUPLE_MAX`` outputs).
         """
         if backend is None:
             backend = cached_default()
@@ -80,14 +80,22 @@ class KernelSet:
             _USABLE.add(check_backend(backend))
         array = type(q) is np.ndarray
         if backend == "numba":
-            if array and q.ndim == 1 and q.dtype == _FLOAT and q.flags.c_contiguous:
-                single = self._singles.get(output)
-                if single is None:
-                    single = self._singles[output] = \
-                        self.kernel(output, "numba").single
-                out = np.empty(self._widths.get(output) or self._width(output))
-                if single(q, out):
-                    return tuple(out.tolist()) if tuples else out
+            if array:
+                single = self._singles.get((output, tuples)) or \
+                    self._compiled_single(output, tuples)
+                # (a kernel refuses anything but a 1-D C-contiguous float
+                # array with TypeError: then the checking path below)
+                try:
+                    if tuples:
+                        result = single(q)
+                        if result[0] == result[0]:   # (NaN: bad input)
+                            return result
+                    else:
+                        out = np.empty(self._widths[output])
+                        if single(q, out):
+                            return out
+                except TypeError:
+                    pass
         elif not array or q.ndim == 1:
             values = _finite_floats(q.tolist() if array else q,
                                     len(self.program(output).inputs))
@@ -97,9 +105,12 @@ class KernelSet:
         out = self.evaluate(output, check(q), backend)
         return tuple(out.tolist()) if tuples and out.ndim == 1 else out
 
-    def _width(self, output):
-        self._widths[output] = self.program(output).outputs
-        return self._widths[output]
+    def _compiled_single(self, output, tuples):
+        compiled = self.kernel(output, "numba")
+        self._widths[output] = compiled.width
+        single = compiled.single_tuple if tuples else compiled.single
+        self._singles[(output, tuples)] = single
+        return single
 
     def evaluate(self, output, values, backend=None):
         """``output`` at ``values`` (finite floats): ``(width,)`` for ``(k,)``,

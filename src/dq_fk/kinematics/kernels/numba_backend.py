@@ -45,6 +45,8 @@ BATCH_CHUNK = 4096
 """Configurations per compiled pass: the chunk's inputs, trigonometry and
 outputs stay in the core's cache."""
 PARALLEL_MIN = 4 * BATCH_CHUNK
+TUPLE_MAX = 16
+"""Outputs up to this many also get a kernel that returns a tuple of floats."""
 """Below this many configurations one thread is faster than starting more."""
 
 _lock = threading.Lock()
@@ -103,8 +105,9 @@ def render_numba(program, name):
         trig = (np.zeros((0, len(program.inputs))), np.zeros(0)), None
     source = _module_source(program, name, trig)
     module = _load(source, name)
-    return CompiledKernels(module.single, module.angles, module.batch,
-                           len(trig[0][1]), program.outputs, source)
+    return CompiledKernels(module.single, getattr(module, "single_tuple", None),
+                           module.angles, module.batch, len(trig[0][1]),
+                           program.outputs, source)
 
 
 def _module_source(program, name, trig):
@@ -123,6 +126,19 @@ def _module_source(program, name, trig):
         + "".join(f"    {line}\n" for line in lines)
         + "".join(f"    out[{j}] = {v}\n" for j, v in enumerate(outputs))
         + "    return True\n")
+    # The same as a tuple of floats, for calls that return floats: NaN first
+    # for bad input (the caller then takes the checking path).
+    nan = "(" + "nan, " * width + ")"
+    single_tuple = (
+        f"@njit('UniTuple(float64, {width})(float64[::1])', cache=True, nogil=True)\n"
+        f"def single_tuple(q):\n"
+        f"    if q.shape[0] != {k}:\n"
+        f"        return {nan}\n"
+        f"{unpack}"
+        f"    if not isfinite({finite}):\n"
+        f"        return {nan}\n"
+        + "".join(f"    {line}\n" for line in lines)
+        + f"    return ({', '.join(outputs)},)\n") if width <= TUPLE_MAX else ""
     a, b = trig[0]
     terms = [" + ".join([f"{a[j, i]!r} * q[{i}]" for i in range(k) if a[j, i]]
                         + [repr(float(b[j]))]) for j in range(len(b))]
@@ -145,8 +161,9 @@ def _module_source(program, name, trig):
         + "".join(f"        {line}\n" for line in lines)
         + "".join(f"        out[i, {j}] = {v}\n" for j, v in enumerate(outputs)))
     return (f'"""dq_fk kernel {name}: generated, do not edit."""\n'
-            f"import numpy as np\nfrom math import cos, sin, isfinite\n"
-            f"from numba import njit\n\n\n{single}\n\n{angles}\n\n{batch}")
+            f"import numpy as np\nfrom math import cos, sin, isfinite, nan\n"
+            f"from numba import njit\n\n\n{single}\n\n{single_tuple}\n\n"
+            f"{angles}\n\n{batch}")
 
 
 def _used(program, variable):
@@ -218,8 +235,10 @@ def _forget_cache(path):
 class CompiledKernels:
     """A program's compiled single and batch kernels, and how to run the batch."""
 
-    def __init__(self, single, angles, batch, trigonometric, width, source):
+    def __init__(self, single, single_tuple, angles, batch, trigonometric,
+                 width, source):
         self.single = single
+        self.single_tuple = single_tuple
         self._angles = angles
         self._batch = batch
         self._trigonometric = trigonometric
