@@ -66,6 +66,8 @@ def test_chain_kernels_match_the_matrix_oracle(model, backend):
     positions, quaternions = chain.pose(q, backend=backend)
     assert tool.shape == (257, 8) and frames.shape == (257, chain.dof, 8)
     assert positions.shape == (257, 3) and quaternions.shape == (257, 4)
+    # a batch small enough to be run row by row gives the same poses
+    np.testing.assert_allclose(chain.fk(q[:5], backend=backend), tool[:5], rtol=0, atol=1e-15)
     for k in range(len(q)):
         expected = chain_matrices(rows, q[k], convention)
         np.testing.assert_allclose(matrix_of_dq(tool[k]), expected[-1], atol=TOL)

@@ -26,6 +26,9 @@ from .python_backend import render_python
 _RENDER = {"python": render_python, "numpy": render_numpy,
            "numba": numba_backend.render_numba}
 _USABLE = set()   # backends checked to run here
+PER_ROW_MAX = 32
+"""A numpy batch of at most this many rows runs the float kernel row by row:
+the array kernel's few hundred calls cost about 100 us whatever the size."""
 
 
 def _finite_floats(q, count):
@@ -80,11 +83,11 @@ class KernelSet:
             _USABLE.add(check_backend(backend))
         array = type(q) is np.ndarray
         if backend == "numba":
-            if array:
+            if array and q.ndim == 1:
                 single = self._singles.get((output, tuples)) or \
                     self._compiled_single(output, tuples)
-                # (a kernel refuses anything but a 1-D C-contiguous float
-                # array with TypeError: then the checking path below)
+                # (a kernel refuses anything but a C-contiguous float array
+                # with TypeError, slowly: then the checking path below)
                 try:
                     if tuples:
                         result = single(q)
@@ -127,6 +130,10 @@ class KernelSet:
         flat = values.reshape(int(np.prod(values.shape[:-1])), values.shape[-1])
         if backend == "numba":
             out = self.kernel(output, "numba").run_batch(flat)
+        elif flat.shape[0] <= PER_ROW_MAX:
+            kernel = self.kernel(output, "python")
+            out = np.array([kernel(*row) for row in flat.tolist()]).reshape(
+                flat.shape[0], self.program(output).outputs)
         else:
             out = run_batch(self.kernel(output, "numpy"), flat,
                             self.program(output).outputs)
