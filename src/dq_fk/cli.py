@@ -184,6 +184,8 @@ def build_parser():
                       help="PNG to write (default: <trajectory name>_plot.png)")
     plot.add_argument("--samples", type=_count, default=500,
                       help="sample times from start to end (default 500)")
+    from .description.task_space_report import add_parsers
+    add_parsers(commands, _number)
     return parser
 
 
@@ -355,6 +357,20 @@ def command_plot(args):
     return 0
 
 
+def command_task_space(args):
+    """dq-fk ik and dq-fk jacobian (description.task_space_report)."""
+    from .description import task_space_report as report
+    model = report.Model(args.dh, args.urdf, args.link)
+    record, text, warnings, status = (
+        report.ik_report(model, args.pose, args.rpy, args.seed, args.deg)
+        if args.command == "ik" else
+        report.jacobian_report(model, args.q, args.frame, args.deg))
+    for warning in warnings:
+        print(f"dq-fk: warning: {warning}", file=sys.stderr)
+    print(json.dumps(record, indent=2) if args.json else text)
+    return status
+
+
 def main(argv=None):
     args = build_parser().parse_args(argv)
     if not os.environ.get(BACKEND_ENV):
@@ -364,7 +380,8 @@ def main(argv=None):
     try:
         return {"fk": command_fk, "urdf": command_urdf,
                 "check": command_check, "render": command_render,
-                "plot": command_plot}[args.command](args)
+                "plot": command_plot, "ik": command_task_space,
+                "jacobian": command_task_space}[args.command](args)
     except InputError as error:
         print(f"dq-fk: error: {one_line(str(error))}", file=sys.stderr)
         return EXIT_USAGE
