@@ -9,7 +9,7 @@ kinematics, looked over for warnings, in ``urdf_other_elements``),
 trajectory files (``trajectory_files``), the
 URDF written from a DH table (``urdf_from_dh``, with its frame names in
 ``dh_urdf_names``), the comparison of a URDF with a DH table
-(``model_check``), and poses as ``dq-fk fk`` reports them (``pose_report``).
+(``model_check``).
 
 Imports: ``dq_fk.algebra`` and ``dq_fk.kinematics``, never ROS. Importing
 this room registers its readers with ``kinematics.file_readers``. A new file

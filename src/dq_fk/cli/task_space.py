@@ -17,7 +17,7 @@ from ..algebra.errors import InputError
 from ..algebra.quaternion import quat_from_rpy
 from ..kinematics.inverse_kinematics import SEEDS
 from ..kinematics.kinematic_tree import ROTATING_TYPES, KinematicTree
-from .dh_yaml import load_dh_table
+from ..description.dh_yaml import load_dh_table
 from .pose_report import DECIMALS, format_pose, limit_warnings, pose_record
 
 # Below this smallest singular value a warning says the arm is near a
