@@ -28,6 +28,7 @@ catkin_install_python(PROGRAMS
   scripts/dq_transform_publisher
   scripts/trajectory_player
   scripts/joint_state_sliders
+  scripts/tool_teleop
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
 )
 
@@ -67,4 +68,6 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/ros/use_tf_static_false.test)
   add_rostest(test/ros/publish_timing.test)
   add_rostest(test/ros/clock_jumps.test)
+  add_rostest(test/ros/tool_teleop.test)
+  add_rostest(test/ros/program_on_tf.test)
 endif()

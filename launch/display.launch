@@ -20,6 +20,10 @@
        doc="Hz at which the end-effector pose is printed; 0 turns printing off"/>
   <arg name="marker_rate" default="10"
        doc="Hz of the end-effector marker (a magenta arrow from the FK tool pose along its z axis, in base_link); 0: none"/>
+  <arg name="teleop" default="false"
+       doc="drag the tool in RViz (scripts/tool_teleop: an interactive marker at tool0, inverse kinematics publishes joint_states) instead of the player or the sliders"/>
+  <arg name="teleop_start" default="[0, 0, 0, 0, 1.5707963, 0]"
+       doc="joint values (rad, m) the teleop starts from: LIRL15's home, tool down"/>
 
   <include file="$(find lirl15)/launch/transform_publisher.launch">
     <arg name="model" value="$(arg model)"/>
@@ -29,12 +33,15 @@
     <arg name="marker_rate" value="$(arg marker_rate)"/>
   </include>
 
-  <node if="$(arg gui)" name="joint_state_publisher_gui" pkg="lirl15"
+  <node if="$(eval gui and not teleop)" name="joint_state_publisher_gui" pkg="lirl15"
         type="joint_state_sliders"/>
-  <node unless="$(arg gui)" name="trajectory_player" pkg="lirl15"
+  <node if="$(eval not gui and not teleop)" name="trajectory_player" pkg="lirl15"
         type="trajectory_player" output="screen">
     <param name="trajectory" value="$(arg trajectory)"/>
     <param name="loop" value="$(arg loop)"/>
+  </node>
+  <node if="$(arg teleop)" name="tool_teleop" pkg="lirl15" type="tool_teleop" output="screen">
+    <rosparam param="initial_positions" subst_value="true">$(arg teleop_start)</rosparam>
   </node>
 
   <node if="$(arg rviz)" name="rviz" pkg="rviz" type="rviz"

@@ -116,6 +116,25 @@ def matrix_of_dq(dq):
     return matrix_of_pose(2 * _hamilton(dq[4:], conj)[1:], (x, y, z, w))
 
 
+def quaternion_of_matrix(r):
+    """The unit quaternion (w, x, y, z) of a rotation matrix (Shepperd's
+    method: from the largest of the four diagonal combinations)."""
+    trace = r[0][0] + r[1][1] + r[2][2]
+    if trace > 0:
+        s = 2 * math.sqrt(trace + 1)
+        return np.array([s / 4, (r[2][1] - r[1][2]) / s, (r[0][2] - r[2][0]) / s,
+                         (r[1][0] - r[0][1]) / s])
+    i = max(range(3), key=lambda k: r[k][k])
+    j, k = (i + 1) % 3, (i + 2) % 3
+    s = 2 * math.sqrt(1 + r[i][i] - r[j][j] - r[k][k])
+    quaternion = np.zeros(4)
+    quaternion[0] = (r[k][j] - r[j][k]) / s
+    quaternion[1 + i] = s / 4
+    quaternion[1 + j] = (r[j][i] + r[i][j]) / s
+    quaternion[1 + k] = (r[k][i] + r[i][k]) / s
+    return quaternion
+
+
 def chain_matrices(rows, q, convention="standard"):
     """Frames 1..n of a DH table ``rows`` of (type, theta_offset, d, a, alpha)."""
     frames, m = [], np.eye(4)

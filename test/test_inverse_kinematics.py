@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from dq_fk import DHChain, DHJoint, InputError, KinematicTree
-from oracle import LIRL15_ROWS, chain_matrices
+from oracle import LIRL15_ROWS, chain_matrices, quaternion_of_matrix
 from urdf_oracle import MatrixURDF
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -28,27 +28,12 @@ def rows_of(chain):
 
 
 def dq_of_matrix(m):
-    """A unit dual quaternion of a 4x4 matrix, written here (Shepperd's method)."""
-    r = m[:3, :3]
-    trace = np.trace(r)
-    if trace > 0:
-        s = 2 * math.sqrt(trace + 1)
-        quat = [s / 4, (r[2, 1] - r[1, 2]) / s, (r[0, 2] - r[2, 0]) / s,
-                (r[1, 0] - r[0, 1]) / s]
-    else:
-        i = int(np.argmax(np.diag(r)))
-        j, k = (i + 1) % 3, (i + 2) % 3
-        s = 2 * math.sqrt(1 + r[i, i] - r[j, j] - r[k, k])
-        quat = [0.0] * 4
-        quat[0] = (r[k, j] - r[j, k]) / s
-        quat[1 + i] = s / 4
-        quat[1 + j] = (r[j, i] + r[i, j]) / s
-        quat[1 + k] = (r[k, i] + r[i, k]) / s
-    w, x, y, z = quat
+    """The unit dual quaternion of a 4x4 matrix, written here: r + eps t r / 2."""
+    w, x, y, z = quaternion_of_matrix(m[:3, :3])
     tx, ty, tz = m[:3, 3]
     dual = 0.5 * np.array([-tx * x - ty * y - tz * z, tx * w + ty * z - tz * y,
                            -tx * z + ty * w + tz * x, tx * y - ty * x + tz * w])
-    return np.concatenate([quat, dual])
+    return np.concatenate([[w, x, y, z], dual])
 
 
 def pose_distance(a, b):

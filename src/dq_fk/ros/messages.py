@@ -2,12 +2,13 @@
 
 Dual quaternions become ``geometry_msgs/TransformStamped`` with the
 translation of eq. 19 and the rotation of eq. 20 in ROS's ``(x, y, z, w)``
-order; joint values become ``sensor_msgs/JointState``.
+order; joint values become ``sensor_msgs/JointState``. The tool teleop's
+interactive marker, its twist and the target poses it reads are here too.
 """
 
-from geometry_msgs.msg import Point, TransformStamped
+from geometry_msgs.msg import Point, Pose, TransformStamped, TwistStamped
 from sensor_msgs.msg import JointState
-from visualization_msgs.msg import Marker
+from visualization_msgs.msg import InteractiveMarker, InteractiveMarkerControl, Marker
 
 from ..algebra.dual_quaternion import orientation, position
 from ..algebra.quaternion import hamilton, rotate_vectors
@@ -67,3 +68,73 @@ def arrow_marker(frame, dq_frame_tool, stamp, length, shaft_diameter, rgba):
     c = message.color
     c.r, c.g, c.b, c.a = rgba
     return message
+
+
+def pose_message(dq):
+    """The ``geometry_msgs/Pose`` of a unit dual quaternion."""
+    message = Pose()
+    p = message.position
+    p.x, p.y, p.z = position(dq).tolist()
+    r = message.orientation
+    r.w, r.x, r.y, r.z = orientation(dq).tolist()
+    return message
+
+
+def pose_of_message(pose):
+    """``(position, quaternion (w, x, y, z))`` of a ``geometry_msgs/Pose``."""
+    p, r = pose.position, pose.orientation
+    return (p.x, p.y, p.z), (r.w, r.x, r.y, r.z)
+
+
+def twist_stamped(frame, stamp, twist):
+    """``twist`` (linear velocity, then angular: 6 floats) in ``frame``."""
+    message = TwistStamped()
+    message.header.stamp = stamp
+    message.header.frame_id = frame
+    v, w = message.twist.linear, message.twist.angular
+    v.x, v.y, v.z, w.x, w.y, w.z = (float(value) for value in twist)
+    return message
+
+
+def tool_interactive_marker(frame, name, dq_frame_tool, scale, rgba):
+    """A marker at the tool that RViz's Interact tool moves and turns about
+    each axis of the tool frame, with a sphere at its origin coloured
+    ``rgba``."""
+    marker = InteractiveMarker()
+    marker.header.frame_id = frame
+    marker.name = name
+    marker.description = name
+    marker.scale = scale
+    marker.pose = pose_message(dq_frame_tool)
+    sphere = Marker()
+    sphere.type = Marker.SPHERE
+    sphere.scale.x = sphere.scale.y = sphere.scale.z = 0.3 * scale
+    sphere.color.r, sphere.color.g, sphere.color.b, sphere.color.a = rgba
+    sphere.pose.orientation.w = 1.0
+    body = InteractiveMarkerControl()
+    body.always_visible = True
+    body.interaction_mode = InteractiveMarkerControl.MOVE_3D
+    body.markers.append(sphere)
+    marker.controls.append(body)
+    for axis, (x, y, z) in (("x", (1, 0, 0)), ("y", (0, 1, 0)), ("z", (0, 0, 1))):
+        for mode, verb in ((InteractiveMarkerControl.MOVE_AXIS, "move"),
+                           (InteractiveMarkerControl.ROTATE_AXIS, "rotate")):
+            control = InteractiveMarkerControl()
+            control.name = f"{verb}_{axis}"
+            control.interaction_mode = mode
+            # a control moves along and turns about its orientation's x axis
+            r = control.orientation
+            r.w, r.x, r.y, r.z = _control_axis(x, y, z)
+            marker.controls.append(control)
+    return marker
+
+
+def _control_axis(x, y, z):
+    """The orientation (w, x, y, z) of a control whose x axis is (x, y, z),
+    one of the unit axes."""
+    half = 2 ** -0.5
+    if y:
+        return half, 0.0, 0.0, half          # x -> y: 90 deg about z
+    if z:
+        return half, 0.0, -half, 0.0         # x -> z: -90 deg about y
+    return 1.0, 0.0, 0.0, 0.0

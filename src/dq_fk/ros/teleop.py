@@ -1,0 +1,199 @@
+"""The tool teleop node: drag the tool in RViz and the arm follows.
+
+``ToolTeleop`` is the part without ROS: the joint values it holds,
+inverse kinematics from them to a target pose of the tool link
+(``KinematicTree.ik``, seeded by the current values only, so the arm does
+not jump to another configuration), the joint velocities of the last moves
+and the tool's twist ``J qdot``. When inverse kinematics fails it keeps the
+last good solution.
+
+``ToolTeleopNode`` puts it on ROS. It publishes ``joint_states`` (the
+robot's joints from ``robot_description``, at ``~rate`` Hz and after every
+move) and an interactive marker at the tool (server ``<node name>``, so
+RViz's InteractiveMarkers display takes ``<node name>/update``): dragging
+or turning it moves the target; the marker's sphere turns red while the
+target cannot be reached and the marker goes back to the tool when it is let
+go. A ``geometry_msgs/PoseStamped`` on ``~target_pose`` (in the root link)
+is a target too. ``~tool_twist`` (``geometry_msgs/TwistStamped``, root link,
+stamped like the joint state) is the tool's twist from the Jacobian and the
+published joint velocities; ``~status`` (``std_msgs/String``, latched)
+says ``ok`` or why the last target failed.
+
+Private parameters: ``~tool_frame`` (the link dragged; default the tree's
+one leaf), ``~initial_positions`` (joint values, rad or m, in the order of
+the robot's joints; default zero or the nearest limit), ``~rate`` (30 Hz),
+``~seeds`` (1: inverse kinematics starts from the current joint values
+only), ``~marker_scale`` (0.25 m).
+"""
+
+import threading
+import time
+
+import numpy as np
+import rospy
+from geometry_msgs.msg import PoseStamped, TwistStamped
+from interactive_markers.interactive_marker_server import InteractiveMarkerServer
+from sensor_msgs.msg import JointState
+from std_msgs.msg import String
+from visualization_msgs.msg import InteractiveMarkerFeedback
+
+from ..algebra.errors import InputError, shown
+from ..kinematics.trajectory import held_value
+from .messages import (joint_state, pose_message, pose_of_message,
+                       tool_interactive_marker, twist_stamped)
+from .nodes import RateLimitedWarnings, _fail, _robot_model
+from .parameters import read_parameter
+
+# Joint velocities are the last move over the time since the one before;
+# after this long without a move (s) the arm stands still.
+VELOCITY_WINDOW = 0.25
+MARKER_NAME = "tool"
+REACHABLE_RGBA = (1.0, 0.8, 0.0, 0.9)      # yellow: no mesh and no other marker is
+UNREACHABLE_RGBA = (1.0, 0.0, 0.0, 0.9)
+
+
+class ToolTeleop:
+    """Joint values that follow target poses of ``link``, without ROS."""
+
+    def __init__(self, tree, link=None, initial=None, seeds=1):
+        self.tree = tree
+        self.link = tree.end_link(link)
+        self._index = tree.link_index(self.link)
+        self.joints = [tree.joints_by_name[n] for n in tree.joint_names]
+        if initial is None:
+            initial = [held_value(j) for j in self.joints]
+        q = tree.check_configuration(initial)
+        if q.shape != (len(self.joints),):
+            raise InputError(f"initial positions: expected {len(self.joints)} values")
+        self.q = np.clip(q, tree.lower_limits, tree.upper_limits)
+        self.seeds = seeds
+        self.failure = None          # why the last target failed, or None
+        self._step = np.zeros_like(self.q)
+        self._moved_at = self._before = None
+
+    def pose(self):
+        """The tool link's pose in the root at the current joint values."""
+        return self.tree.fk(self.q)[self._index]
+
+    def move_to(self, target, now):
+        """Solve for ``target`` (a dual quaternion, or position and quaternion)
+        from the current joint values; True if the arm moved there."""
+        result = self.tree.ik(target, q0=self.q, link=self.link, seeds=self.seeds)
+        if not result.success:
+            self.failure = result.describe()
+            return False
+        self._step = result.q - self.q
+        self.q = result.q
+        self._before, self._moved_at = self._moved_at, now
+        self.failure = None
+        return True
+
+    def velocity(self, now):
+        """The joint velocities: the last move over the time since the one
+        before it, while moves keep coming; else zero."""
+        if self._before is None or now - self._moved_at > VELOCITY_WINDOW:
+            return np.zeros_like(self.q)
+        return self._step / max(self._moved_at - self._before, 1e-3)
+
+    def twist(self, velocity):
+        """The tool's twist ``J qdot`` (linear, then angular) in the root."""
+        return self.tree.jacobian(self.q, link=self.link) @ velocity
+
+
+class ToolTeleopNode:
+    """The node of ``scripts/tool_teleop`` (see the module's docstring)."""
+
+    def __init__(self):
+        try:
+            rate = read_parameter("~rate", 30.0, float, above=0)
+            link = read_parameter("~tool_frame", "", str) or None
+            seeds = read_parameter("~seeds", 1, int, minimum=1)
+            self.scale = read_parameter("~marker_scale", 0.25, float, above=0)
+            initial = rospy.get_param("~initial_positions", None)
+            description_key, tree = _robot_model("tool_teleop")
+            try:
+                self.core = ToolTeleop(tree, link, initial, seeds)
+            except InputError as error:
+                raise InputError(f"parameters {rospy.resolve_name('~tool_frame')}, "
+                                 f"{rospy.resolve_name('~initial_positions')}: "
+                                 f"{error}") from None
+        except InputError as error:
+            _fail(f"tool_teleop: {error}")
+        self.period = 1.0 / rate
+        self.shared_params = [description_key]   # for the master watchdog
+        self.root = tree.root
+        self.names = [j.name for j in self.core.joints]
+        self.warnings = RateLimitedWarnings()
+        self.lock = threading.Lock()
+        self.reachable = True
+        self.joint_publisher = rospy.Publisher("joint_states", JointState, queue_size=10)
+        self.twist_publisher = rospy.Publisher("~tool_twist", TwistStamped, queue_size=10)
+        self.status_publisher = rospy.Publisher("~status", String, queue_size=1,
+                                                latch=True)
+        self.status_publisher.publish(String(data="ok"))
+        self.server = InteractiveMarkerServer(rospy.get_name())
+        self._show_marker()
+        rospy.Subscriber("~target_pose", PoseStamped, self._on_target, queue_size=1)
+        rospy.loginfo(f"tool_teleop: drag {self.core.link} (marker server "
+                      f"{rospy.get_name()}), or send a PoseStamped to "
+                      f"{rospy.resolve_name('~target_pose')}")
+
+    def _show_marker(self):
+        rgba = REACHABLE_RGBA if self.reachable else UNREACHABLE_RGBA
+        self.server.insert(tool_interactive_marker(self.root, MARKER_NAME, self.core.pose(),
+                                                   self.scale, rgba), self._on_feedback)
+        self.server.applyChanges()
+
+    def _on_feedback(self, feedback):
+        if feedback.event_type == InteractiveMarkerFeedback.POSE_UPDATE:
+            self._move(pose_of_message(feedback.pose), feedback.header.frame_id, "marker")
+        elif feedback.event_type == InteractiveMarkerFeedback.MOUSE_UP:
+            with self.lock:   # let go: the marker goes back to where the tool is
+                self.server.setPose(MARKER_NAME, pose_message(self.core.pose()))
+                self.server.applyChanges()
+
+    def _on_target(self, message):
+        if self._move(pose_of_message(message.pose), message.header.frame_id,
+                      rospy.resolve_name("~target_pose")):
+            with self.lock:
+                self.server.setPose(MARKER_NAME, pose_message(self.core.pose()))
+                self.server.applyChanges()
+
+    def _move(self, target, frame, source):
+        """Solve for a target from ``source``; publish the joints if it moved."""
+        if frame and frame.lstrip("/") != self.root:
+            self.warnings(("frame", source), f"tool_teleop: {source}: target "
+                               f"in frame {shown(frame)} ignored: give it in {self.root}")
+            return False
+        with self.lock:
+            try:
+                moved = self.core.move_to(target, time.monotonic())
+            except InputError as error:
+                self.warnings(("target", source), f"tool_teleop: {source}: {error}")
+                return False
+            if moved != self.reachable:
+                self.reachable = moved
+                self._show_marker()
+            self.status_publisher.publish(String(data="ok" if moved else self.core.failure))
+            if not moved:
+                self.warnings(("unreachable", source), f"tool_teleop: {source}: "
+                                   f"target {self.core.failure}; holding the arm")
+                return False
+            self._publish()
+        return True
+
+    def _publish(self):
+        """The joint state and the tool twist of now (under ``self.lock``)."""
+        stamp = rospy.Time.now()
+        velocity = self.core.velocity(time.monotonic())
+        self.joint_publisher.publish(joint_state(self.names, self.core.q, velocity, stamp))
+        self.twist_publisher.publish(twist_stamped(self.root, stamp,
+                                                   self.core.twist(velocity)))
+
+    def spin(self):
+        rate = rospy.Rate(1.0 / self.period, reset=True)
+        while not rospy.is_shutdown():
+            with self.lock:
+                self._publish()
+            rate.sleep()
+
