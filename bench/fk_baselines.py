@@ -78,10 +78,15 @@ class MatrixBatch:
                     self._row(m[4 * r:4 * r + 4], new[4 * r:4 * r + 4], ct, st,
                               d, a, ca, sa, u, t)
                 m, new = new, m
-            if self.all_frames or i == self.n - 1:
-                target = out[:, i] if self.all_frames else out
-                for k in range(12):
-                    target[:, k // 4, k % 4] = m[k]
+            self._keep(i, m, out)
+
+    def _keep(self, i, m, out):
+        """Frame ``i`` (``m``: the 12 entries of its 3x4 matrix, buffers that
+        the next frame overwrites) into ``out``, if it is wanted there."""
+        if self.all_frames or i == self.n - 1:
+            target = out[:, i] if self.all_frames else out
+            for k in range(12):
+                target[:, k // 4, k % 4] = m[k]
 
     @staticmethod
     def _first(m, ct, st, d, a, ca, sa):
@@ -173,6 +178,16 @@ def quaternion_of(r00, r01, r02, r10, r11, r12, r20, r21, r22):
     return ((r10 - r01) / s, (r02 + r20) / s, (r12 + r21) / s, 0.25 * s)
 
 
+def kdl_chain(PyKDL, chain):
+    """The ``PyKDL.Chain`` of a standard DH chain (joint offsets in the frames)."""
+    kdl = PyKDL.Chain()
+    for joint in chain.joints:
+        kind = PyKDL.Joint.RotZ if joint.type == "revolute" else PyKDL.Joint.TransZ
+        kdl.addSegment(PyKDL.Segment(PyKDL.Joint(kind), PyKDL.Frame.DH(
+            joint.a, joint.alpha, joint.d, joint.theta_offset)))
+    return kdl
+
+
 class KdlChain:
     """PyKDL's recursive position solver on the chain; None without PyKDL."""
 
@@ -183,13 +198,8 @@ class KdlChain:
             return None
         self = super().__new__(cls)
         self.kdl = PyKDL
-        kdl_chain = PyKDL.Chain()
-        for joint in chain.joints:
-            kind = PyKDL.Joint.RotZ if joint.type == "revolute" else PyKDL.Joint.TransZ
-            kdl_chain.addSegment(PyKDL.Segment(PyKDL.Joint(kind), PyKDL.Frame.DH(
-                joint.a, joint.alpha, joint.d, joint.theta_offset)))
-        self.chain = kdl_chain   # the solver keeps only a C++ reference to it
-        self.solver = PyKDL.ChainFkSolverPos_recursive(kdl_chain)
+        self.chain = kdl_chain(PyKDL, chain)   # the solver keeps only a reference
+        self.solver = PyKDL.ChainFkSolverPos_recursive(self.chain)
         self.q = PyKDL.JntArray(len(chain.joints))
         self.frame = PyKDL.Frame()
         return self
