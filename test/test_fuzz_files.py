@@ -69,7 +69,17 @@ DH_FILES = [os.path.join(ROOT, "config", name)
             for name in ("lirl15_dh.yaml", "ur5_dh.yaml")]
 URDF_FILES = [os.path.join(ROOT, "urdf", "lirl15.urdf"),
               os.path.join(HERE, "urdf", "branchy.urdf")]
-TRAJECTORY_YAML = sorted(glob.glob(os.path.join(ROOT, "config", "trajectories", "*.yaml")))
+
+
+def _is_program(path):
+    """A program of task-space moves (fuzzed in test/test_fuzz_programs.py)."""
+    with open(path, encoding="utf-8") as stream:
+        return "segments" in yaml.safe_load(stream)
+
+
+TRAJECTORY_YAML = sorted(
+    path for path in glob.glob(os.path.join(ROOT, "config", "trajectories", "*.yaml"))
+    if not _is_program(path))
 TRAJECTORY_CSV = sorted(glob.glob(os.path.join(ROOT, "config", "trajectories", "*.csv")))
 LIRL15_DH = DH_FILES[0]
 LIRL15 = load_dh_table(LIRL15_DH)

@@ -212,6 +212,10 @@ def test_segments_that_leave_the_workspace_a_limit_or_cross_a_singularity_are_re
      "segments[1].move_joint.positions (joint_5): 200 deg is above the upper limit"),
     ((HOME, "- wait: {}\n"),
      "segments[1].wait.duration: missing"),
+    ((HOME, "- move_joint: {positions: [10, 0, 0, 0, 90, 0], duration: 1e6}\n"),
+     "segments[1] (move_joint) at t = 0.000 s: the program needs more than 30000 knots"),
+    ((HOME, "- move_linear: {position: [0.9, 0, 0.5], speed: 1e-300}\n"),
+     "segments[1] (move_linear) at t = 0.000 s: the program needs more than 30000 knots"),
 ])
 def test_bad_programs_are_refused_naming_the_segment_and_field(chain, tmp_path, body,
                                                                expected):

@@ -38,6 +38,8 @@ from .task_paths import ArcPath, LinePath
 from .trajectory import SampledTrajectory, held_value, time_law
 
 RATE = 100.0              # knots per second
+# The most knots a program may have: loading solves about 3,000 a second.
+MAX_KNOTS = 30_000
 GUIDE_RATE = 20.0         # knots per second solved one after another
 SINGULAR_BELOW = 1e-3     # smallest singular value of the geometric Jacobian
 # A knot's joint value this far (rad or m) from where the knots before it
@@ -154,6 +156,14 @@ class _Sampler:
         self.times, self.positions, self.arrivals, self.departures = [], [], [], []
         self.labels = []
 
+    def _budget(self, segment, t0, count):
+        """``InputError`` if ``count`` more knots pass ``MAX_KNOTS``."""
+        if len(self.times) + count > MAX_KNOTS:
+            raise self._error(segment, t0, f"the program needs more than {MAX_KNOTS} "
+                              f"knots (about {MAX_KNOTS / RATE:g} s of motion at "
+                              f"{RATE:g} per second): make it shorter, or write "
+                              f"long joint motions as joint-space waypoints")
+
     def begin(self, q):
         self._knot(0.0, q, np.zeros_like(q))
 
@@ -179,11 +189,14 @@ class _Sampler:
                 duration = path.length / segment.speed
         else:
             duration = segment.duration
-        count = max(1, math.ceil(duration * self.rate - 1e-9))
+        # (a wait is one interval: standing still interpolates exactly)
+        count = 1 if isinstance(segment, Wait) else \
+            max(1, math.ceil(duration * self.rate - 1e-9))
+        self._budget(segment, t0, count)
         s0, ds0 = time_law(np.zeros(1), self.interpolation)
         if isinstance(segment, Wait):
-            u = np.arange(1, count + 1) / count
-            values = np.repeat(q0[None], count, axis=0)
+            u = np.ones(1)
+            values = q0[None].copy()
             velocities = np.zeros_like(values)
             leaving = np.zeros_like(q0)
         elif isinstance(segment, MoveJoint):
@@ -242,6 +255,7 @@ class _Sampler:
                 back = np.argsort(self.order)   # the tool model's order -> ours
                 return u, values[:, back], velocities[:, back], leaving[back]
             count *= 2
+            self._budget(segment, t0, count)
         raise self._error(segment, t0, f"the tool leaves its path by {worst:.2g} "
                           f"between knots {count / 2 / duration:g} per second: "
                           f"the arm moves too fast here")
