@@ -8,8 +8,8 @@ and the tool's twist ``J qdot``. When inverse kinematics fails it keeps the
 last good solution.
 
 ``ToolTeleopNode`` puts it on ROS. It publishes ``joint_states`` (the
-robot's joints from ``robot_description``, at ``~rate`` Hz and after every
-move) and an interactive marker at the tool (server ``<node name>``, so
+robot's joints from ``robot_description``, at ``~rate`` Hz, each tick after
+solving the latest target) and an interactive marker at the tool (server ``<node name>``, so
 RViz's InteractiveMarkers display takes ``<node name>/update``): dragging
 or turning it moves the target; the marker's sphere turns red while the
 target cannot be reached and the marker goes back to the tool when it is let
@@ -124,7 +124,8 @@ class ToolTeleopNode:
         self.root = tree.root
         self.names = [j.name for j in self.core.joints]
         self.warnings = RateLimitedWarnings()
-        self.lock = threading.Lock()
+        self.lock = threading.Lock()       # guards the requests of the callbacks
+        self.pending, self.snap = None, False
         self.reachable = True
         self.joint_publisher = rospy.Publisher("joint_states", JointState, queue_size=10)
         self.twist_publisher = rospy.Publisher("~tool_twist", TwistStamped, queue_size=10)
@@ -144,46 +145,49 @@ class ToolTeleopNode:
                                                    self.scale, rgba), self._on_feedback)
         self.server.applyChanges()
 
+    # Callbacks only leave the latest request; the loop of ``spin`` solves it,
+    # so a drag that outpaces inverse kinematics (a failed solve takes some
+    # 0.1 s) never queues up poses that are already stale.
+
     def _on_feedback(self, feedback):
         if feedback.event_type == InteractiveMarkerFeedback.POSE_UPDATE:
-            self._move(pose_of_message(feedback.pose), feedback.header.frame_id, "marker")
+            self._request(pose_of_message(feedback.pose), feedback.header.frame_id,
+                          "marker")
         elif feedback.event_type == InteractiveMarkerFeedback.MOUSE_UP:
-            with self.lock:   # let go: the marker goes back to where the tool is
-                self.server.setPose(MARKER_NAME, pose_message(self.core.pose()))
-                self.server.applyChanges()
+            self._request(None, None, "marker", snap=True)   # back to the tool
 
     def _on_target(self, message):
-        if self._move(pose_of_message(message.pose), message.header.frame_id,
-                      rospy.resolve_name("~target_pose")):
-            with self.lock:
-                self.server.setPose(MARKER_NAME, pose_message(self.core.pose()))
-                self.server.applyChanges()
+        self._request(pose_of_message(message.pose), message.header.frame_id,
+                      rospy.resolve_name("~target_pose"), snap=True)
+
+    def _request(self, target, frame, source, snap=False):
+        with self.lock:
+            if target is not None:
+                self.pending = (target, frame, source)
+            self.snap = self.snap or snap
 
     def _move(self, target, frame, source):
-        """Solve for a target from ``source``; publish the joints if it moved."""
+        """Solve for a target from ``source``, keep the marker's colour and
+        the status up to date."""
         if frame and frame.lstrip("/") != self.root:
-            self.warnings(("frame", source), f"tool_teleop: {source}: target "
-                               f"in frame {shown(frame)} ignored: give it in {self.root}")
-            return False
-        with self.lock:
-            try:
-                moved = self.core.move_to(target, time.monotonic())
-            except InputError as error:
-                self.warnings(("target", source), f"tool_teleop: {source}: {error}")
-                return False
-            if moved != self.reachable:
-                self.reachable = moved
-                self._show_marker()
-            self.status_publisher.publish(String(data="ok" if moved else self.core.failure))
-            if not moved:
-                self.warnings(("unreachable", source), f"tool_teleop: {source}: "
-                                   f"target {self.core.failure}; holding the arm")
-                return False
-            self._publish()
-        return True
+            self.warnings(("frame", source), f"tool_teleop: {source}: target in frame "
+                          f"{shown(frame)} ignored: give it in {self.root}")
+            return
+        try:
+            moved = self.core.move_to(target, time.monotonic())
+        except InputError as error:
+            self.warnings(("target", source), f"tool_teleop: {source}: {error}")
+            return
+        if moved != self.reachable:
+            self.reachable = moved
+            self._show_marker()
+        self.status_publisher.publish(String(data="ok" if moved else self.core.failure))
+        if not moved:
+            self.warnings(("unreachable", source), f"tool_teleop: {source}: target "
+                          f"{self.core.failure}; holding the arm")
 
     def _publish(self):
-        """The joint state and the tool twist of now (under ``self.lock``)."""
+        """The joint state and the tool twist of now."""
         stamp = rospy.Time.now()
         velocity = self.core.velocity(time.monotonic())
         self.joint_publisher.publish(joint_state(self.names, self.core.q, velocity, stamp))
@@ -194,6 +198,12 @@ class ToolTeleopNode:
         rate = rospy.Rate(1.0 / self.period, reset=True)
         while not rospy.is_shutdown():
             with self.lock:
-                self._publish()
+                pending, snap = self.pending, self.snap
+                self.pending, self.snap = None, False
+            if pending is not None:
+                self._move(*pending)
+            if snap:
+                self.server.setPose(MARKER_NAME, pose_message(self.core.pose()))
+                self.server.applyChanges()
+            self._publish()
             rate.sleep()
-
