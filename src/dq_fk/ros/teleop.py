@@ -17,7 +17,8 @@ go. A ``geometry_msgs/PoseStamped`` on ``~target_pose`` (in the root link)
 is a target too. ``~tool_twist`` (``geometry_msgs/TwistStamped``, root link,
 stamped like the joint state) is the tool's twist from the Jacobian and the
 published joint velocities; ``~status`` (``std_msgs/String``, latched)
-says ``ok`` or why the last target failed.
+says ``ok`` or why the last target failed. Near a singularity (the
+Jacobian's smallest singular value under ``SINGULAR_BELOW``) it warns.
 
 Private parameters: ``~tool_frame`` (the link dragged; default the tree's
 one leaf), ``~initial_positions`` (joint values, rad or m, in the order of
@@ -38,6 +39,7 @@ from std_msgs.msg import String
 from visualization_msgs.msg import InteractiveMarkerFeedback
 
 from ..algebra.errors import InputError, shown
+from ..kinematics.task_space import SINGULAR_BELOW
 from ..kinematics.trajectory import held_value
 from .messages import (joint_state, pose_message, pose_of_message,
                        tool_interactive_marker, twist_stamped)
@@ -185,6 +187,12 @@ class ToolTeleopNode:
         if not moved:
             self.warnings(("unreachable", source), f"tool_teleop: {source}: target "
                           f"{self.core.failure}; holding the arm")
+            return
+        sigma = float(self.core.tree.smallest_singular_value(self.core.q, self.core.link))
+        if sigma < SINGULAR_BELOW:
+            self.warnings(("singular", source), f"tool_teleop: near a singularity (the "
+                          f"Jacobian's smallest singular value is {sigma:.2g}): small "
+                          f"moves of the tool turn joints fast")
 
     def _publish(self):
         """The joint state and the tool twist of now."""
