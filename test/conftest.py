@@ -17,6 +17,10 @@ if _SRC not in sys.path:
 # everything compiled.)
 os.environ.setdefault("DQ_FK_BACKEND", "numpy")
 
+# test/ros/ holds the rostest nodes (run by rostest, under a master of their
+# own), never pytest modules, whatever their names.
+collect_ignore = ["ros"]
+
 # Seeded: every run tries the same examples, and leaves no database behind.
 settings.register_profile("seeded", derandomize=True, deadline=None,
                           database=None, max_examples=200)
