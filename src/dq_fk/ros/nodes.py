@@ -89,12 +89,14 @@ class RateLimitedWarnings:
         rospy.logerr(f"{message}\n{traceback.format_exc().rstrip()}")
 
 
-def _fail(message):
+def fail_configuration(message):
+    """Log ``message`` (one line) and exit with ``CONFIGURATION_ERROR``: the
+    launch ends instead of starting the node again (``respawn``)."""
     rospy.logfatal(message)
     sys.exit(CONFIGURATION_ERROR)
 
 
-def _robot_model(node):
+def robot_model(node):
     """``(parameter name, KinematicTree)`` of ``robot_description``; ``InputError``."""
     key = rospy.search_param("robot_description") or "robot_description"
     if not rospy.has_param(key):
@@ -112,7 +114,7 @@ class TransformPublisherNode:
         try:
             settings = self._configure()
         except InputError as error:
-            _fail(f"dq_transform_publisher: {error}")
+            fail_configuration(f"dq_transform_publisher: {error}")
         self.warn = RateLimitedWarnings()
         self.broadcaster = tf2_ros.TransformBroadcaster()
         self._publish_fixed(settings["publish_frequency"])
@@ -152,7 +154,7 @@ class TransformPublisherNode:
         if mode == "dh" and not dh_file:
             raise InputError(f"parameter {rospy.resolve_name('~mode')} is dh, but "
                              f"{rospy.resolve_name('~dh_file')} (the DH table) is not set")
-        description_key, tree = _robot_model("dq_transform_publisher")
+        description_key, tree = robot_model("dq_transform_publisher")
         chain = None
         if mode == "dh" or (not mode and dh_file):
             chain = load_dh_table(file_parameter("~dh_file", dh_file))
@@ -277,12 +279,12 @@ class TrajectoryPlayerNode:
             self.subscribers = read_parameter("~subscribers", 1, int, minimum=0)
             if not path:
                 raise InputError("parameter ~trajectory (a trajectory file) is not set")
-            description_key, tree = _robot_model("trajectory_player")
+            description_key, tree = robot_model("trajectory_player")
             joints = [tree.joints_by_name[n] for n in tree.joint_names]
             self.trajectory = JointTrajectory.from_file(
                 file_parameter("~trajectory", path), joints, interpolation, model=tree)
         except InputError as error:
-            _fail(f"trajectory_player: {error}")
+            fail_configuration(f"trajectory_player: {error}")
         self.joints = joints
         self.period = 1.0 / rate
         self.shared_params = [description_key]   # for the master watchdog

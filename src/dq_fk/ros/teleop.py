@@ -43,7 +43,7 @@ from ..kinematics.task_space import SINGULAR_BELOW
 from ..kinematics.trajectory import held_value
 from .messages import (joint_state, pose_message, pose_of_message,
                        tool_interactive_marker, twist_stamped)
-from .nodes import RateLimitedWarnings, _fail, _robot_model
+from .nodes import RateLimitedWarnings, fail_configuration, robot_model
 from .parameters import read_parameter
 
 # Joint velocities are the last move over the time since the one before;
@@ -112,7 +112,7 @@ class ToolTeleopNode:
             seeds = read_parameter("~seeds", 1, int, minimum=1)
             self.scale = read_parameter("~marker_scale", 0.25, float, above=0)
             initial = rospy.get_param("~initial_positions", None)
-            description_key, tree = _robot_model("tool_teleop")
+            description_key, tree = robot_model("tool_teleop")
             try:
                 self.core = ToolTeleop(tree, link, initial, seeds)
             except InputError as error:
@@ -120,7 +120,7 @@ class ToolTeleopNode:
                                  f"{rospy.resolve_name('~initial_positions')}: "
                                  f"{error}") from None
         except InputError as error:
-            _fail(f"tool_teleop: {error}")
+            fail_configuration(f"tool_teleop: {error}")
         self.period = 1.0 / rate
         self.shared_params = [description_key]   # for the master watchdog
         self.root = tree.root
