@@ -9,6 +9,7 @@ the trajectory sampled at that time, computed by the matrix oracle
 is DH frame 6), not by the library under test.
 """
 
+import collections
 import os
 import sys
 import time
@@ -19,6 +20,7 @@ import rospy
 import rostest
 import tf2_ros
 from sensor_msgs.msg import JointState
+from tf2_msgs.msg import TFMessage
 
 import dq_fk
 
@@ -42,6 +44,12 @@ class TrajectoryOnTf(unittest.TestCase):
         stamps = []
         rospy.Subscriber("/joint_states", JointState,
                          lambda m: stamps.append(m.header.stamp), queue_size=1000)
+        # the stamps /tf carried, and how many moving frames at each: a joint
+        # state the node throttled (sent too soon after a late one) is not on
+        # /tf, and tf2 would interpolate the pose at its stamp
+        published = collections.Counter()
+        rospy.Subscriber("/tf", TFMessage, lambda m: published.update(
+            t.header.stamp.to_nsec() for t in m.transforms), queue_size=1000)
         deadline = time.monotonic() + DEADLINE
         while len(stamps) < SAMPLES:
             self.assertLess(time.monotonic(), deadline, f"only {len(stamps)} joint states")
@@ -52,7 +60,10 @@ class TrajectoryOnTf(unittest.TestCase):
         positions, _ = trajectory.sample(times, loop=True)
         expected = [chain_matrices(LIRL15_ROWS, q)[-1] for q in positions]
         compared = 0
+        moving = len(chain.joints)
         for stamp, m in zip(stamps[:SAMPLES], expected):
+            if published[stamp.to_nsec()] < moving:
+                continue
             try:
                 t = buffer.lookup_transform("base_link", "tool0", stamp).transform
             except tf2_ros.TransformException:
