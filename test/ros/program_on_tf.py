@@ -10,6 +10,7 @@ pointing straight down within 1e-9 rad. The player's first message is time
 0 of the program.
 """
 
+import collections
 import math
 import os
 import sys
@@ -21,6 +22,7 @@ import rospy
 import rostest
 import tf2_ros
 from sensor_msgs.msg import JointState
+from tf2_msgs.msg import TFMessage
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.dirname(HERE))
@@ -38,6 +40,7 @@ LINES = [   # (start s, end s, from, to): the file's move_linear segments
     (4.0, 5.0, PICK_LOW, PICK_HIGH), (5.0, 7.5, PICK_HIGH, PLACE_HIGH),
     (7.5, 8.5, PLACE_HIGH, PLACE_LOW), (9.0, 10.0, PLACE_LOW, PLACE_HIGH)]
 DOWN = np.diag([1.0, -1.0, -1.0])
+MOVING_FRAMES = 6    # LIRL15's joints: a joint state whole on /tf
 
 
 class ProgramOnTf(unittest.TestCase):
@@ -49,11 +52,18 @@ class ProgramOnTf(unittest.TestCase):
         stamps = []
         rospy.Subscriber("/joint_states", JointState,
                          lambda m: stamps.append(m.header.stamp), queue_size=2000)
+        # the stamps /tf carried: a joint state the node throttled (sent just
+        # after a late one) is not on /tf, and tf2 would interpolate its pose
+        published = collections.Counter()
+        rospy.Subscriber("/tf", TFMessage, lambda m: published.update(
+            t.header.stamp.to_nsec() for t in m.transforms), queue_size=2000)
         wait_for(lambda: stamps and (stamps[-1] - stamps[0]).to_sec() > DURATION + 0.5,
                  "a whole program of joint states", DURATION + 30)
         time.sleep(0.5)   # let the last transforms arrive
         compared = 0
         for stamp in stamps:
+            if published[stamp.to_nsec()] < MOVING_FRAMES:
+                continue
             t = (stamp - stamps[0]).to_sec() % DURATION
             for start, end, a, b in LINES:
                 if not start < t < end:
