@@ -10,7 +10,6 @@ pointing straight down within 1e-9 rad. The player's first message is time
 0 of the program.
 """
 
-import collections
 import math
 import os
 import sys
@@ -22,13 +21,12 @@ import rospy
 import rostest
 import tf2_ros
 from sensor_msgs.msg import JointState
-from tf2_msgs.msg import TFMessage
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.dirname(HERE))
 sys.path.insert(0, HERE)
 from oracle import matrix_of_transform  # noqa: E402
-from ros_test_tools import wait_for  # noqa: E402
+from ros_test_tools import PublishedStamps, wait_for  # noqa: E402
 
 TOLERANCE = 1e-9
 DURATION = 12.5
@@ -52,17 +50,13 @@ class ProgramOnTf(unittest.TestCase):
         stamps = []
         rospy.Subscriber("/joint_states", JointState,
                          lambda m: stamps.append(m.header.stamp), queue_size=2000)
-        # the stamps /tf carried: a joint state the node throttled (sent just
-        # after a late one) is not on /tf, and tf2 would interpolate its pose
-        published = collections.Counter()
-        rospy.Subscriber("/tf", TFMessage, lambda m: published.update(
-            t.header.stamp.to_nsec() for t in m.transforms), queue_size=2000)
+        published = PublishedStamps()   # (only whole joint states are compared)
         wait_for(lambda: stamps and (stamps[-1] - stamps[0]).to_sec() > DURATION + 0.5,
                  "a whole program of joint states", DURATION + 30)
         time.sleep(0.5)   # let the last transforms arrive
         compared = 0
         for stamp in stamps:
-            if published[stamp.to_nsec()] < MOVING_FRAMES:
+            if not published.whole(stamp, MOVING_FRAMES):
                 continue
             t = (stamp - stamps[0]).to_sec() % DURATION
             for start, end, a, b in LINES:

@@ -9,7 +9,6 @@ the trajectory sampled at that time, computed by the matrix oracle
 is DH frame 6), not by the library under test.
 """
 
-import collections
 import os
 import sys
 import time
@@ -20,12 +19,12 @@ import rospy
 import rostest
 import tf2_ros
 from sensor_msgs.msg import JointState
-from tf2_msgs.msg import TFMessage
 
 import dq_fk
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from oracle import LIRL15_ROWS, chain_matrices, matrix_of_transform  # noqa: E402  (test/oracle.py)
+from ros_test_tools import PublishedStamps  # noqa: E402
 
 TOLERANCE = 1e-9
 DEADLINE = 30.0
@@ -44,12 +43,7 @@ class TrajectoryOnTf(unittest.TestCase):
         stamps = []
         rospy.Subscriber("/joint_states", JointState,
                          lambda m: stamps.append(m.header.stamp), queue_size=1000)
-        # the stamps /tf carried, and how many moving frames at each: a joint
-        # state the node throttled (sent too soon after a late one) is not on
-        # /tf, and tf2 would interpolate the pose at its stamp
-        published = collections.Counter()
-        rospy.Subscriber("/tf", TFMessage, lambda m: published.update(
-            t.header.stamp.to_nsec() for t in m.transforms), queue_size=1000)
+        published = PublishedStamps()   # (only whole joint states are compared)
         deadline = time.monotonic() + DEADLINE
         while len(stamps) < SAMPLES:
             self.assertLess(time.monotonic(), deadline, f"only {len(stamps)} joint states")
@@ -62,7 +56,7 @@ class TrajectoryOnTf(unittest.TestCase):
         compared = 0
         moving = len(chain.joints)
         for stamp, m in zip(stamps[:SAMPLES], expected):
-            if published[stamp.to_nsec()] < moving:
+            if not published.whole(stamp, moving):
                 continue
             try:
                 t = buffer.lookup_transform("base_link", "tool0", stamp).transform
