@@ -51,8 +51,7 @@ class KernelSet:
         self._name = name
         self._programs = {}
         self._kernels = {}
-        self._singles = {}
-        self._widths = {}
+        self._singles = {}   # (output, tuples) -> (compiled function, width)
 
     def program(self, output):
         if output not in self._programs:
@@ -84,7 +83,7 @@ class KernelSet:
         array = type(q) is np.ndarray
         if backend == "numba":
             if array and q.ndim == 1:
-                single = self._singles.get((output, tuples)) or \
+                single, width = self._singles.get((output, tuples)) or \
                     self._compiled_single(output, tuples)
                 # (a kernel refuses anything but a C-contiguous float array
                 # with TypeError, slowly: then the checking path below)
@@ -94,7 +93,7 @@ class KernelSet:
                         if result[0] == result[0]:   # (NaN: bad input)
                             return result
                     else:
-                        out = np.empty(self._widths[output])
+                        out = np.empty(width)
                         if single(q, out):
                             return out
                 except TypeError:
@@ -110,10 +109,9 @@ class KernelSet:
 
     def _compiled_single(self, output, tuples):
         compiled = self.kernel(output, "numba")
-        self._widths[output] = compiled.width
-        single = compiled.single_tuple if tuples else compiled.single
-        self._singles[(output, tuples)] = single
-        return single
+        entry = (compiled.single_tuple if tuples else compiled.single, compiled.width)
+        self._singles[(output, tuples)] = entry
+        return entry
 
     def evaluate(self, output, values, backend=None):
         """``output`` at ``values`` (finite floats): ``(width,)`` for ``(k,)``,
@@ -121,9 +119,10 @@ class KernelSet:
         backend = check_backend(backend)
         if values.ndim == 1:
             if backend == "numba":
-                out = np.empty(self.program(output).outputs)
-                if self.kernel(output, "numba").single(
-                        np.ascontiguousarray(values, dtype=float), out):
+                single, width = self._singles.get((output, False)) or \
+                    self._compiled_single(output, False)
+                out = np.empty(width)
+                if single(np.ascontiguousarray(values, dtype=float), out):
                     return out
             # (a sum of finite values may overflow the compiled input check)
             return np.array(self.kernel(output, "python")(*values.tolist()))

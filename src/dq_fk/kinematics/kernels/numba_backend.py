@@ -150,8 +150,9 @@ def _module_source(program, name, trig):
         + "".join(f"        out[r, {j}] = {t}\n" for j, t in enumerate(terms))
         + ("" if terms else "        pass\n"))
     lines, outputs = straight_line(program, trig[1])
+    used = {name for _, op, args in program.live() for name in operands(op, args)}
     rows = "".join(f"        {v} = Q[i, {j}]\n" for j, v in enumerate(program.inputs)
-                   if _used(program, v))
+                   if v in used)
     batch = (
         "@njit('void(float64[:, ::1], float64[:, ::1], float64[:, ::1], "
         "float64[:, ::1])', cache=True, nogil=True)\n"
@@ -164,10 +165,6 @@ def _module_source(program, name, trig):
             f"import numpy as np\nfrom math import cos, sin, isfinite, nan\n"
             f"from numba import njit\n\n\n{single}\n\n{single_tuple}\n\n"
             f"{angles}\n\n{batch}")
-
-
-def _used(program, variable):
-    return any(variable in operands(op, args) for _, op, args in program.live())
 
 
 def _load(source, name):
