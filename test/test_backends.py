@@ -98,10 +98,18 @@ def test_chain_base_and_tool_on_both_backends(backend):
     chain = DHChain(joints, base=base, tool=tool)
     q = configurations(40, 6, seed=3)
     got = chain.fk(q, backend=backend)
+    positions, quaternions = chain.pose(q, backend=backend)
     for k in range(len(q)):
         expected = (matrix_of_dq(base) @ chain_matrices(LIRL15_ROWS, q[k])[-1]
                     @ matrix_of_dq(tool))
         np.testing.assert_allclose(matrix_of_dq(got[k]), expected, atol=TOL)
+        w, x, y, z = quaternions[k]
+        np.testing.assert_allclose(matrix_of_pose(positions[k], (x, y, z, w)),
+                                   expected, atol=TOL)
+        position, quaternion = chain.pose(q[k], backend=backend)
+        np.testing.assert_allclose(np.concatenate([position, quaternion]),
+                                   np.concatenate([positions[k], quaternions[k]]),
+                                   rtol=0, atol=TOL)
 
 
 @pytest.mark.parametrize("backend", BACKENDS)

@@ -6,12 +6,12 @@ import traceback
 
 import numpy as np
 import pytest
-from hypothesis import given, strategies as st
+from hypothesis import example, given, strategies as st
 
 import dq_fk
 from dq_fk import DHChain, DHJoint, ModifiedDHChain
 from dq_fk.kinematics.kernels.numpy_backend import BATCH_CHUNK
-from oracle import (chain_matrices, dh_matrix, matrix_of_dq, mdh_matrix,
+from oracle import (chain_matrices, dh_matrix, matrix_of_dq, matrix_of_pose, mdh_matrix,
                     rot_x, rot_y, rot_z, trans)
 
 CONFIG = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "config")
@@ -118,6 +118,13 @@ joint_rows = st.tuples(
 
 @given(st.lists(joint_rows, min_size=1, max_size=8),
        st.sampled_from([DHChain, ModifiedDHChain]), st.integers(0, 2**31))
+# Lengths at the bottom of the float range, which hypothesis found once
+# made the kernels' sums hold values scaled by 1e308 (inf, then NaN):
+@example([("revolute", 0.0, 1.8227805048890994e-304, 0.0, 0.0),
+          ("prismatic", 6.103515625e-05, 0.0, 0.0, 0.0)], DHChain, 0)
+@example([("revolute", 0.0, 0.0, 0.0, 0.0), ("revolute", 0.0, 0.0, 0.0, 0.0),
+          ("prismatic", 3.0, 0.0, 0.0, 0.0), ("prismatic", 1.0, 0.0, 1.0, 0.0),
+          ("revolute", 0.0, 0.0, 2.2250738585072014e-308, 0.0)], DHChain, 0)
 def test_random_tables_both_conventions_match_oracle(rows, kind, seed):
     joints = [DHJoint(f"j{i}", t, th, d, a, al) for i, (t, th, d, a, al) in enumerate(rows)]
     chain = kind(joints)
@@ -125,8 +132,13 @@ def test_random_tables_both_conventions_match_oracle(rows, kind, seed):
     convention = "standard" if kind is DHChain else "modified"
     frames = chain.fk_all(q)
     tool = chain.fk(q)
+    # a batch above PER_ROW_MAX runs the array kernel; rows repeat q
+    positions, quaternions = chain.pose(np.repeat(q, 10, axis=0))
     for k in range(len(q)):
         expected = chain_matrices(rows, q[k], convention)
+        w, x, y, z = quaternions[10 * k]
+        np.testing.assert_allclose(matrix_of_pose(positions[10 * k], (x, y, z, w)),
+                                   expected[-1], atol=TOL)
         for i, m in enumerate(expected):
             np.testing.assert_allclose(matrix_of_dq(frames[k, i]), m, atol=TOL)
         np.testing.assert_allclose(matrix_of_dq(chain.fk(q[k])), expected[-1], atol=TOL)

@@ -49,15 +49,29 @@ def slider(tmp_path):
     return str(path)
 
 
-@pytest.fixture
-def sliding_wrist(tmp_path):
-    """LIRL15 with joint_6 prismatic: 1e308 along it overflows the tool pose."""
+def lirl15_with_prismatic(tmp_path, *names):
+    """LIRL15's table with the joints ``names`` made prismatic."""
     with open(LIRL15, encoding="utf-8") as stream:
         table = stream.read()
-    assert table.count("joint_6, type: revolute") == 1
-    path = tmp_path / "sliding_wrist.yaml"
-    path.write_text(table.replace("joint_6, type: revolute", "joint_6, type: prismatic"))
+    for name in names:
+        assert table.count(f"{name}, type: revolute") == 1
+        table = table.replace(f"{name}, type: revolute", f"{name}, type: prismatic")
+    path = tmp_path / "sliding.yaml"
+    path.write_text(table)
     return str(path)
+
+
+@pytest.fixture
+def sliding_wrist(tmp_path):
+    """LIRL15 with joint_6 prismatic."""
+    return lirl15_with_prismatic(tmp_path, "joint_6")
+
+
+@pytest.fixture
+def sliding_pair(tmp_path):
+    """LIRL15 with joints 2 and 3 prismatic: their axes are parallel (alpha_2
+    = 0), so two values of 1e308 put the tool 2e308 m out, past the floats."""
+    return lirl15_with_prismatic(tmp_path, "joint_2", "joint_3")
 
 
 def test_each_joint_outside_its_limits_gets_one_warning_line():
@@ -96,15 +110,31 @@ def test_values_within_the_limits_give_no_warning(slider):
 
 @pytest.mark.parametrize("value", ["1e308", "-1e308", "1.7976931348623157e308"])
 @pytest.mark.parametrize("extra", [[], ["--json"], ["--all"], ["--all", "--json"]])
-def test_an_overflowing_pose_is_an_error_never_a_nan(sliding_wrist, value, extra):
-    result = dq_fk("fk", "--dh", sliding_wrist, "--q", "0.3", "0", "0", "0", "0", value,
+def test_an_overflowing_pose_is_an_error_never_a_nan(sliding_pair, value, extra):
+    result = dq_fk("fk", "--dh", sliding_pair, "--q", "0.3", value, value, "0", "0", "0",
                    *extra)
     assert result.returncode == 2, (result.stdout, result.stderr)
     assert result.stdout == ""
     assert "nan" not in result.stderr.lower()
     error = result.stderr.splitlines()[-1]
     assert re.fullmatch(r"dq-fk: error: --q: the pose of the .+ overflows \(not finite\): "
-                        r"prismatic joint 'joint_6' at -?1(\.\d+)?e\+308 m is too far out", error), error
+                        r"prismatic joint 'joint_[23]' at -?1(\.\d+)?e\+308 m is too far out",
+                        error), error
+
+
+@pytest.mark.parametrize("value", [1e308, -1e308, 1.7976931348623157e308])
+def test_a_tool_pose_near_the_float_limit_is_printed(sliding_wrist, value):
+    """1e308 m along the last axis leaves the tool position finite, and the
+    tool pose (``fk``, the one ``dq-fk fk`` prints) is computed without
+    intermediate values past it."""
+    result = dq_fk("fk", "--dh", sliding_wrist, "--q", "0.3", "0", "0", "0", "0",
+                   repr(value), "--json")
+    assert result.returncode == 0, result.stderr
+    pose = json.loads(result.stdout)["poses"][-1]
+    expected = chain_matrices(LIRL15_ROWS[:5] + [("prismatic",) + LIRL15_ROWS[5][1:]],
+                              [0.3, 0, 0, 0, 0, value])[-1][:3, 3]
+    assert np.all(np.isfinite(pose["position"]))
+    np.testing.assert_allclose(pose["position"], expected, rtol=1e-12, atol=1e-12 * abs(value))
 
 
 def test_a_large_but_finite_pose_is_printed(slider):

@@ -175,8 +175,8 @@ class DHChain:
             return jacobians.add_outputs(program, screws, state, self.dof, output)
         if output != "frames":
             state.transform(self._tool)
-            values = (state.components() if output == "dq" else
-                      state.position() + state.rotation())
+            values = (state.pose_components() if output == "dq" else
+                      state.origin_position() + state.orientation())
             for value in values:
                 program.output(value)
         return program

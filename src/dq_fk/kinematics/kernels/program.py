@@ -4,12 +4,22 @@ A model's pose is a product of dual-quaternion factors (eqs. 10-18), most of
 them constant and full of zeros and ones. ``DualQuaternionState`` multiplies
 the factors symbolically, once, into a ``Program`` of the operations that
 remain: zero terms are dropped, constants are folded, and repeated products
-are computed once. A constant scale factor (the ``sqrt(1/2)`` of
+and sums are computed once. A constant scale factor (the ``sqrt(1/2)`` of
 ``alpha = +-pi/2``) rides along as the coefficient of a symbolic value and is
 multiplied in only where that value enters a sum or an output, where it
-often merges with other constants. The arithmetic is the dual quaternion
-product, never a matrix. The backends (``python_backend``,
-``numpy_backend``) render a program as source.
+often merges with other constants. The backends (``python_backend``,
+``numpy_backend``, ``numba_backend``) render a program as source.
+
+Every link frame (``components``) is the dual quaternion product of eq. 6,
+factor by factor. Where only the last frame is wanted (a chain's ``fk`` and
+``pose``), the same product is read in fewer operations: its primary part,
+the product of the rotation quaternions alone, grouped so that rotations
+about one axis meet first (``orientation``); its translation, the tool's
+origin moved by each factor ``r + eps 0.5 t r`` as ``v -> r v r* + t``,
+from the tool back to the base, where each DH factor turns a point in a
+plane or shifts it (``origin_position``); and the dual part from the two,
+``D = 0.5 t P`` (eq. 19 read backwards). LIRL15's pose takes 128
+statements so, and 201 through the full product.
 
 A symbolic value is a ``float`` (a known constant) or a ``(k, name)`` pair
 meaning ``k * name``, where ``name`` is a variable of the program.
@@ -21,6 +31,9 @@ import math
 # common factor is pulled out of a sum: cos(pi/4) and sin(pi/4) differ in
 # the last bits, and treating them as equal costs about 1e-15.
 _UNIT_RATIO_TOL = 1e-15
+_STRUCTURAL_ZERO = 1e-15
+_RATIO_RANGE = (2.0 ** -10, 2.0 ** 10)
+_SCALE_RANGE = (2.0 ** -60, 2.0 ** 60)
 
 _HAMILTON = (  # per output component: (sign, index in p, index in q)
     ((1, 0, 0), (-1, 1, 1), (-1, 2, 2), (-1, 3, 3)),
@@ -45,6 +58,7 @@ class Program:
         self.outputs = 0
         self._count = 0
         self._products = {}
+        self._sums = {}
 
     def _emit(self, op, args):
         name = f"t{self._count}"
@@ -88,20 +102,34 @@ class Program:
             return const
         if len(syms) == 1 and const == 0.0:
             return syms[0]
-        common = abs(syms[0][0])
+        # The magnitude most terms share rides along as the coefficient, so
+        # that those terms enter the sum without a multiplication.
+        magnitudes = [abs(k) for k, _ in syms]
+        common = max(magnitudes, key=lambda m: sum(
+            abs(n / m - 1.0) <= _UNIT_RATIO_TOL for n in magnitudes))
         ratios = [k / common for k, _ in syms]
-        if all(abs(abs(r) - 1.0) <= _UNIT_RATIO_TOL for r in ratios) and \
+        # The variable holds the sum divided by ``common``: a ``common`` or
+        # ratios far from 1 would scale its values far from the terms' own
+        # and could overflow (or lose the terms) where the sum does not.
+        if _SCALE_RANGE[0] <= common <= _SCALE_RANGE[1] and \
+                all(_RATIO_RANGE[0] <= abs(r) <= _RATIO_RANGE[1] for r in ratios) and \
                 math.isfinite(const / common):
-            ratios = [math.copysign(1.0, r) for r in ratios]
+            ratios = [math.copysign(1.0, r) if abs(abs(r) - 1.0) <= _UNIT_RATIO_TOL
+                      else r for r in ratios]
         else:
             common = 1.0
             ratios = [k for k, _ in syms]
-        if all(r < 0 for r in ratios):
+        if 1.0 not in ratios and (-1.0 in ratios or all(r < 0 for r in ratios)):
             common, ratios = -common, [-r for r in ratios]
-        # Positive terms first: an expression never starts with a negation.
-        order = sorted(range(len(syms)), key=lambda i: ratios[i] < 0)
+        # Positive terms first, a unit one leading: an expression never
+        # starts with a negation or a multiplication it can avoid.
+        order = sorted(range(len(syms)),
+                       key=lambda i: (ratios[i] < 0, abs(ratios[i]) != 1.0))
         terms = [(ratios[i], syms[i][1]) for i in order]
-        return (common, self._emit("sum", (terms, const / common)))
+        key = (tuple(terms), const / common)
+        if key not in self._sums:
+            self._sums[key] = self._emit("sum", (list(terms), const / common))
+        return (common, self._sums[key])
 
     def output(self, value):
         self.statements.append((None, "out", (self.outputs, value)))
@@ -138,22 +166,28 @@ class DualQuaternionState:
         self.p = [float(v) for v in dq[:4]]
         self.d = [float(v) for v in dq[4:]]
         self.pending = None
+        # The factors in multiplication order, for ``origin_position``.
+        self.factors = []
+        self._record_constant(self.p, self.d)
 
     def copy(self):
         """An independent state at the same pose (a branch of a tree)."""
         state = DualQuaternionState(self.program, [0.0] * 8)
         state.p, state.d = list(self.p), list(self.d)
         state.pending = None if self.pending is None else list(self.pending)
+        state.factors = list(self.factors)
         return state
 
     def rotate(self, r):
         """Right-multiply by the rotation quaternion ``r`` (4 values)."""
         self._flush()
+        self.factors.append(("rotate", list(r)))
         self.p = self.program.quat_product(self.p, r)
         self.d = self.program.quat_product(self.d, r)
 
     def translate(self, t):
         """Right-multiply by the translation ``t`` (3 values, child frame)."""
+        self.factors.append(("translate", list(t)))
         if self.pending is None:
             self.pending = list(t)
         else:
@@ -174,6 +208,7 @@ class DualQuaternionState:
         self._flush()
         r = [float(v) for v in dq[:4]]
         e = [float(v) for v in dq[4:]]
+        self._record_constant(r, e)
         from_d = self.program.quat_product_terms(self.d, r)
         from_p = self.program.quat_product_terms(self.p, e)
         self.p = self.program.quat_product(self.p, r)
@@ -191,10 +226,109 @@ class DualQuaternionState:
         return [self.program.add(t) for t in
                 self.program.quat_product_terms(twice_d, conj)[1:]]
 
+    def origin_position(self):
+        """The position of eq. 19 as the pose's action on the origin of its
+        last frame, the factors applied right to left.
+
+        The same numbers as ``position``, in fewer operations when only the
+        pose is wanted: each factor moves a point by an elementary rotation
+        (a planar one for a DH screw, with ``cos theta = 1 - 2 sin^2(theta/2)``
+        and ``sin theta = 2 sin(theta/2) cos(theta/2)`` from the half angles
+        the quaternions already hold) or a shift, and the dual part, which
+        only ``position`` reads, is left out of the program.
+        """
+        point = [0.0, 0.0, 0.0]
+        for kind, value in reversed(self.factors):
+            if kind == "translate":
+                point = [self.program.add([t, v]) for t, v in zip(value, point)]
+            else:
+                point = self._rotated(value, point)
+        return point
+
+    def _record_constant(self, r, e):
+        """Record the constant pose ``r + eps e`` as a shift then a rotation."""
+        conj = [r[0], -r[1], -r[2], -r[3]]
+        shift = self.program.quat_product([2.0 * v for v in e], conj)[1:]
+        self.factors.append(("translate", shift))
+        self.factors.append(("rotate", r))
+
+    def _rotated(self, r, v):
+        """The point ``v`` rotated by the unit quaternion ``r``."""
+        program = self.program
+        if all(isinstance(x, float) for x in r):
+            norm = math.sqrt(sum(x * x for x in r))
+            r = [x / norm for x in r]
+        w, x, y, z = r
+
+        def twice(*pairs):
+            return program.add([program.scale(program.multiply(a, b), 2.0 * sign)
+                                for sign, a, b in pairs])
+
+        def one_minus_twice(a, b):
+            return program.add([1.0, program.scale(program.multiply(a, a), -2.0),
+                                program.scale(program.multiply(b, b), -2.0)])
+
+        matrix = [
+            [one_minus_twice(y, z), twice((1, x, y), (-1, w, z)),
+             twice((1, x, z), (1, w, y))],
+            [twice((1, x, y), (1, w, z)), one_minus_twice(x, z),
+             twice((1, y, z), (-1, w, x))],
+            [twice((1, x, z), (-1, w, y)), twice((1, y, z), (1, w, x)),
+             one_minus_twice(x, y)],
+        ]
+        matrix = [[_structural(e) for e in row] for row in matrix]
+        return [program.add([program.multiply(e, c) for e, c in zip(row, v)])
+                for row in matrix]
+
     def rotation(self):
         """The four values of ``P`` (eq. 20)."""
         self._flush()
         return list(self.p)
+
+    def orientation(self):
+        """The four values of ``P`` (eq. 20) from the rotations alone, for a
+        program that reads nothing else of the state.
+
+        The product is the same; the grouping differs: rotations about one
+        axis with only translations between them are multiplied first, as
+        their product keeps two numbers (``Rz(a) Rz(b) = Rz(a + b)``).
+        """
+        runs = []
+        for kind, r in self.factors:
+            if kind != "rotate" or r == [1.0, 0.0, 0.0, 0.0]:
+                continue
+            axis = _single_axis(r)
+            if runs and axis is not None and _single_axis(runs[-1]) == axis:
+                runs[-1] = self.program.quat_product(runs[-1], r)
+            else:
+                runs.append(r)
+        p = [1.0, 0.0, 0.0, 0.0]
+        for r in runs:
+            p = self.program.quat_product(p, r)
+        return p
+
+    def pose_components(self):
+        """The 8 components of the pose for a program that reads nothing
+        else of the state: ``orientation`` and ``origin_position``, the dual
+        part from them as eq. 19 read backwards, ``D = 0.5 t P``."""
+        r = self.orientation()
+        half = [0.0] + [self.program.scale(v, 0.5) for v in self.origin_position()]
+        return r + self.program.quat_product(half, r)
+
+
+def _single_axis(r):
+    """The one vector component of the quaternion ``r`` that is not zero, or None."""
+    axes = [i for i in (1, 2, 3) if r[i] != 0.0]
+    return axes[0] if len(axes) == 1 else None
+
+
+def _structural(value):
+    """A constant matrix entry within rounding of zero as zero: cos(pi/2)
+    is 6e-17 in floats, and keeping it would cost an operation per use for
+    a term below the rounding of the others (entries are at most 1)."""
+    if isinstance(value, float) and abs(value) < _STRUCTURAL_ZERO:
+        return 0.0
+    return value
 
 
 
