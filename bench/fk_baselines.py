@@ -37,7 +37,7 @@ class MatrixBatch:
     """Forward kinematics of ``(N, n)`` configurations as ``(N, 3, 4)``
     (or ``(N, n, 3, 4)`` with ``all_frames``) homogeneous transforms."""
 
-    def __init__(self, chain, chunk=4096, all_frames=False):
+    def __init__(self, chain, chunk=8192, all_frames=False):
         self.rows = dh_rows(chain)
         self.n = len(self.rows)
         self.chunk = chunk
@@ -55,7 +55,7 @@ class MatrixBatch:
         count = len(q)
         shape = (count, self.n, 3, 4) if self.all_frames else (count, 3, 4)
         out = np.empty(shape)
-        columns = np.ascontiguousarray(q.T)
+        columns = q.T   # a strided view: cheaper than a transposed copy
         for start in range(0, count, self.chunk):
             stop = min(start + self.chunk, count)
             self._chunk(columns[:, start:stop], out[start:stop], stop - start)

@@ -38,7 +38,7 @@ class MatrixJacobianBatch(MatrixBatch):
     def __call__(self, q):
         count = len(q)
         out = np.empty((count, 6, self.n))
-        columns = np.ascontiguousarray(q.T)
+        columns = q.T   # a strided view, as in MatrixBatch
         for start in range(0, count, self.chunk):
             stop = min(start + self.chunk, count)
             c = stop - start
