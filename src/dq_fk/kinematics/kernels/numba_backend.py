@@ -45,9 +45,9 @@ BATCH_CHUNK = 4096
 """Configurations per compiled pass: the chunk's inputs, trigonometry and
 outputs stay in the core's cache."""
 PARALLEL_MIN = 4 * BATCH_CHUNK
+"""Below this many configurations one thread is faster than starting more."""
 TUPLE_MAX = 16
 """Outputs up to this many also get a kernel that returns a tuple of floats."""
-"""Below this many configurations one thread is faster than starting more."""
 
 _lock = threading.Lock()
 _pool = None
