@@ -7,7 +7,8 @@ well as we can write them.
   structural zeros (alpha of 0 or +-pi/2) and zero lengths skipped, the
   product of the running transform with each DH matrix written out entry by
   entry and factored (``a*cos(theta)`` and ``a*sin(theta)`` come from one
-  product), every operation into a preallocated buffer. ``all_frames``
+  product), every operation into a preallocated buffer, the joint values
+  read as a strided view (no transposed copy), chunks of 8192 (its fastest). ``all_frames``
   writes every link's frame, like ``fk_all``.
 * ``MatrixLoop``: the same 3x4 product on Python floats for one
   configuration, position and quaternion out.
