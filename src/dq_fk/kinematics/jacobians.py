@@ -79,7 +79,7 @@ def add_outputs(program, screws, tool, dof, output):
         t = tool.position()
         values = [_velocity(program, xi, t) for xi in columns]
         if output != "jacobian":
-            rotation = _rotation_matrix(program, x[:4])
+            rotation = program.rotation_matrix(x[:4])
             values = [_rotate_back(program, rotation, v[:3]) +
                       _rotate_back(program, rotation, v[3:]) for v in values]
         rows = 6
@@ -127,19 +127,23 @@ def _column_twist(program, screws, column):
 
 def _screw_line(program, screw):
     """``F (0, a) F^*`` for a revolute joint, ``eps P (0, a) P^*`` for a
-    prismatic one (8 symbolic values, scalar parts zero)."""
+    prismatic one (8 symbolic values, scalar parts zero).
+
+    The direction ``P (0, a) P^*`` as ``R a`` (``R`` the rotation matrix of
+    ``P``: fewer operations than the two products); the moment, for a
+    revolute joint, the dual part ``D (0, a) P^* + P (0, a) D^*``.
+    """
     p, d = screw.frame[:4], screw.frame[4:]
+    direction = program.rotated(p, [float(u) for u in screw.axis])
+    if not screw.revolute:
+        return [0.0] * 5 + direction
     axis = [0.0] + [float(u) for u in screw.axis]
     p_conj = _conjugate(program, p)
     p_axis = program.quat_product(p, axis)
-    direction = program.quat_product(p_axis, p_conj)
-    if not screw.revolute:
-        return [0.0] * 4 + [0.0] + direction[1:]
     moment_terms = [a + b for a, b in zip(
         program.quat_product_terms(program.quat_product(d, axis), p_conj),
         program.quat_product_terms(p_axis, _conjugate(program, d)))]
-    return [0.0] + direction[1:] + [0.0] + [program.add(t)
-                                            for t in moment_terms[1:]]
+    return [0.0] + direction + [0.0] + [program.add(t) for t in moment_terms[1:]]
 
 
 def _pose_to_goal(program, x):
@@ -179,23 +183,6 @@ def _velocity(program, xi, t):
     w, moment = xi[1:4], xi[5:8]
     v = [program.add([m, c]) for m, c in zip(moment, _cross(program, w, t))]
     return v + w
-
-
-def _rotation_matrix(program, r):
-    """The rows of the rotation matrix of the unit quaternion ``r``."""
-    w, x, y, z = r
-
-    def twice(a, b, sign=1.0):   # 2 (a b) with sign, one product
-        return program.scale(program.multiply(a, b), 2.0 * sign)
-
-    def one_minus(a, b):         # 1 - 2 (a^2 + b^2)
-        return program.add([1.0, twice(a, a, -1.0), twice(b, b, -1.0)])
-    return [[one_minus(y, z), program.add([twice(x, y), twice(w, z, -1.0)]),
-             program.add([twice(x, z), twice(w, y)])],
-            [program.add([twice(x, y), twice(w, z)]), one_minus(x, z),
-             program.add([twice(y, z), twice(w, x, -1.0)])],
-            [program.add([twice(x, z), twice(w, y, -1.0)]),
-             program.add([twice(y, z), twice(w, x)]), one_minus(x, y)]]
 
 
 def _rotate_back(program, rotation, v):

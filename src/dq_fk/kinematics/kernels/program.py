@@ -153,6 +153,42 @@ class Program:
     def quat_product(self, p, q):
         return [self.add(terms) for terms in self.quat_product_terms(p, q)]
 
+    def rotation_matrix(self, r):
+        """The rows of the rotation matrix of the unit quaternion ``r``."""
+        if all(isinstance(x, float) for x in r):
+            norm = math.sqrt(sum(x * x for x in r))
+            r = [x / norm for x in r]
+        w, x, y, z = r
+
+        def twice(*pairs):
+            return self.add([self.scale(self.multiply(a, b), 2.0 * sign)
+                             for sign, a, b in pairs])
+
+        def one_minus_twice(a, b):
+            return self.add([1.0, self.scale(self.multiply(a, a), -2.0),
+                             self.scale(self.multiply(b, b), -2.0)])
+
+        rows = [
+            [one_minus_twice(y, z), twice((1, x, y), (-1, w, z)),
+             twice((1, x, z), (1, w, y))],
+            [twice((1, x, y), (1, w, z)), one_minus_twice(x, z),
+             twice((1, y, z), (-1, w, x))],
+            [twice((1, x, z), (-1, w, y)), twice((1, y, z), (1, w, x)),
+             one_minus_twice(x, y)],
+        ]
+        return [[_structural(e) for e in row] for row in rows]
+
+    def rotated(self, r, v):
+        """The vector ``v`` (3 values) rotated by the unit quaternion ``r``."""
+        return [self.add([self.multiply(e, c) for e, c in zip(row, v)])
+                for row in self.rotation_matrix(r)]
+
+    def translation(self, p, d):
+        """The three values of ``2 d p*`` (eq. 19) of a pose ``p + eps d``."""
+        conj = [p[0]] + [self.scale(v, -1.0) for v in p[1:]]
+        twice_d = [self.scale(v, 2.0) for v in d]
+        return [self.add(t) for t in self.quat_product_terms(twice_d, conj)[1:]]
+
 
 class DualQuaternionState:
     """A symbolic pose ``P + eps D`` that factors multiply on the right.
@@ -221,10 +257,7 @@ class DualQuaternionState:
     def position(self):
         """The three values of ``2 D P*`` (eq. 19)."""
         self._flush()
-        conj = [self.p[0]] + [self.program.scale(v, -1.0) for v in self.p[1:]]
-        twice_d = [self.program.scale(v, 2.0) for v in self.d]
-        return [self.program.add(t) for t in
-                self.program.quat_product_terms(twice_d, conj)[1:]]
+        return self.program.translation(self.p, self.d)
 
     def origin_position(self):
         """The position of eq. 19 as the pose's action on the origin of its
@@ -242,43 +275,13 @@ class DualQuaternionState:
             if kind == "translate":
                 point = [self.program.add([t, v]) for t, v in zip(value, point)]
             else:
-                point = self._rotated(value, point)
+                point = self.program.rotated(value, point)
         return point
 
     def _record_constant(self, r, e):
         """Record the constant pose ``r + eps e`` as a shift then a rotation."""
-        conj = [r[0], -r[1], -r[2], -r[3]]
-        shift = self.program.quat_product([2.0 * v for v in e], conj)[1:]
-        self.factors.append(("translate", shift))
+        self.factors.append(("translate", self.program.translation(r, e)))
         self.factors.append(("rotate", r))
-
-    def _rotated(self, r, v):
-        """The point ``v`` rotated by the unit quaternion ``r``."""
-        program = self.program
-        if all(isinstance(x, float) for x in r):
-            norm = math.sqrt(sum(x * x for x in r))
-            r = [x / norm for x in r]
-        w, x, y, z = r
-
-        def twice(*pairs):
-            return program.add([program.scale(program.multiply(a, b), 2.0 * sign)
-                                for sign, a, b in pairs])
-
-        def one_minus_twice(a, b):
-            return program.add([1.0, program.scale(program.multiply(a, a), -2.0),
-                                program.scale(program.multiply(b, b), -2.0)])
-
-        matrix = [
-            [one_minus_twice(y, z), twice((1, x, y), (-1, w, z)),
-             twice((1, x, z), (1, w, y))],
-            [twice((1, x, y), (1, w, z)), one_minus_twice(x, z),
-             twice((1, y, z), (-1, w, x))],
-            [twice((1, x, z), (-1, w, y)), twice((1, y, z), (1, w, x)),
-             one_minus_twice(x, y)],
-        ]
-        matrix = [[_structural(e) for e in row] for row in matrix]
-        return [program.add([program.multiply(e, c) for e, c in zip(row, v)])
-                for row in matrix]
 
     def rotation(self):
         """The four values of ``P`` (eq. 20)."""
