@@ -334,8 +334,6 @@ def _structural(value):
     return value
 
 
-
-
 def operands(op, args):
     """The variables a statement reads."""
     if op == "mul" or op in ("cos", "sin"):
