@@ -66,6 +66,8 @@ class KinematicTree:
         self.movable_joint_names = [j.name for j in self.movable_joints]
         self.joint_names = [j.name for j in self.movable_joints if not j.mimic]
         self.joints_by_name = {j.name: j for j in self.joints}
+        parents = {j.parent for j in self.joints}
+        self._leaves = [n for n in self.link_names if n not in parents]
         self._mimic_rows = _mimic_rows(self.movable_joints, self.joint_names,
                                        source)
         self._kernels = KernelSet(self._program, "tree")
@@ -162,13 +164,11 @@ class KinematicTree:
         if link is not None:
             self.link_index(link)
             return link
-        parents = {j.parent for j in self.joints}
-        leaves = [n for n in self.link_names if n not in parents]
-        if len(leaves) != 1:
+        if len(self._leaves) != 1:
             raise InputError(f"{self.source}: link: the tree has "
-                             f"{len(leaves)} leaf links ({', '.join(leaves)}); "
-                             f"say which")
-        return leaves[0]
+                             f"{len(self._leaves)} leaf links "
+                             f"({', '.join(self._leaves)}); say which")
+        return self._leaves[0]
 
     def ik_problem(self, link=None):
         output = f"{jacobians.IK_STEP}_{self.link_index(self.end_link(link))}"

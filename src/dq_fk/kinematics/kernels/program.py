@@ -283,11 +283,6 @@ class DualQuaternionState:
         self.factors.append(("translate", self.program.translation(r, e)))
         self.factors.append(("rotate", r))
 
-    def rotation(self):
-        """The four values of ``P`` (eq. 20)."""
-        self._flush()
-        return list(self.p)
-
     def orientation(self):
         """The four values of ``P`` (eq. 20) from the rotations alone, for a
         program that reads nothing else of the state.
