@@ -286,6 +286,7 @@ class TrajectoryPlayerNode:
         except InputError as error:
             fail_configuration(f"trajectory_player: {error}")
         self.joints = joints
+        self.names = [j.name for j in joints]
         self.period = 1.0 / rate
         self.shared_params = [description_key]   # for the master watchdog
         # 100 ms of messages: a subscriber stalled for less loses none.
@@ -329,7 +330,7 @@ class TrajectoryPlayerNode:
             positions, velocities = self.trajectory.sample_joints(
                 self.joints, elapsed, loop=self.loop)
             self.publisher.publish(joint_state(
-                [j.name for j in self.joints], positions, velocities, now))
+                self.names, positions, velocities, now))
             if not self.loop and elapsed >= self.trajectory.duration:
                 rospy.loginfo("trajectory_player: trajectory done")
                 return

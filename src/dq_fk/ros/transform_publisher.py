@@ -80,7 +80,7 @@ class TransformPublisher:
         self._last_stamp = {}
         self._last_now = -math.inf
         if chain is not None:
-            self._dh_joints = self._dh_mode_joints(chain, tree)
+            self._dh_screws = self._dh_mode_screws(chain, tree)
         # {joint: value} of the latest joint states, read by the node's timer
         # threads while ``update`` runs in its subscriber thread: a read-only
         # snapshot, replaced whole (one reference assignment), so a reader
@@ -219,8 +219,10 @@ class TransformPublisher:
 
     # -- DH mode -------------------------------------------------------------
 
-    def _dh_mode_joints(self, chain, tree):
-        """Check the DH table against the URDF; ``{URDF joint name: DHJoint}``.
+    def _dh_mode_screws(self, chain, tree):
+        """Check the DH table against the URDF; ``{URDF joint name: its DH
+        row's z screw}`` (``dh_convention.z_screw``, made once here rather
+        than per joint state).
 
         Raises ``InputError`` naming the first frame that disagrees.
         """
@@ -231,16 +233,16 @@ class TransformPublisher:
                     f"the DH table and the URDF disagree at frame "
                     f"{error.frame}: position {error.position_error:.3g} m, "
                     f"rotation {error.rotation_error:.3g} rad")
-        joints = {}
+        screws = {}
         self._dh_fixed = {}
         q = np.random.default_rng(0).uniform(-1.0, 1.0, (8, chain.dof))
         for i, joint in enumerate(chain.joints):
-            joints[joint.name] = joint
+            screws[joint.name] = z_screw(joint)
             urdf_joint = tree.joints_by_name[joint.name]
             movable = np.zeros((len(q), len(tree.movable_joints)))
             movable[:, self._joint_index[joint.name]] = q[:, i]
             urdf = tree.joint_transforms(movable)[:, self._joint_index[joint.name]]
-            h_z = screw("z", *moved(z_screw(joint), q[:, i]))
+            h_z = screw("z", *moved(screws[joint.name], q[:, i]))
             if not np.all(dq_equal(h_z, urdf,
                                    AGREEMENT_TOLERANCE)):
                 raise InputError(
@@ -255,7 +257,7 @@ class TransformPublisher:
                         f"URDF joint {fixed.name!r} (child frame {fixed.child}) "
                         f"is not h_x of DH row {i + 1}")
                 self._dh_fixed[fixed.name] = factor
-        return joints
+        return screws
 
     def _dh_moving(self, due):
         """``h_z(theta_i, d_i)`` (eq. 10) of the DH joints in ``due``, 8 floats each.
@@ -266,10 +268,10 @@ class TransformPublisher:
         """
         names, theta, d = [], [], []
         for name, value in due.items():
-            joint = self._dh_joints.get(name)
-            if joint is None:
+            row_screw = self._dh_screws.get(name)
+            if row_screw is None:
                 continue
-            angle, distance = moved(z_screw(joint), value)
+            angle, distance = moved(row_screw, value)
             names.append(name)
             theta.append(angle)
             d.append(distance)
