@@ -7,6 +7,8 @@ import argparse
 import math
 import re
 
+from ..description.urdf_from_dh import USABLE_TOLERANCE
+
 EXIT_USAGE = 2
 # A negative number on the command line, exponent included: a value, not an option.
 NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$")
@@ -90,8 +92,9 @@ def build_parser():
     check.add_argument("--samples", type=_count, default=1000,
                        help="random configurations (default 1000)")
     check.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
-    check.add_argument("--tolerance", type=_number, default=1e-9,
-                       help="largest error allowed, m and rad (default 1e-9)")
+    check.add_argument("--tolerance", type=_number, default=USABLE_TOLERANCE,
+                       help="largest error allowed, m and rad "
+                            f"(default {USABLE_TOLERANCE:g})")
 
     render = commands.add_parser(
         "render", help="pictures and a video of a trajectory drawn by RViz, headless",

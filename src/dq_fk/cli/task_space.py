@@ -17,12 +17,10 @@ from ..algebra.errors import InputError
 from ..algebra.quaternion import quat_from_rpy
 from ..kinematics.inverse_kinematics import SEEDS
 from ..kinematics.kinematic_tree import ROTATING_TYPES, KinematicTree
+from ..kinematics.task_space import SINGULAR_BELOW
 from ..description.dh_yaml import load_dh_table
 from .pose_report import DECIMALS, format_pose, limit_warnings, pose_record
 
-# Below this smallest singular value a warning says the arm is near a
-# singularity (the same bound that refuses a program's segment).
-SINGULAR_BELOW = 1e-3
 JACOBIAN_ROWS = ("vx", "vy", "vz", "wx", "wy", "wz")
 
 

@@ -30,7 +30,7 @@ from ..algebra.errors import InputError
 from ..algebra.quaternion import rpy_from_quat
 from ..kinematics.dh_convention import MODIFIED, PRISMATIC
 from .dh_urdf_names import BASE_LINK, FIXED_SUFFIX, ROOT_LINK, TOOL_LINK, link_name
-from .resources import resolve_resource
+from .resources import ResourceResolver
 
 # URDF needs an effort and a velocity limit; a DH table has neither.
 DEFAULT_LIMITS = {"revolute": (150.0, 2.5), "prismatic": (1000.0, 0.5)}
@@ -69,9 +69,10 @@ def urdf_from_dh(chain, source, mesh_uri=None, search_from=()):
         _add_link(robot, ROOT_LINK)
         _add_fixed_joint(robot, f"{BASE_LINK}_joint", ROOT_LINK, BASE_LINK,
                          chain.base)
+    resolver = ResourceResolver(search_from)   # (a package looked up once)
     for index in range(chain.dof + 1):
         name = link_name(index)
-        visual = _mesh_paths(mesh_uri, name, search_from)
+        visual = _mesh_paths(mesh_uri, name, resolver)
         # KDL (robot_state_publisher) refuses an inertia on the root link.
         inertial = _inertial(frames, index, modified) if index or placed else None
         _add_link(robot, name, visual, inertial)
@@ -222,13 +223,13 @@ def _inertial(frames, index, modified):
     return mass, 0.5 * (start + end), inertia
 
 
-def _mesh_paths(mesh_uri, link, search_from):
+def _mesh_paths(mesh_uri, link, resolver):
     if mesh_uri is None:
         return None
     paths = {}
     for kind in ("visual", "collision"):
         uri = f"{mesh_uri.rstrip('/')}/{kind}/{link}.dae"
-        local = resolve_resource(uri, search_from)
+        local = resolver.resolve(uri)
         if local is None or not os.path.isfile(local):
             where = f" (looked for {local})" if local else " (package not found)"
             raise InputError(f"{uri}: {kind} mesh of {link} does not exist{where}")

@@ -39,7 +39,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..algebra.checks import as_array
+from ..algebra.checks import as_array, require_finite
 from ..algebra.dual_quaternion import (dq_from_rotation_translation, dq_log,
                                        dq_multiply, dq_normalize,
                                        dq_quaternion_conjugate, position)
@@ -128,28 +128,22 @@ def target_poses(target, field="target"):
     normalised.
     """
     if isinstance(target, tuple) and len(target) == 2:
-        translation = _finite(as_array(target[0], 3, f"{field} position"),
+        translation = require_finite(as_array(target[0], 3, f"{field} position"),
                               f"{field} position")
-        quaternion = _finite(as_array(target[1], 4, f"{field} quaternion"),
+        quaternion = require_finite(as_array(target[1], 4, f"{field} quaternion"),
                              f"{field} quaternion")
         norm = np.linalg.norm(quaternion, axis=-1, keepdims=True)
         if np.any(np.abs(norm - 1.0) > UNIT_SLACK):
             raise InputError(f"{field} quaternion: not a unit quaternion "
                              f"(norm {float(np.max(np.abs(norm - 1))) + 1:.9g})")
         return dq_from_rotation_translation(quaternion / norm, translation)
-    dq = _finite(as_array(target, 8, field), field)
+    dq = require_finite(as_array(target, 8, field), field)
     real, dual = dq[..., :4], dq[..., 4:]
     if np.any(np.abs(np.linalg.norm(real, axis=-1) - 1.0) > UNIT_SLACK) or \
             np.any(np.abs(np.sum(real * dual, axis=-1)) > UNIT_SLACK):
         raise InputError(f"{field}: not a unit dual quaternion (expected a "
                          f"unit real part orthogonal to the dual part)")
     return dq_normalize(dq)
-
-
-def _finite(array, field):
-    if not np.all(np.isfinite(array)):
-        raise InputError(f"{field}: contains NaN or Inf")
-    return array
 
 
 def pose_errors(delta):
@@ -225,7 +219,7 @@ def _first_seed(problem, q0, lower, upper, batch_shape):
         bounded = np.isfinite(lower) & np.isfinite(upper)
         middle = 0.5 * (np.where(bounded, lower, 0.0) + np.where(bounded, upper, 0.0))
         return np.clip(middle, lower, upper)
-    q0 = np.asarray(_finite(as_array(q0, len(problem.joint_names), "q0"), "q0"))
+    q0 = np.asarray(require_finite(as_array(q0, len(problem.joint_names), "q0"), "q0"))
     if q0.ndim > 1 and q0.shape[:-1] != batch_shape:
         raise InputError(f"q0: expected one row per target {batch_shape}, "
                          f"got {q0.shape}")

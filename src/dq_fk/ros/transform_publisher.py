@@ -37,10 +37,11 @@ from ..algebra.errors import InputError
 from ..algebra.quaternion import SignMemory, rpy_from_quat, wrap_rpy
 from ..description.dh_urdf_names import FIXED_SUFFIX, TOOL_LINK, dh_frame_index
 from ..description.model_check import compare, default_frames
+from ..description.urdf_from_dh import USABLE_TOLERANCE
 from ..kinematics.dh_convention import h_x, moved, screw, screw_components, z_screw
 
 # The node refuses a DH table and URDF that disagree by more than this.
-AGREEMENT_TOLERANCE = 1e-9
+AGREEMENT_TOLERANCE = USABLE_TOLERANCE
 # Stamps come as float seconds (rospy's to_sec), which at today's epoch hold
 # a stamp to about 0.24 us, while robot_state_publisher compares integer
 # nanoseconds: two joint states exactly 1 / publish_frequency apart can
