@@ -101,6 +101,18 @@ def test_jacobian_json_has_the_layout_the_issue_gives():
                                                    rotation.T @ jacobian[3:]]), atol=1e-12)
 
 
+def test_limit_warnings_speak_the_units_the_values_came_in():
+    """As dq-fk fk: a joint given in degrees is warned about in degrees."""
+    result = dq_fk("jacobian", "--dh", LIRL15, "--q", 400, 30, -45, 0, 60, 0, "--deg")
+    assert result.returncode == 0, result.stderr
+    lo, hi = math.degrees(-2.967), math.degrees(2.967)
+    assert (f"dq-fk: warning: joint 'joint_1' at 400 deg is outside its limits "
+            f"[{lo:.6g}, {hi:.6g}] deg") in result.stderr.splitlines(), result.stderr
+    result = dq_fk("jacobian", "--dh", LIRL15, "--q", 7, 0.5, -0.8, 0, 1, 0)
+    assert ("dq-fk: warning: joint 'joint_1' at 7 rad is outside its limits "
+            "[-2.967, 2.967] rad") in result.stderr.splitlines(), result.stderr
+
+
 def test_jacobian_text_warns_near_a_singularity_and_of_a_urdf_link():
     result = dq_fk("jacobian", "--dh", LIRL15, "--q", 0, 30, -45, 0, 0, 0, "--deg")
     assert result.returncode == 0, result.stderr

@@ -119,7 +119,7 @@ def ik_report(model, pose, rpy=None, seed=None, degrees=False, seeds=SEEDS):
                       _joint_values("q", model, result.q),
                       "pose reached, in the base frame:",
                       format_pose(record["reached"])])
-    return record, text, limit_warnings(model.joints, result.q), \
+    return record, text, limit_warnings(model.joints, result.q, degrees), \
         0 if result.success else 1
 
 
@@ -149,7 +149,7 @@ def jacobian_report(model, q, frame="base", degrees=False):
         f"rad/s or m/s of each joint):", *rows,
         f"manipulability (Yoshikawa) {record['manipulability']:.6g}, smallest "
         f"singular value {record['smallest_singular_value']:.6g}"])
-    warnings = limit_warnings(model.joints, q)
+    warnings = limit_warnings(model.joints, q, degrees)
     if record["smallest_singular_value"] < SINGULAR_BELOW:
         warnings.append(f"near a singularity: the smallest singular value "
                         f"{record['smallest_singular_value']:.3g} is below "
