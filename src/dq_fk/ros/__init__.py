@@ -1,4 +1,4 @@
-"""The ROS room: the transform publisher and the trajectory player.
+"""The ROS room: the transform publisher, the trajectory player, the tool teleop.
 
 ``transform_publisher`` is what the node publishes, without ROS (tested
 without a master); ``messages`` is the one place that builds and reads ROS
@@ -12,5 +12,6 @@ rospy's internals (checked against rospy 1.15.15).
 Imports: every room below (algebra, kinematics, description), rospy and
 the ROS message packages; importing this package itself imports nothing,
 so the core can be used where rospy is missing. A new node goes here, in
-``nodes``, with its script in ``scripts/`` (a few lines, like the others).
+``nodes`` or beside it when it is large (``teleop``), with its script in
+``scripts/`` (a few lines, like the others).
 """

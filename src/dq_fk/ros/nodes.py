@@ -1,4 +1,4 @@
-"""The ROS nodes: the module that talks to rospy (its internals: ``master_watchdog``).
+"""The ROS nodes of the transform publisher and the trajectory player.
 
 ``TransformPublisherNode`` is the dual quaternion transform publisher, a
 drop-in for robot_state_publisher with the same topics and private

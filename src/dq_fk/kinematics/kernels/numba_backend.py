@@ -1,22 +1,26 @@
 """The numba backend: a program compiled to machine code, kept on disk.
 
-Each program gets two compiled kernels:
+Each program gets four compiled kernels:
 
 * ``single(q, out)``: one configuration, a float array ``(k,)`` in, the
   outputs written into ``out (width,)``; False (nothing written) when ``q``
   has the wrong length or a value that is not finite, so that the caller
   can raise the library's message. (An array made by the caller and filled
   here costs half of one made and returned by compiled code.)
+* ``single_tuple(q)``: the same, returning a tuple of floats (all NaN
+  for bad input), for programs of at most ``TUPLE_MAX`` outputs;
+* ``angles(Q, out)``: the arguments of the program's cosines and sines for a
+  chunk of configurations;
 * ``batch(Q, C, S, out)``: a chunk of configurations ``Q (c, k)``, with the
   cosines ``C`` and sines ``S`` of the program's trigonometric arguments
   ``(c, m)``, written into ``out (c, width)``.
 
-The batch's trigonometry is computed before, on whole arrays by numpy
-(``BatchRunner``), because numpy's SIMD cosine and sine cost a fraction of
-the scalar libm calls a compiled loop would make, and those would cost more
-than all the arithmetic. The arguments of every cosine and sine in a
-program are affine in the inputs (half joint angles plus offsets), so they
-are computed first by a third compiled kernel, ``angles``. Chunks run on
+The batch's trigonometry is computed between ``angles`` and ``batch``, on
+whole arrays by numpy (``CompiledKernels.run_batch``), because numpy's SIMD
+cosine and sine cost a fraction of the scalar libm calls a compiled loop
+would make, and those would cost more than all the arithmetic. (The
+arguments of every cosine and sine in a program are affine in the inputs:
+half joint angles plus offsets.) Chunks run on
 all cores when there are many: the kernels release the GIL and numpy's
 ufuncs do too.
 
