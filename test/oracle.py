@@ -116,6 +116,19 @@ def matrix_of_dq(dq):
     return matrix_of_pose(2 * _hamilton(dq[4:], conj)[1:], (x, y, z, w))
 
 
+def dq_of_matrix(m):
+    """The unit dual quaternion of a 4x4 matrix, written here: r + eps t r / 2."""
+    w, x, y, z = quaternion_of_matrix(m[:3, :3])
+    t = np.concatenate([[0.0], m[:3, 3]])
+    return np.concatenate([[w, x, y, z], 0.5 * _hamilton(t, [w, x, y, z])])
+
+
+def dq_product(a, b):
+    """``a b`` of two dual quaternions (real wxyz, dual wxyz), eq. 6 written here."""
+    return np.concatenate([_hamilton(a[:4], b[:4]),
+                           _hamilton(a[:4], b[4:]) + _hamilton(a[4:], b[:4])])
+
+
 def quaternion_of_matrix(r):
     """The unit quaternion (w, x, y, z) of a rotation matrix (Shepperd's
     method: from the largest of the four diagonal combinations)."""

@@ -65,10 +65,8 @@ def test_a_million_compositions_stay_unit_under_the_policy():
             pose = dq_fk.dq_normalize(pose)
     worst = max(worst, unit_error(pose))
     assert worst < UNIT, f"{worst:.2e} after {RENORMALIZE_EVERY} products"
-    exact = dq_fk.IDENTITY      # whole cycles, then what is left of one
-    for step in steps[:STEPS % CYCLE]:
-        exact = dq_fk.dq_multiply(exact, step)
-    assert dq_fk.dq_equal(pose, exact, atol=1e-9)
+    assert STEPS % CYCLE == 0   # whole cycles: the exact answer is the identity
+    assert dq_fk.dq_equal(pose, dq_fk.IDENTITY, atol=1e-9)
 
 
 def test_without_the_policy_the_error_grows_past_its_bound():

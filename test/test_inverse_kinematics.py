@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from dq_fk import DHChain, DHJoint, InputError, KinematicTree
-from oracle import LIRL15_ROWS, chain_matrices, quaternion_of_matrix
+from oracle import LIRL15_ROWS, chain_matrices, dq_of_matrix
 from urdf_oracle import MatrixURDF
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -25,15 +25,6 @@ REACH = 0.45 + 0.15 + 0.61 + 0.11 + 0.66 + 0.1   # LIRL15: no pose is farther (m
 
 def rows_of(chain):
     return [(j.type, j.theta_offset, j.d, j.a, j.alpha) for j in chain.joints]
-
-
-def dq_of_matrix(m):
-    """The unit dual quaternion of a 4x4 matrix, written here: r + eps t r / 2."""
-    w, x, y, z = quaternion_of_matrix(m[:3, :3])
-    tx, ty, tz = m[:3, 3]
-    dual = 0.5 * np.array([-tx * x - ty * y - tz * z, tx * w + ty * z - tz * y,
-                           -tx * z + ty * w + tz * x, tx * y - ty * x + tz * w])
-    return np.concatenate([[w, x, y, z], dual])
 
 
 def pose_distance(a, b):
@@ -139,6 +130,10 @@ def test_targets_outside_the_workspace_are_unreachable_with_the_closest_pose():
                             np.linalg.norm(reached[:3, 3] - positions[k]), abs_tol=1e-9)
         assert result.position_error[k] >= 1.0 - 1e-9
         np.testing.assert_allclose(result.pose[k], chain.fk(result.q[k]), atol=1e-12)
+        # and that pose is the oracle's, up to the sign of a dual quaternion
+        oracle = dq_of_matrix(reached)
+        np.testing.assert_allclose(result.pose[k] * np.sign(np.dot(result.pose[k], oracle)),
+                                   oracle, atol=1e-12)
     one = chain.ik((positions[0], quaternions[0]), seeds=20)
     assert one.status == "unreachable" and one.success is False
     assert one.describe().startswith("unreachable: position error")

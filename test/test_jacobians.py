@@ -20,7 +20,7 @@ import pytest
 import dq_fk
 from dq_fk import DHChain, DHJoint, InputError, KinematicTree, ModifiedDHChain
 from dq_fk.algebra import backend as backends
-from oracle import LIRL15_ROWS, chain_matrices, matrix_of_dq
+from oracle import LIRL15_ROWS, chain_matrices, dq_of_matrix, dq_product, matrix_of_dq
 from urdf_oracle import MatrixURDF
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -246,10 +246,11 @@ def test_jacobian_times_joint_velocity_is_the_twist_of_two_fk_evaluations(model)
                                    atol=FD_TOL * np.abs(qdot).sum())
         # the pose Jacobian's product is 0.5 xi x, xi = (w, v - w x t)
         v, w = twist[:3], twist[3:]
-        x = chain.fk(q)
+        x = dq_of_matrix(matrix(q))
+        x *= np.sign(np.dot(x, chain.fk(q)))   # (fk's sign of the pose, +-x alike)
         t = matrix(q)[:3, 3]
         xi = np.concatenate([[0.0], w, [0.0], v - np.cross(w, t)])
-        expected = 0.5 * dq_fk.dq_multiply(xi, x)
+        expected = 0.5 * dq_product(xi, x)
         np.testing.assert_allclose(chain.pose_jacobian(q) @ qdot, expected, rtol=0,
                                    atol=FD_TOL * np.abs(qdot).sum())
 
