@@ -225,7 +225,7 @@ def scaling(sizes, dofs, rounds):
     table = {}
     for dof in dofs:
         chain = random_chain(dof, seed=dof)
-        matrices = MatrixBatch(chain)
+        matrices, loop = MatrixBatch(chain), MatrixLoop(chain)
         chain.fk(np.zeros((2, dof)), backend="numba")     # compile outside the timing
         for n in sizes:
             q = np.random.default_rng(n).uniform(-math.pi, math.pi, (n, dof))
@@ -236,7 +236,7 @@ def scaling(sizes, dofs, rounds):
             if n == 1:   # one configuration: the single-call paths
                 contenders = [("numba", lambda v: chain.fk(v[0], backend="numba")),
                               ("numpy", lambda v: chain.fk(v[0].tolist(), backend="numpy")),
-                              ("matrices", lambda v: MatrixLoop(chain)(v[0].tolist()))]
+                              ("matrices", lambda v: loop(v[0].tolist()))]
             best = best_per_call(contenders, q, max(repeat, 20 if n <= 10 else 3))
             table[(dof, n)] = {name: t / n * 1e9 for name, t in best.items()}
     return table
@@ -297,6 +297,16 @@ def report(args):
             met = ratio >= bound
             text = f"{ratio:.2f}x faster than {baseline} (target >= {bound}x)"
         print(f"  {what:<28} {text}: {'MET' if met else 'MISSED'}")
+    # The issue judges one call against PyKDL; the strongest rival is shown too.
+    rivals = {name: figures[name] for name in ("pure Python 3x4", "PyKDL") if name in figures}
+    rivals.update({name: f["single_us"] for name, f in (peer_figures or {}).items()
+                   if "single_us" in f})
+    if rivals:
+        rival = min(rivals, key=rivals.get)
+        print(f"  one call against the fastest other one call, its result read "
+              f"({rival}, {rivals[rival]:.2f} us): " + ", ".join(
+                  f"{name} {figures[name] / rivals[rival]:.2f}x"
+                  for name in ("numba fk(q)", "numba pose(q)", "numpy fk(q)")))
 
     print("\nfirst call of a new chain in a new process, seconds: import dq_fk, "
           "read the table, first fk(q), first fk(Q) of 1000")
