@@ -33,6 +33,7 @@ import numpy as np
 from ..algebra.dual_quaternion import position
 from ..algebra.errors import InputError, one_line
 from ..algebra.quaternion import quat_conjugate, quat_multiply
+from .jacobians import smallest_singular_value
 from .kinematic_tree import KinematicTree
 from .task_paths import ArcPath, LinePath
 from .trajectory import SampledTrajectory, held_value, time_law
@@ -236,7 +237,8 @@ class _Sampler:
         on its path between them too.
         """
         start = q0[self.order]
-        leaving = self._velocities(path, np.zeros(1), duration, start[None])[0]
+        leaving = self._velocities(path, np.zeros(1), duration,
+                                   self.tool.jacobian(start[None]))[0]
         guide_count = max(1, math.ceil(duration * GUIDE_RATE - 1e-9))
         guide_u = np.arange(1, guide_count + 1) / guide_count
         guide_q, guide_v = self._guide(segment, path, t0, duration, start, leaving,
@@ -272,9 +274,10 @@ class _Sampler:
                                   rotation_tolerance=KNOT_TOLERANCE)
             if not result.success:
                 raise self._error(segment, t, self._why(result, path.pose(s[k])))
-            self._check(segment, t, result.q[None], guess[None], t_previous)
+            jacobian = self.tool.jacobian(result.q[None])
+            self._check(segment, t, result.q[None], guess[None], jacobian, t_previous)
             q, t_previous = result.q, t
-            velocity = self._velocities(path, u[k:k + 1], duration, q[None])[0]
+            velocity = self._velocities(path, u[k:k + 1], duration, jacobian)[0]
             values.append(q)
             velocities.append(velocity)
         return np.array(values), np.array(velocities)
@@ -291,12 +294,14 @@ class _Sampler:
             single = self.tool.ik(targets[k], q0=seeds[k], seeds=1)
             raise self._error(segment, t0 + duration * u[k],
                               self._why(single, targets[k]))
-        self._check(segment, t0 + duration * u, result.q, seeds)
-        return result.q, self._velocities(path, u, duration, result.q)
+        jacobian = self.tool.jacobian(result.q)
+        self._check(segment, t0 + duration * u, result.q, seeds, jacobian)
+        return result.q, self._velocities(path, u, duration, jacobian)
 
-    def _check(self, segment, times, q, expected, since=None):
+    def _check(self, segment, times, q, expected, jacobian, since=None):
         """No knot far from where it was expected (another configuration
-        of the arm), none near a singularity."""
+        of the arm), none near a singularity (``jacobian``: the tool's at
+        ``q``)."""
         times = np.atleast_1d(times)
         jump = np.abs(q - expected)
         if jump.max() > JUMP:
@@ -306,19 +311,20 @@ class _Sampler:
                               f"jump by {jump[k, i]:.3g}{when}: the path takes the "
                               f"arm through a singularity or into another "
                               f"configuration")
-        sigma = np.linalg.svd(self.tool.jacobian(q), compute_uv=False)[:, -1]
+        sigma = smallest_singular_value(jacobian)
         if sigma.min() < SINGULAR_BELOW:
             k = int(np.argmin(sigma))
             raise self._error(segment, times[k], f"the arm is at a singularity (the "
                               f"Jacobian's smallest singular value is {sigma[k]:.2g}, "
                               f"below {SINGULAR_BELOW:g})")
 
-    def _velocities(self, path, u, duration, q):
+    def _velocities(self, path, u, duration, jacobian):
         """Joint velocities ``(K, n)`` giving the tool the path's twist at
-        ``u`` (least squares, in the tool model's joint order)."""
+        ``u`` (least squares, in the tool model's joint order; ``jacobian``:
+        the tool's at the knots)."""
         s, ds = time_law(u, self.interpolation)
         twists = path.rate(s) * (ds / duration)[:, None]
-        return (np.linalg.pinv(self.tool.jacobian(q)) @ twists[:, :, None])[:, :, 0]
+        return (np.linalg.pinv(jacobian) @ twists[:, :, None])[:, :, 0]
 
     def _worst_between(self, path, q0, values, velocities, leaving, duration, u):
         """The largest distance (m or rad) from the path of the tool at the
