@@ -39,7 +39,7 @@ from ..algebra.dual_quaternion import dq_from_rotation_translation
 from ..algebra.errors import InputError, has_control, one_line, shown
 from ..algebra.quaternion import quat_from_rpy
 from ..kinematics import file_readers
-from ..kinematics.kinematic_tree import FIXED, KinematicTree, TreeJoint
+from ..kinematics.kinematic_tree import FIXED, MOVABLE_TYPES, KinematicTree, TreeJoint
 from . import urdf_other_elements
 from .files import MAX_LENGTH, MIB, read_limited
 from .urdf_xml import parse_xml, urdf_number, urdf_vector
@@ -49,7 +49,7 @@ MAX_URDF_BYTES = 8 * MIB
 # A mesh check lists this many missing files, then the count.
 LISTED_MESHES = 3
 
-SUPPORTED_TYPES = (FIXED, "revolute", "continuous", "prismatic")
+SUPPORTED_TYPES = (FIXED,) + MOVABLE_TYPES
 # What each of the joint types urdfdom knows but joint states cannot drive
 # is told to do instead (robot_state_publisher 1.15 publishes nothing for a
 # floating joint, and a planar one fixed at its origin).

@@ -170,15 +170,15 @@ class DHChain:
             if output == "frames":
                 for value in state.components():
                     program.output(value)
+        if output == "frames":
+            return program
+        state.transform(self._tool)
         if jacobians.is_jacobian_output(output):
-            state.transform(self._tool)
             return jacobians.add_outputs(program, screws, state, self.dof, output)
-        if output != "frames":
-            state.transform(self._tool)
-            values = (state.pose_components() if output == "dq" else
-                      state.origin_position() + state.orientation())
-            for value in values:
-                program.output(value)
+        values = (state.pose_components() if output == "dq" else
+                  state.origin_position() + state.orientation())
+        for value in values:
+            program.output(value)
         return program
 
     def fk(self, q, backend=None):
@@ -249,8 +249,7 @@ class DHChain:
             self.joint_names, self.lower_limits, self.upper_limits,
             np.array([j.type == REVOLUTE for j in self._joints]),
             lambda values, backend: self._kernels.evaluate(
-                jacobians.IK_STEP, values, backend),
-            self.name or "DH chain")
+                jacobians.IK_STEP, values, backend))
 
     # -- input checks -------------------------------------------------------
 

@@ -80,7 +80,6 @@ class Problem:
     upper: np.ndarray
     revolute: np.ndarray
     step: object
-    name: str
 
 
 @dataclass
@@ -107,7 +106,7 @@ class IKResult:
         return np.asarray(self.status) == CONVERGED if np.ndim(self.status) \
             else self.status == CONVERGED
 
-    def describe(self, joint_names=None):
+    def describe(self):
         """One line about a single target's result."""
         if np.ndim(self.status):
             raise InputError("describe: one target at a time (index the batch)")

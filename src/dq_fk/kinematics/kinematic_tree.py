@@ -177,8 +177,7 @@ class KinematicTree:
         return inverse_kinematics.Problem(
             self.joint_names, self.lower_limits, self.upper_limits,
             np.array(revolute, dtype=bool),
-            lambda values, backend: self._kernels.evaluate(output, values, backend),
-            self.name or self.source)
+            lambda values, backend: self._kernels.evaluate(output, values, backend))
 
     def _matrix(self, output, q, link, backend):
         index = self.link_index(self.end_link(link))

@@ -246,12 +246,11 @@ class CompiledKernels:
         self.width = width
         self.source = source
 
-    def run_batch(self, values, out=None):
+    def run_batch(self, values):
         """The outputs ``(N, width)`` of ``values (N, k)``."""
         values = np.ascontiguousarray(values, dtype=float)
         count = values.shape[0]
-        if out is None:
-            out = np.empty((count, self.width))
+        out = np.empty((count, self.width))
         starts = list(range(0, count, BATCH_CHUNK))
         if count < PARALLEL_MIN:
             self._run_chunks(values, out, starts)
