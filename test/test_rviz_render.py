@@ -189,7 +189,7 @@ def test_tool_path_follows_the_circle_from_its_first_waypoint():
     from dq_fk import JointTrajectory
     from dq_fk import KinematicTree
     tree = KinematicTree.from_file(os.path.join(ROOT, "urdf", "lirl15.urdf"))
-    joints = [tree.joints_by_name[n] for n in tree.joint_names]
+    joints = tree.commanded_joints
     trajectory = JointTrajectory.from_file(
         os.path.join(ROOT, "config", "trajectories", "circle.yaml"), joints)
     q, xyz = command.tool_path(tree, trajectory, np.linspace(0, trajectory.duration, 200))

@@ -124,7 +124,7 @@ def test_the_circle_program_draws_circle_yaml_s_circle_at_constant_speed(chain):
 
 def test_a_program_plays_on_the_urdf_tree_like_on_the_dh_table(chain):
     tree = KinematicTree.from_file(os.path.join(ROOT, "urdf", "lirl15.urdf"))
-    joints = [tree.joints_by_name[n] for n in tree.joint_names]
+    joints = tree.commanded_joints
     on_tree = JointTrajectory.from_file(os.path.join(TRAJECTORIES, "circle_program.yaml"),
                                         joints, model=tree)
     on_chain = load(chain, "circle_program.yaml")
@@ -230,7 +230,7 @@ def test_task_moves_need_the_kinematics_and_a_known_tool_frame(chain, tmp_path):
     assert "move_linear and move_circular need the robot's kinematics" in \
         refused(chain, path, model=False)
     tree = KinematicTree.from_file(os.path.join(ROOT, "urdf", "lirl15.urdf"))
-    joints = [tree.joints_by_name[n] for n in tree.joint_names]
+    joints = tree.commanded_joints
     framed = tmp_path / "framed.yaml"
     framed.write_text(HEADER + "tool_frame: hand\nsegments:\n  " + HOME +
                       "  - move_linear: {position: [0.9, 0, 0.5], duration: 2}\n")

@@ -40,7 +40,7 @@ class Model:
             self.model, self.source = KinematicTree.from_file(urdf), urdf
             self.link = self.model.end_link(link)
             self.options = {"link": self.link}
-            self.joints = [self.model.joints_by_name[n] for n in self.model.joint_names]
+            self.joints = self.model.commanded_joints
         self.names = [j.name for j in self.joints]
 
     def values(self, given, option, degrees):

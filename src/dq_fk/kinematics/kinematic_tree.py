@@ -48,7 +48,7 @@ class KinematicTree:
     """A tree of links joined by URDF-style joints, in dual quaternions.
 
     ``joints`` keeps the order the joints were given in (the file's), as
-    ``movable_joints`` does; ``joints_parent_first`` is the order of
+    ``movable_joints`` and ``commanded_joints`` (those of ``joint_names``) do; ``joints_parent_first`` is the order of
     evaluation, every joint after the one that leads to its parent link.
     ``link_names`` starts with the root, then follows that order. A tree is
     immutable: read a file again for another one.
@@ -64,7 +64,9 @@ class KinematicTree:
         self._link_index = {n: i for i, n in enumerate(self.link_names)}
         self.movable_joints = [j for j in self.joints if j.type != FIXED]
         self.movable_joint_names = [j.name for j in self.movable_joints]
-        self.joint_names = [j.name for j in self.movable_joints if not j.mimic]
+        # the joints a configuration gives values of, in its order
+        self.commanded_joints = tuple(j for j in self.movable_joints if not j.mimic)
+        self.joint_names = [j.name for j in self.commanded_joints]
         self.joints_by_name = {j.name: j for j in self.joints}
         parents = {j.parent for j in self.joints}
         self._leaves = [n for n in self.link_names if n not in parents]

@@ -133,7 +133,7 @@ def run_render(job, progress=None):
 
     progress = progress or Progress()
     tree = KinematicTree.from_file(job.model, check_meshes=True)
-    joints = [tree.joints_by_name[n] for n in tree.joint_names]
+    joints = tree.commanded_joints
     trajectory = JointTrajectory.from_file(job.trajectory, joints, model=tree)
     if job.dh:
         from ..description.dh_yaml import load_dh_table
@@ -202,7 +202,7 @@ def tool_path(tree, trajectory, times):
     joints it leaves out held where the player holds them) and the tool's
     positions ``(T, 3)`` in the root link."""
     from ..algebra.dual_quaternion import position
-    joints = [tree.joints_by_name[name] for name in tree.joint_names]
+    joints = tree.commanded_joints
     q, _ = trajectory.sample_joints(joints, np.asarray(times, dtype=float))
     tool = "tool0" if "tool0" in tree.link_names else tree.link_names[-1]
     return q, position(tree.fk(q)[:, tree.link_index(tool)])

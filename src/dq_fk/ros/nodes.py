@@ -280,7 +280,7 @@ class TrajectoryPlayerNode:
             if not path:
                 raise InputError("parameter ~trajectory (a trajectory file) is not set")
             description_key, tree = robot_model("trajectory_player")
-            joints = [tree.joints_by_name[n] for n in tree.joint_names]
+            joints = tree.commanded_joints
             self.trajectory = JointTrajectory.from_file(
                 file_parameter("~trajectory", path), joints, interpolation, model=tree)
         except InputError as error:

@@ -61,7 +61,7 @@ class ToolTeleop:
         self.tree = tree
         self.link = tree.end_link(link)
         self._index = tree.link_index(self.link)
-        self.joints = [tree.joints_by_name[n] for n in tree.joint_names]
+        self.joints = tree.commanded_joints
         if initial is None:
             initial = [held_value(j) for j in self.joints]
         q = tree.check_configuration(initial)
