@@ -12,10 +12,9 @@ import math
 
 import numpy as np
 
-from ..algebra.dual_quaternion import dq_from_rotation_translation
 from ..algebra.errors import InputError
 from ..algebra.quaternion import quat_from_rpy
-from ..kinematics.inverse_kinematics import SEEDS
+from ..kinematics.inverse_kinematics import target_poses
 from ..kinematics.kinematic_tree import ROTATING_TYPES, KinematicTree
 from ..kinematics.task_space import SINGULAR_BELOW
 from ..description.dh_yaml import load_dh_table
@@ -98,17 +97,16 @@ def add_parsers(commands, number):
                               help="frame of the geometric Jacobian (default base)")
 
 
-def ik_report(model, pose, rpy=None, seed=None, degrees=False, seeds=SEEDS):
+def ik_report(model, pose, rpy=None, seed=None, degrees=False):
     """``(record, text, warnings, exit status)``: 0 converged, 1 limited or
     unreachable."""
     position, quaternion = target_of(pose, rpy, degrees)
     q0 = None if seed is None else model.values(seed, "--seed", degrees)
     try:
-        result = model.model.ik((position, quaternion), q0, seeds=seeds, **model.options)
+        result = model.model.ik((position, quaternion), q0, **model.options)
+        target = target_poses((position, quaternion))
     except InputError as error:
         raise InputError(f"--pose: {error}") from None
-    target = dq_from_rotation_translation(quaternion / np.linalg.norm(quaternion),
-                                          position)
     record = dict(model.head(), status=result.status, success=bool(result.success),
                   q=result.q.tolist(), position_error=result.position_error,
                   rotation_error=result.rotation_error, seeds=result.seeds,

@@ -128,9 +128,9 @@ def target_poses(target, field="target"):
     """
     if isinstance(target, tuple) and len(target) == 2:
         translation = require_finite(as_array(target[0], 3, f"{field} position"),
-                              f"{field} position")
+                                     f"{field} position")
         quaternion = require_finite(as_array(target[1], 4, f"{field} quaternion"),
-                             f"{field} quaternion")
+                                    f"{field} quaternion")
         norm = np.linalg.norm(quaternion, axis=-1, keepdims=True)
         if np.any(np.abs(norm - 1.0) > UNIT_SLACK):
             raise InputError(f"{field} quaternion: not a unit quaternion "
