@@ -172,6 +172,11 @@ def quat_from_rpy(rpy):
     return quat_multiply(qz, quat_multiply(qy, qx))
 
 
+# Half the last place (rad) of printed angles (degrees to 2 decimals: the
+# node's line, dq-fk plot): the ``margin`` of ``wrap_rpy`` for them.
+PRINTED_MARGIN = np.radians(0.005)
+
+
 def wrap_rpy(rpy, margin):
     """Roll and yaw (rad) in ``(-pi + margin, pi + margin]``; pitch as it is.
 

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..algebra.errors import InputError
+from ..description.dh_urdf_names import TOOL_LINK
 from ..description.resources import resolve_resource
 from .camera import OrbitView, replace_view
 from .dependencies import missing_message, missing_programs
@@ -51,7 +52,6 @@ class RenderJob:
     view: OrbitView = None
     timeout: float = STARTUP_TIMEOUT
     tf: bool = False
-    anti_aliasing: bool = True
     force: bool = False           # overwrite pictures already in the output folder
 
 
@@ -162,7 +162,7 @@ def run_render(job, progress=None):
 
     with signals_stop_the_render():
         with Scene(still, job.size, model=job.model, dh=job.dh,
-                   anti_aliasing=job.anti_aliasing, progress=progress) as scene:
+                   progress=progress) as scene:
             try:
                 scene.start(job.timeout)
                 scene.hold(names, first)
@@ -204,7 +204,7 @@ def tool_path(tree, trajectory, times):
     from ..algebra.dual_quaternion import position
     joints = tree.commanded_joints
     q, _ = trajectory.sample_joints(joints, np.asarray(times, dtype=float))
-    tool = "tool0" if "tool0" in tree.link_names else tree.link_names[-1]
+    tool = TOOL_LINK if TOOL_LINK in tree.link_names else tree.link_names[-1]
     return q, position(tree.fk(q)[:, tree.link_index(tool)])
 
 

@@ -29,7 +29,7 @@ import numpy as np
 
 from ..algebra.dual_quaternion import orientation, position
 from ..algebra.errors import InputError
-from ..algebra.quaternion import canonical_signs, rpy_from_quat, wrap_rpy
+from ..algebra.quaternion import PRINTED_MARGIN, canonical_signs, rpy_from_quat, wrap_rpy
 from ..description.files import atomic_output
 
 DEFAULT_SAMPLES = 500
@@ -37,8 +37,6 @@ FIGURE_SIZE = (12.0, 8.0)     # inches
 DPI = 100
 # Roll and yaw are undefined this close (rad) to pitch +-90 degrees.
 GIMBAL_LOCK = np.radians(1.0)
-# Half the last place (rad) of the node's angles, printed in degrees to 2 decimals.
-PRINTED_MARGIN = np.radians(0.005)
 
 
 def sample_tool_poses(chain, trajectory, samples=DEFAULT_SAMPLES):

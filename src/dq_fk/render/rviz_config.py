@@ -7,6 +7,7 @@ The display names that ``dq-fk render``'s options switch are those of
 import yaml
 
 from ..algebra.errors import InputError
+from ..description.dh_urdf_names import TOOL_LINK
 from .camera import OrbitView
 
 DEFAULT_SIZE = (640, 480)         # when the config has no Window Geometry
@@ -15,7 +16,7 @@ DEFAULT_SIZE = (640, 480)         # when the config has no Window Geometry
 TF_DISPLAY = "TF"
 MARKER_DISPLAY = "EndEffectorMarker"
 ROBOT_DISPLAY = "RobotModel"
-TRAIL_LINK = "tool0"
+TRAIL_LINK = TOOL_LINK
 # With the TF display on, the links are drawn see-through, so that the DH
 # frames' axes and names inside them show (RViz draws no name on top).
 FRAMES_ROBOT_ALPHA = 0.6

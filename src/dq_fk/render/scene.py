@@ -174,9 +174,10 @@ class Scene:
 
     def start_master(self, attempts=5):
         for _ in range(attempts):
-            master = MasterClient(f"http://127.0.0.1:{free_port()}/")
-            port = master.uri.rstrip("/").rsplit(":", 1)[1]
-            process = self._start("rosmaster", ["rosmaster", "--core", "-p", port, "-w", "3"])
+            port = free_port()
+            master = MasterClient(f"http://127.0.0.1:{port}/")
+            process = self._start("rosmaster", ["rosmaster", "--core", "-p", str(port),
+                                                "-w", "3"])
             deadline = time.monotonic() + 20.0
             while time.monotonic() < deadline and process.poll() is None:
                 try:

@@ -34,8 +34,8 @@ import numpy as np
 
 from ..algebra.dual_quaternion import dq_equal, orientation, position
 from ..algebra.errors import InputError
-from ..algebra.quaternion import SignMemory, rpy_from_quat, wrap_rpy
-from ..description.dh_urdf_names import FIXED_SUFFIX, TOOL_LINK, dh_frame_index
+from ..algebra.quaternion import PRINTED_MARGIN, SignMemory, rpy_from_quat, wrap_rpy
+from ..description.dh_urdf_names import FIXED_SUFFIX, TOOL_LINK, dh_frame_index, link_name
 from ..description.model_check import compare, default_frames
 from ..description.urdf_from_dh import USABLE_TOLERANCE
 from ..kinematics.dh_convention import h_x, moved, screw, screw_components, z_screw
@@ -65,7 +65,6 @@ class TransformPublisher:
                  ignore_timestamp=False, tf_prefix=""):
         self.tree = tree
         self.chain = chain
-        self.ignore_timestamp = ignore_timestamp
         self.interval = 0.0 if ignore_timestamp or publish_frequency <= 0 \
             else 1.0 / publish_frequency
         self.prefix = tf_prefix.strip("/")
@@ -290,7 +289,7 @@ class TransformPublisher:
         if TOOL_LINK in self.tree.link_names:
             return TOOL_LINK
         if self.chain is not None:
-            return f"link_{self.chain.dof}"
+            return link_name(self.chain.dof)
         return self.tree.link_names[-1]
 
     def pose_of(self, link, positions=None):
@@ -334,7 +333,7 @@ def pose_line(seconds, dq, signs=None):
     p = position(dq)
     # q and -q are one rotation: the printed digits choose (canonical_sign).
     r = (SignMemory() if signs is None else signs)(orientation(dq))
-    rpy = np.degrees(wrap_rpy(rpy_from_quat(r), np.radians(0.005)))
+    rpy = np.degrees(wrap_rpy(rpy_from_quat(r), PRINTED_MARGIN))
     # Rounded before printing, so a -1e-17 shows as 0.0000, not -0.0000.
     p, r, rpy = (np.round(v, digits) + 0.0 for v, digits in ((p, 4), (r, 4), (rpy, 2)))
     return (f"{seconds:10.3f} | {p[0]:+8.4f} {p[1]:+8.4f} {p[2]:+8.4f}     | "
