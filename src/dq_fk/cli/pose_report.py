@@ -34,10 +34,13 @@ def pose_record(name, dq):
             "rpy": (rpy + 0.0).tolist(), "rpy_deg": (np.degrees(rpy) + 0.0).tolist()}
 
 
+def row(values, digits=DECIMALS):
+    """Numbers with sign at ``digits`` decimals, rounded first, so that
+    -1e-17 prints as +0.000000, not -0.000000."""
+    return "  ".join(f"{round(v, digits) + 0.0:+.{digits}f}" for v in values)
+
+
 def format_pose(record):
-    def row(values, digits=DECIMALS):
-        # rounded first, so -1e-17 prints as +0.000000, not -0.000000
-        return "  ".join(f"{round(v, digits) + 0.0:+.{digits}f}" for v in values)
     return "\n".join([
         f"{record['frame']}:",
         f"  position (m)          {row(record['position'])}",

@@ -18,7 +18,7 @@ from ..kinematics.inverse_kinematics import target_poses
 from ..kinematics.kinematic_tree import ROTATING_TYPES, KinematicTree
 from ..kinematics.task_space import SINGULAR_BELOW
 from ..description.dh_yaml import load_dh_table
-from .pose_report import DECIMALS, format_pose, limit_warnings, pose_record
+from .pose_report import DECIMALS, format_pose, limit_warnings, pose_record, row
 
 JACOBIAN_ROWS = ("vx", "vy", "vz", "wx", "wy", "wz")
 
@@ -158,5 +158,4 @@ def jacobian_report(model, q, frame="base", degrees=False):
 def _joint_values(label, model, q):
     rotating = [j.type in ROTATING_TYPES for j in model.joints]
     degrees = [math.degrees(v) if r else v for v, r in zip(q, rotating)]
-    return (f"{label} (rad | m): " + "  ".join(f"{round(v, 6) + 0.0:+.6f}" for v in q) + "\n"
-            f"{label} (deg | m): " + "  ".join(f"{round(v, 4) + 0.0:+.4f}" for v in degrees))
+    return f"{label} (rad | m): {row(q)}\n{label} (deg | m): {row(degrees, 4)}"

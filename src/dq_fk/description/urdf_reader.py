@@ -135,7 +135,11 @@ def tree_from_urdf_file(path, check_meshes=False):
 def _require_meshes(document, source, search_from=None):
     missing = document.missing_meshes(search_from)
     if missing:
-        raise InputError(one_line(f"{source}: {describe_missing_meshes(missing)}"))
+        raise _meshes_error(source, missing)
+
+
+def _meshes_error(source, missing):
+    return InputError(one_line(f"{source}: {describe_missing_meshes(missing)}"))
 
 
 def describe_missing_meshes(missing):
@@ -152,7 +156,7 @@ def report(document, require_meshes=False):
     ``InputError`` instead with ``require_meshes``)."""
     tree, missing = document.tree, document.missing_meshes()
     if missing and require_meshes:
-        raise InputError(one_line(f"{tree.source}: {describe_missing_meshes(missing)}"))
+        raise _meshes_error(tree.source, missing)
     warnings = [f"warning: {note}" for note in tree.urdf_warnings]
     if missing:
         warnings.append(one_line(f"warning: {tree.source}: "
