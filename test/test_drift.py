@@ -11,13 +11,23 @@ is the user's code the policy is written for, made of the library's
 
 * under the policy, a million products stay unit within 1e-12 at their worst
   (just before each renormalisation) and land where they should;
-* without it, the same products drift past 1e-12 within 100,000: the
-  product does not renormalise silently, the policy is needed, and a
-  ``RENORMALIZE_EVERY`` that let that many products pass between
-  renormalisations would fail the first test;
+* without it, the error grows with every product, as far as the rounding
+  of the factors says it must: a step stored with 15 significant digits (as
+  a pose file written with ``%.15g`` holds it) has a real part whose squared
+  norm is 1 + delta exactly, delta ~ 6e-16 (worked out here in rational
+  arithmetic), and its n-th power has ``(1 + delta)^n - 1``: 5.7e-13 after
+  ``RENORMALIZE_EVERY`` products, past 1e-12 long before 100,000. The
+  product does not renormalise silently (it would stay at 1e-16), the
+  policy is needed, and a ``RENORMALIZE_EVERY`` that let that many products
+  pass between renormalisations would break its bound. The rounding of the
+  products themselves, which differs between CPUs and SIMD paths, is a
+  random walk of about sqrt(n) eps (3e-14 at 100,000): under a thousandth
+  of that drift, so the test does not depend on where it lands;
 * ``dq_normalize`` gives a unit dual quaternion (unit real part and a dual
   part orthogonal to it) close to what it was given.
 """
+
+from fractions import Fraction
 
 import numpy as np
 
@@ -69,17 +79,29 @@ def test_a_million_compositions_stay_unit_under_the_policy():
     assert dq_fk.dq_equal(pose, dq_fk.IDENTITY, atol=1e-9)
 
 
+# A rotation of 2.5 rad about (0, 0.6, 0.8), each component to 15 digits.
+ROUNDED_ROTATION = (0.315322362395269, 0.0, 0.569390771613352, 0.759187695484469)
+DRIFT_RTOL = 0.05   # the products' own rounding is ~1e-3 of the drift
+
+
 def test_without_the_policy_the_error_grows_past_its_bound():
-    steps = cycle_of_motions(seed=42)
+    step = dq_fk.dq_from_rotation_translation(np.array(ROUNDED_ROTATION),
+                                              np.array([0.1, -0.2, 0.3]))
+    assert tuple(step[:4]) == ROUNDED_ROTATION
+    delta = sum(Fraction(c) ** 2 for c in ROUNDED_ROTATION) - 1   # exact
+    assert delta != 0
     pose = dq_fk.IDENTITY
-    errors = {}
+    drift, errors = {}, {}
     for n in range(1, UNCHECKED + 1):
-        pose = dq_fk.dq_multiply(pose, steps[(n - 1) % CYCLE])
+        pose = dq_fk.dq_multiply(pose, step)
         if n in (RENORMALIZE_EVERY, UNCHECKED):
+            drift[n] = float(np.dot(pose[:4], pose[:4])) - 1.0
             errors[n] = unit_error(pose)
+    for n, measured in drift.items():
+        expected = float((1 + delta) ** n - 1)
+        assert abs(measured - expected) <= DRIFT_RTOL * abs(expected), (n, measured, expected)
     assert errors[RENORMALIZE_EVERY] < UNIT, errors
-    assert errors[UNCHECKED] > UNIT, errors
-    assert errors[UNCHECKED] > 10 * errors[RENORMALIZE_EVERY], errors
+    assert errors[UNCHECKED] > 10 * UNIT, errors
 
 
 def test_dq_normalize_makes_a_drifted_pose_unit_and_keeps_it_close():
