@@ -17,7 +17,9 @@ rates go on when the ROS clock jumps backwards (a bag played with
 """
 
 import os
+import signal
 import sys
+import threading
 import time
 import traceback
 
@@ -337,6 +339,24 @@ class TrajectoryPlayerNode:
             rate.sleep()
 
 
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+
+def shut_down_beside(signum, _frame):
+    """A stop signal's handler: rospy's shutdown, on a thread of its own.
+
+    rospy's own handler runs the whole shutdown inside the handler, on the
+    main thread, wherever the signal interrupted it: inside a publish, that
+    is with a ``QueuedConnection``'s lock held (a ``threading.Lock``), which
+    the shutdown then takes again and waits for ever (the node stays up,
+    its XML-RPC server answering: test/test_node_signals.py). Here the
+    handler returns at once; the main thread leaves the lock, and the
+    shutdown thread (not a daemon: the process waits for it) takes it.
+    """
+    threading.Thread(target=rospy.signal_shutdown, args=(f"signal-{signum}",),
+                     name="shutdown").start()
+
+
 def run(node_class, name):
     """``init_node``, build the node, run it; what every script in scripts/ does."""
     if not os.environ.get(BACKEND_ENV):
@@ -347,10 +367,16 @@ def run(node_class, name):
         # loading and about 100 MiB (measured: 43 MiB against 140 MiB of
         # resident memory). So numpy, unless DQ_FK_BACKEND says otherwise.
         choose("numpy")
-    rospy.init_node(name)
+    for signum in STOP_SIGNALS:
+        signal.signal(signum, shut_down_beside)
+    rospy.init_node(name, disable_signals=True)
     try:
         node = node_class()
         watch_master(node.shared_params)   # a thread of its own
         node.spin()
     except rospy.ROSInterruptException:
         pass
+    except rospy.ROSException:
+        # (a publish between the shutdown closing the topics and saying so)
+        if not rospy.core.is_shutdown_requested():
+            raise
