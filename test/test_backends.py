@@ -154,13 +154,23 @@ def test_position_and_orientation_of_batches_match_the_oracle(backend, monkeypat
                                rtol=0, atol=1e-15)
 
 
+# The backends differ in their trigonometry (numpy's against the compiled
+# batch's own, each within an ulp of libm): about 12 ulps of 1 m at most
+# after a LIRL15 product.
+BACKENDS_AGREE = 4e-15
+
+
 def test_a_batch_large_enough_for_every_core_equals_chunk_by_chunk():
     chain = chain_of(LIRL15_ROWS, DHChain)
     count = numba_backend.PARALLEL_MIN + 3 * numba_backend.BATCH_CHUNK + 7
     q = configurations(count, 6, seed=2)
     compiled = chain.fk(q, backend="numba")
+    one_thread = numba_backend.PARALLEL_MIN - 1   # the most one thread takes
+    chunks = [chain.fk(q[s:s + one_thread], backend="numba")
+              for s in range(0, count, one_thread)]
+    np.testing.assert_array_equal(compiled, np.concatenate(chunks))
     reference = chain.fk(q, backend="numpy")
-    np.testing.assert_allclose(compiled, reference, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(compiled, reference, rtol=0, atol=BACKENDS_AGREE)
     picks = [0, numba_backend.BATCH_CHUNK - 1, numba_backend.BATCH_CHUNK, count - 1]
     for k in picks:
         np.testing.assert_allclose(matrix_of_dq(compiled[k]),

@@ -16,13 +16,14 @@ Each program gets four compiled kernels:
   ``(c, m)``, written into ``out (c, width)``.
 
 The batch's trigonometry is computed between ``angles`` and ``batch``, on
-whole arrays by numpy (``CompiledKernels.run_batch``), because numpy's SIMD
-cosine and sine cost a fraction of the scalar libm calls a compiled loop
-would make, and those would cost more than all the arithmetic. (The
-arguments of every cosine and sine in a program are affine in the inputs:
-half joint angles plus offsets.) Chunks run on
-all cores when there are many: the kernels release the GIL and numpy's
-ufuncs do too.
+whole chunks (``CompiledKernels.run_batch``), by ``numba_trig.cos_sin``: a
+loop that LLVM vectorises for AVX2 and AVX-512 alike (2-3 ns an element for
+both functions), where a compiled loop calling libm would cost more than
+all the arithmetic, and numpy's own cosine and sine are SIMD only with
+AVX-512 (14 ns an element without it). (The arguments of every cosine and
+sine in a program are affine in the inputs: half joint angles plus
+offsets.) Chunks run on all cores when there are many: the kernels release
+the GIL.
 
 The generated source is written to a file named by its SHA-256 in the cache
 folder (``DQ_FK_CACHE_DIR``, else ``$XDG_CACHE_HOME/dq_fk`` or
@@ -261,6 +262,7 @@ class CompiledKernels:
         return out
 
     def _run_chunks(self, values, out, starts):
+        from .numba_trig import cos_sin   # (numba only when it runs)
         m = self._trigonometric
         rows = min(BATCH_CHUNK, values.shape[0])
         angles = np.empty((rows, m))
@@ -271,8 +273,7 @@ class CompiledKernels:
             c = stop - start
             a, cos_c, sin_c = angles[:c], cosines[:c], sines[:c]
             self._angles(values[start:stop], a)
-            np.cos(a, out=cos_c)
-            np.sin(a, out=sin_c)
+            cos_sin(a.reshape(-1), cos_c.reshape(-1), sin_c.reshape(-1))
             self._batch(values[start:stop], cos_c, sin_c, out[start:stop])
 
 
