@@ -189,10 +189,14 @@ class Faults(unittest.TestCase):
         stopped = time.monotonic()
         with self.graph.lock:
             last_stamp = max(s for _, c, s in self.graph.tf if c == NODE)
-        # A new player under the same name; its parameters are still set.
+        # A new player under the same name; its parameters are still set. It
+        # waits for both subscribers, the node and this test: with one, its
+        # first joint states could reach the node alone (it connected a few
+        # ms before this test, twice in twenty runs), and this test would
+        # wait for ever for the joint state of a /tf stamp.
         player = subprocess.Popen(["rosrun", "lirl15", "trajectory_player",
-                                   f"__name:={PLAYER[1:]}"], stdin=subprocess.DEVNULL,
-                                  start_new_session=True)
+                                   f"__name:={PLAYER[1:]}", "_subscribers:=2"],
+                                  stdin=subprocess.DEVNULL, start_new_session=True)
         self.addCleanup(self._stop, player)
         stamps = self.check_values(stopped, "after the player restarted")
         self.assertGreater(min(stamps), last_stamp)

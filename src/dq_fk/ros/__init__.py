@@ -5,7 +5,8 @@ without a master); ``messages`` is the one place that builds and reads ROS
 messages; ``nodes`` holds the nodes, which read their parameters through
 ``parameters`` (typed; file paths found relative to the package too);
 ``respawn`` starts the transform publisher again after a crash, never after
-a configuration error; ``sliders`` is joint_state_publisher_gui with its
+a configuration error; ``stopping`` how the nodes stop on a signal
+(rospy's shutdown beside the main thread); ``sliders`` is joint_state_publisher_gui with its
 Debian 12 bug fixed; ``teleop`` drags the tool with an interactive marker; ``master_watchdog`` is the only module that touches
 rospy's internals (checked against rospy 1.15.15).
 

@@ -17,9 +17,7 @@ rates go on when the ROS clock jumps backwards (a bag played with
 """
 
 import os
-import signal
 import sys
-import threading
 import time
 import traceback
 
@@ -38,6 +36,7 @@ from .master_watchdog import watch_master
 from .messages import arrow_marker, joint_state, transform_stamped
 from .parameters import file_parameter, read_parameter
 from .respawn import CONFIGURATION_ERROR
+from .stopping import Publishing, handle_stop_signals
 from .transform_publisher import TransformPublisher, pose_header, pose_line, stale_note
 
 # A warning with the same key is logged at most once in this many seconds.
@@ -316,6 +315,7 @@ class TrajectoryPlayerNode:
                 or not self._wait(lambda: not rospy.Time.now().is_zero()):   # /clock
             return
         rate = rospy.Rate(1.0 / self.period, reset=True)   # (goes on after a jump back)
+        publishing = Publishing()
         start = last = None
         while not rospy.is_shutdown():
             now = rospy.Time.now()
@@ -331,30 +331,14 @@ class TrajectoryPlayerNode:
             elapsed = (now - start).to_sec()
             positions, velocities = self.trajectory.sample_joints(
                 self.joints, elapsed, loop=self.loop)
-            self.publisher.publish(joint_state(
-                self.names, positions, velocities, now))
+            with publishing as open_:
+                if not open_:
+                    return
+                self.publisher.publish(joint_state(self.names, positions, velocities, now))
             if not self.loop and elapsed >= self.trajectory.duration:
                 rospy.loginfo("trajectory_player: trajectory done")
                 return
             rate.sleep()
-
-
-STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
-
-
-def shut_down_beside(signum, _frame):
-    """A stop signal's handler: rospy's shutdown, on a thread of its own.
-
-    rospy's own handler runs the whole shutdown inside the handler, on the
-    main thread, wherever the signal interrupted it: inside a publish, that
-    is with a ``QueuedConnection``'s lock held (a ``threading.Lock``), which
-    the shutdown then takes again and waits for ever (the node stays up,
-    its XML-RPC server answering: test/test_node_signals.py). Here the
-    handler returns at once; the main thread leaves the lock, and the
-    shutdown thread (not a daemon: the process waits for it) takes it.
-    """
-    threading.Thread(target=rospy.signal_shutdown, args=(f"signal-{signum}",),
-                     name="shutdown").start()
 
 
 def run(node_class, name):
@@ -367,8 +351,7 @@ def run(node_class, name):
         # loading and about 100 MiB (measured: 43 MiB against 140 MiB of
         # resident memory). So numpy, unless DQ_FK_BACKEND says otherwise.
         choose("numpy")
-    for signum in STOP_SIGNALS:
-        signal.signal(signum, shut_down_beside)
+    handle_stop_signals()
     rospy.init_node(name, disable_signals=True)
     try:
         node = node_class()

@@ -45,6 +45,7 @@ from .messages import (joint_state, pose_message, pose_of_message,
                        tool_interactive_marker, twist_stamped)
 from .nodes import RateLimitedWarnings, fail_configuration, robot_model
 from .parameters import read_parameter
+from .stopping import Publishing
 
 # Joint velocities are the last move over the time since the one before;
 # after this long without a move (s) the arm stands still.
@@ -204,14 +205,18 @@ class ToolTeleopNode:
 
     def spin(self):
         rate = rospy.Rate(1.0 / self.period, reset=True)
+        publishing = Publishing()
         while not rospy.is_shutdown():
-            with self.lock:
-                pending, snap = self.pending, self.snap
-                self.pending, self.snap = None, False
-            if pending is not None:
-                self._move(*pending)
-            if snap:
-                self.server.setPose(MARKER_NAME, pose_message(self.core.pose()))
-                self.server.applyChanges()
-            self._publish()
+            with publishing as open_:
+                if not open_:
+                    return
+                with self.lock:
+                    pending, snap = self.pending, self.snap
+                    self.pending, self.snap = None, False
+                if pending is not None:
+                    self._move(*pending)
+                if snap:
+                    self.server.setPose(MARKER_NAME, pose_message(self.core.pose()))
+                    self.server.applyChanges()
+                self._publish()
             rate.sleep()
