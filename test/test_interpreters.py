@@ -17,18 +17,9 @@ import subprocess
 
 import pytest
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+from workspace import ROOT, devel_space
+
 DEADLINE = 60.0             # s for one shell
-
-
-def devel_space():
-    """The devel space of the sourced workspace (first on CMAKE_PREFIX_PATH
-    with a setup.bash), else the one ./run builds."""
-    for prefix in os.environ.get("CMAKE_PREFIX_PATH", "").split(os.pathsep):
-        if prefix and os.path.isfile(os.path.join(prefix, "setup.bash")) and \
-                os.path.isfile(os.path.join(prefix, ".catkin")):
-            return prefix
-    return os.path.join(ROOT, ".ws", "catkin", "devel")
 
 
 @pytest.fixture
