@@ -1,4 +1,4 @@
-"""The renormalisation policy of ``dual_quaternion`` (and the README).
+"""The renormalisation policy of ``dual_quaternion`` (and docs/library.md).
 
 No function renormalises silently. A product of unit dual quaternions is
 unit only to rounding, and each further product adds about as much, so code

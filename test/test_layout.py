@@ -12,7 +12,7 @@ import pytest
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 PACKAGE = os.path.join(ROOT, "src", "dq_fk")
 
-# What each room may import of ours (README, "The package").
+# What each room may import of ours (docs/library.md, "The package").
 ALLOWED = {
     "algebra": set(),
     "system": set(),

@@ -7,7 +7,7 @@ RViz would be). Then the master is stopped (SIGINT), and started again on
 the same port two seconds later. A rostest cannot do this: rostest owns its
 master.
 
-What holds (README, "Reliability"): roslaunch does not notice; the
+What holds (docs/reliability.md, "Faults"): roslaunch does not notice; the
 connections made before the restart keep working, so the subscriber that was
 there keeps getting /tf at the full rate; the nodes keep their pids.
 

@@ -1,6 +1,6 @@
 """The printed pose line (``pose_line``, ``pose_header``): format, rounding, widths.
 
-The README shows the line: time in seconds with 3 decimals in 10 characters;
+docs/node.md shows the line: time in seconds with 3 decimals in 10 characters;
 ``x y z`` in metres with 4 decimals and a sign in 8 characters each; the
 quaternion ``qw qx qy qz`` with 4 decimals in 7; roll, pitch, yaw in degrees
 with 2 decimals in 7; the groups separated by `` | `` where the header puts

@@ -96,9 +96,9 @@ def free_port():
 
 
 def test_the_rosparam_command_with_the_committed_urdf():
-    """The README's workflow: ``rosparam set robot_description "$(cat
-    urdf/lirl15.urdf)"`` against a master on a port of its own, then the
-    parameter read back from the master."""
+    """The workflow of docs/cli.md (dq-fk urdf): ``rosparam set
+    robot_description "$(cat urdf/lirl15.urdf)"`` against a master on a port
+    of its own, then the parameter read back from the master."""
     if shutil.which("rosmaster") is None or shutil.which("rosparam") is None:
         pytest.skip("needs ROS (rosmaster, rosparam): run through ./run test")
     port = free_port()

@@ -16,7 +16,7 @@ each publisher put on /tf.
 * ``ignore_timestamp``: every later stamp is published by both; a repeated
   or older stamp is published by robot_state_publisher (its "no matter their
   timestamp") and not by ours (it would be TF_REPEATED_DATA for tf2): the
-  difference the README states.
+  difference docs/node.md states.
 """
 
 import collections
