@@ -26,6 +26,8 @@ What is run or checked, on every page:
 * Any other line of an ``sh`` block must start with one of ``NOT_RUN``
   (what cannot run here, and why), so a new kind of command fails here
   until it is run or listed.
+* CHANGELOG.rst is in catkin's format, newest first, and its newest entry is
+  package.xml's version.
 
 How output is compared (commands and examples alike), one rule:
 
@@ -340,3 +342,24 @@ def test_launch_argument_table(where, name, rows):
     defaults = {arg.get("name"): (arg.get("default") or "").replace(FIND, "")
                 for arg in root.findall("arg")}
     assert rows == defaults, f"{where}: the table of {name} against the file"
+
+
+def test_the_changelog_is_catkins_and_its_newest_entry_is_the_package_version():
+    """CHANGELOG.rst as catkin_generate_changelog writes it and
+    catkin_prepare_release reads it (catkin_pkg parses every entry, each
+    with a date), newest first, the newest being package.xml's version."""
+    from catkin_pkg.changelog import get_changelog_from_path
+    from catkin_pkg.package import parse_package
+
+    path = os.path.join(ROOT, "CHANGELOG.rst")
+    with open(path, encoding="utf-8") as stream:
+        headings = re.findall(r"^(\d+\.\d+\.\d+) \((\d{4}-\d\d-\d\d)\)\n-+\n",
+                              stream.read(), re.MULTILINE)
+    versions = [version for version, _ in headings]
+    numbers = [tuple(map(int, version.split("."))) for version in versions]
+    assert numbers and numbers == sorted(set(numbers), reverse=True), versions
+    assert versions[0] == parse_package(ROOT).version
+    changelog = get_changelog_from_path(path, "lirl15")
+    parsed = {version: date for version, date, _ in changelog.foreach_version()}
+    assert set(parsed) == set(versions)
+    assert [parsed[v].strftime("%Y-%m-%d") for v in versions] == [d for _, d in headings]
