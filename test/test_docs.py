@@ -88,27 +88,27 @@ FIND = "$(find lirl15)/"
 
 
 def fenced_blocks(page):
-    """``[(language, first line number, [lines])]`` of a page's fenced blocks,
-    each with the number of blank lines after it before other text."""
+    """``(blocks, lines)`` of a page: its lines, and for each fenced block
+    ``(language, number of its first line, its lines, follows)``, where
+    ``follows`` says it comes right after the block before it, with only
+    blank lines between."""
     with open(os.path.join(ROOT, page), encoding="utf-8") as stream:
         lines = stream.read().split("\n")
-    blocks, i = [], 0
+    spans, i = [], 0          # (language, first body index, end index)
     while i < len(lines):
         if lines[i].startswith("```"):
-            language, start, i = lines[i][3:].strip(), i + 1, i + 1
+            language, start = lines[i][3:].strip(), i + 1
+            i = start
             while not lines[i].startswith("```"):
                 i += 1
-            blocks.append([language, start + 1, lines[start:i], i + 1])
+            spans.append((language, start, i))
         i += 1
-    # (language, line, body, follows): follows says the block comes right
-    # after the one before it, with only blank lines between.
-    result = []
-    for k, (language, line, body, end) in enumerate(blocks):
-        previous_end = blocks[k - 1][3] if k else None
-        follows = previous_end is not None and all(
-            not text.strip() for text in lines[previous_end:line - 2])
-        result.append((language, line, body, follows))
-    return result, lines
+    blocks = []
+    for k, (language, start, end) in enumerate(spans):
+        follows = k > 0 and not any(text.strip()
+                                    for text in lines[spans[k - 1][2] + 1:start - 1])
+        blocks.append((language, start + 1, lines[start:end], follows))
+    return blocks, lines
 
 
 def _command_kind(argv):
