@@ -70,6 +70,55 @@ def wait_until(condition, what, deadline=DEADLINE, step=0.02):
         time.sleep(step)
 
 
+SIMD_LEVELS = (("avx512f", "AVX-512"), ("avx2", "AVX2"), ("avx", "AVX"), ("sse4_2", "SSE4.2"))
+
+
+def _widest(flags):
+    return next((name for flag, name in SIMD_LEVELS if flag in flags), "no AVX")
+
+
+def machine():
+    """One line for a benchmark's header: the CPU, its widest SIMD, cores,
+    and the SIMD numpy and numba use (``NPY_DISABLE_CPU_FEATURES``,
+    ``NUMBA_CPU_NAME`` and ``NUMBA_CPU_FEATURES`` can narrow them, to measure
+    here what an AVX2 machine does).
+
+    Speed differs between CPUs (numpy's cosine and sine are SIMD only with
+    AVX-512, for one), so every table says which machine it came from.
+    """
+    model, flags = "unknown CPU", set()
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as cpuinfo:
+            for line in cpuinfo:
+                key, _, value = line.partition(":")
+                if key.strip() == "model name":
+                    model = value.strip()
+                elif key.strip() == "flags":
+                    flags = set(value.split())
+                    break
+    except OSError:
+        pass
+    line = f"{model}, {_widest(flags)}, {os.cpu_count()} cores"
+    try:
+        from numpy.core._multiarray_umath import __cpu_features__
+        numpy_simd = _widest({name.lower() for name, on in __cpu_features__.items() if on})
+        line += f"; numpy {numpy_simd}"
+    except ImportError:
+        pass
+    try:
+        import llvmlite.binding as llvm
+        from numba.core import config
+        llvm.initialize(), llvm.initialize_native_target()
+        cpu = config.CPU_NAME or llvm.get_host_cpu_name()
+        features = config.CPU_FEATURES or llvm.get_host_cpu_features().flatten()
+        numba_simd = _widest({f[1:].replace(".", "_") for f in features.split(",")
+                              if f.startswith("+")})
+        line += f", numba {numba_simd} ({cpu})"
+    except ImportError:
+        pass
+    return line
+
+
 def sharpen_timers():
     """1 us timer slack for this thread, so sleeps end when asked (Linux)."""
     try:

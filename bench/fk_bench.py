@@ -42,6 +42,7 @@ ROOT = os.path.dirname(HERE)
 sys.path.insert(0, os.path.join(ROOT, "src"))
 
 import dq_fk  # noqa: E402
+from bench_support import machine  # noqa: E402
 from fk_baselines import KdlChain, MatrixBatch, MatrixLoop  # noqa: E402
 
 CONFIG = os.path.join(ROOT, "config", "lirl15_dh.yaml")
@@ -256,8 +257,8 @@ def report(args):
         sys.exit(f"fk_bench: contenders disagree by {worst:.2e}; not timing")
     from numba import __version__ as numba_version
     print(f"LIRL15 forward kinematics: N = {args.n}, {args.rounds} rounds; numpy "
-          f"{np.__version__}, numba {numba_version}, Python {sys.version.split()[0]}, "
-          f"{os.cpu_count()} cores")
+          f"{np.__version__}, numba {numba_version}, Python {sys.version.split()[0]}")
+    print(f"machine: {machine()}")
     print(f"contenders agree within {worst:.1e} (positions m, quaternions)\n")
 
     single = single_calls(chain, q, args.rounds, args.calls)

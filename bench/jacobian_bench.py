@@ -36,6 +36,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(os.path.dirname(HERE), "src"))
 
 import dq_fk  # noqa: E402
+from bench_support import machine  # noqa: E402
 from fk_bench import CONFIG, best_per_call, median_single  # noqa: E402
 from jacobian_baselines import KdlJacobian, MatrixJacobianBatch  # noqa: E402
 
@@ -129,8 +130,7 @@ def report(args):
     for backend in ("numba", "numpy"):   # compile and render outside the timing
         chain.jacobian(q[:2], backend=backend), chain.pose_jacobian(q[0], backend=backend)
         chain.jacobian(q[0], "tool", backend)
-    print(f"LIRL15 Jacobians: N = {args.n}, {args.rounds} rounds, "
-          f"{os.cpu_count()} cores")
+    print(f"LIRL15 Jacobians: N = {args.n}, {args.rounds} rounds; machine: {machine()}")
     print(f"contenders agree within {agreement(chain, q[:1000]):.1e} (m/s, rad/s per unit)\n")
     single = single_calls(chain, q, args.rounds, 200 if args.quick else 2000)
     print("one call, q in, the matrix out: median us")

@@ -50,8 +50,8 @@ import warnings
 import numpy as np
 
 from bench_support import (  # (bench/, beside this file; puts src on sys.path)
-    DEADLINE, ROOT, BenchError, bench_processes, check, sharpen_timers, start_roscore,
-    wait_until)
+    DEADLINE, ROOT, BenchError, bench_processes, check, machine, sharpen_timers,
+    start_roscore, wait_until)
 from dq_fk import KinematicTree
 from dq_fk.system.ports import free_port
 from dq_fk.system.proc import cpu_seconds, machine_cpu_seconds, rss_mib
@@ -341,7 +341,8 @@ def main(argv=None):
         print(f"LIRL15 URDF, joint_1..joint_6; publish_frequency = "
               f"{args.frequency_factor:g} x rate; {args.seconds:g} s window after "
               f"{args.warmup:g} s warm-up per case; each publisher alone; "
-              f"{os.cpu_count()} CPUs; run {time.monotonic() - started:.0f} s")
+              f"run {time.monotonic() - started:.0f} s")
+        print(f"machine: {machine()}")
         print(f"latency: JointState stamp to /tf receipt; CPU: per cent of one core; "
               f"probe (sender + receiver) CPU "
               f"{min(r['probe_cpu'] for r in results):.1f}-"

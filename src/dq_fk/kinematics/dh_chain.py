@@ -76,6 +76,8 @@ class DHChain:
         self.source = source
         self.named_configurations = {}
         self._kernels = KernelSet(self._program, f"{self.convention}_dh")
+        self._fk = self._kernels.caller("dq", self.check_configuration)
+        self._pose = self._kernels.caller("pose", self.check_configuration, tuples=True)
 
     @classmethod
     def from_yaml(cls, path):
@@ -187,7 +189,7 @@ class DHChain:
         ``backend``: "numba" or "numpy" (default: ``DQ_FK_BACKEND``, else
         numba when it is installed).
         """
-        return self._kernels.call("dq", q, self.check_configuration, backend)
+        return self._fk(q, backend)
 
     def fk_all(self, q, backend=None):
         """DH frames 1..n in the base frame: ``(n, 8)`` or ``(N, n, 8)``."""
@@ -200,8 +202,7 @@ class DHChain:
         For one configuration two tuples of floats; for ``(..., n)`` two
         arrays ``(..., 3)`` and ``(..., 4)``, from one pass of the kernel.
         """
-        out = self._kernels.call("pose", q, self.check_configuration, backend,
-                                 tuples=True)
+        out = self._pose(q, backend)
         if isinstance(out, tuple):
             return out[:3], out[3:]
         return out[..., :3], out[..., 3:]

@@ -51,7 +51,8 @@ class KernelSet:
         self._name = name
         self._programs = {}
         self._kernels = {}
-        self._singles = {}   # (output, tuples) -> (compiled function, width)
+        self._singles = {}   # (output, tuples) -> ``_compiled_single``
+        self._callers = {}   # (output, tuples) -> ``caller``
 
     def program(self, output):
         if output not in self._programs:
@@ -66,25 +67,33 @@ class KernelSet:
                                                f"{self._name}_{output}_{kind}")
         return self._kernels[key]
 
-    def call(self, output, q, check, backend=None, tuples=False):
-        """``output`` at ``q`` as a user gives it; ``check(q)`` validates it
-        and raises the library's message.
+    def caller(self, output, check, tuples=False):
+        """``f(q, backend=None)``: ``output`` at ``q`` as a user gives it;
+        ``check(q)`` validates it and raises the library's message.
 
         The fast paths for one configuration: a float array goes to the
         compiled kernel unchecked (it checks length and finiteness itself), a
         sequence of numbers to the kernel on floats. With ``tuples`` one
         configuration gives a tuple of floats instead of an array (the
         program must have at most ``numba_backend.TUPLE_MAX`` outputs).
+        Everything the compiled path needs is bound here, once: a model
+        keeps the callers of its most used outputs, since on a call of well
+        under a microsecond each lookup costs several per cent.
         """
-        if backend is None:
-            backend = cached_default()
-        elif backend not in _USABLE:
-            _USABLE.add(check_backend(backend))
-        array = type(q) is np.ndarray
-        if backend == "numba":
-            if array and q.ndim == 1:
-                single, width = self._singles.get((output, tuples)) or \
-                    self._compiled_single(output, tuples)
+        ndarray, empty, compiled = np.ndarray, np.empty, []
+
+        def compiled_single():
+            compiled.append(self._compiled_single(output, tuples))
+            return compiled[0]
+
+        def run(q, backend=None):
+            if backend is None:
+                backend = cached_default()
+            elif backend not in _USABLE:
+                _USABLE.add(check_backend(backend))
+            array = type(q) is ndarray
+            if array and backend == "numba" and q.ndim == 1:
+                single, width = compiled[0] if compiled else compiled_single()
                 # (a kernel refuses anything but a C-contiguous float array
                 # with TypeError, slowly: then the checking path below)
                 try:
@@ -93,25 +102,36 @@ class KernelSet:
                         if result[0] == result[0]:   # (NaN: bad input)
                             return result
                     else:
-                        out = np.empty(width)
+                        out = empty(width)
                         if single(q, out):
                             return out
                 except TypeError:
                     pass
-        elif not array or q.ndim == 1:
-            values = _finite_floats(q.tolist() if array else q,
-                                    len(self.program(output).inputs))
-            if values is not None:
-                result = self.kernel(output, "python")(*values)
-                return result if tuples else np.array(result)
-        out = self.evaluate(output, check(q), backend)
-        return tuple(out.tolist()) if tuples and out.ndim == 1 else out
+            elif backend != "numba" and (not array or q.ndim == 1):
+                values = _finite_floats(q.tolist() if array else q,
+                                        len(self.program(output).inputs))
+                if values is not None:
+                    result = self.kernel(output, "python")(*values)
+                    return result if tuples else np.array(result)
+            out = self.evaluate(output, check(q), backend)
+            return tuple(out.tolist()) if tuples and out.ndim == 1 else out
+        return run
 
-    def _compiled_single(self, output, tuples):
-        compiled = self.kernel(output, "numba")
-        entry = (compiled.single_tuple if tuples else compiled.single, compiled.width)
-        self._singles[(output, tuples)] = entry
-        return entry
+    def call(self, output, q, check, backend=None, tuples=False):
+        """``caller(output, check, tuples)(q, backend)``, the caller kept."""
+        key = (output, tuples)
+        if key not in self._callers:
+            self._callers[key] = self.caller(output, check, tuples)
+        return self._callers[key](q, backend)
+
+    def _compiled_single(self, output, tuples=False):
+        """(compiled function, width) of ``single`` or ``single_tuple``."""
+        key = (output, tuples)
+        if key not in self._singles:
+            kernels = self.kernel(output, "numba")
+            self._singles[key] = (kernels.single_tuple if tuples else kernels.single,
+                                  kernels.width)
+        return self._singles[key]
 
     def evaluate(self, output, values, backend=None):
         """``output`` at ``values`` (finite floats): ``(width,)`` for ``(k,)``,
@@ -119,8 +139,7 @@ class KernelSet:
         backend = check_backend(backend)
         if values.ndim == 1:
             if backend == "numba":
-                single, width = self._singles.get((output, False)) or \
-                    self._compiled_single(output, False)
+                single, width = self._compiled_single(output)
                 out = np.empty(width)
                 if single(np.ascontiguousarray(values, dtype=float), out):
                     return out
