@@ -18,7 +18,7 @@ import pytest
 import dq_fk
 from dq_fk import DHChain, DHJoint, KinematicTree, ModifiedDHChain
 from dq_fk.algebra import backend as backends
-from dq_fk.kinematics.kernels import numba_backend
+from dq_fk.kinematics.kernels import kernel_set, numba_backend
 from oracle import LIRL15_ROWS, chain_matrices, matrix_of_dq, matrix_of_pose
 from urdf_oracle import MatrixURDF
 
@@ -132,6 +132,38 @@ def test_tree_kernels_match_the_matrix_oracle(backend):
             relative = np.linalg.inv(expected[joint.parent]) @ expected[joint.child]
             np.testing.assert_allclose(matrix_of_dq(moving[k, i]), relative, atol=TOL)
             np.testing.assert_allclose(matrix_of_dq(one[i]), relative, atol=TOL)
+
+
+def long_chain(links):
+    return ('<robot name="long"><link name="l0"/>' + "".join(
+        f'<link name="l{i}"/><joint name="j{i}" type="revolute"><parent link="l{i - 1}"/>'
+        f'<child link="l{i}"/><origin xyz="0.01 0.002 0" rpy="0 0.1 0.05"/>'
+        f'<axis xyz="0 0.6 0.8"/><limit lower="-3" upper="3" effort="1" velocity="1"/>'
+        f'</joint>' for i in range(1, links + 1)) + "</robot>")
+
+
+def test_a_model_too_large_to_compile_quickly_runs_on_numpy_kernels(tmp_path, monkeypatch):
+    """LLVM takes 10-30 ms a statement: a 60-link chain's poses would take a
+    minute or more to compile; under ``COMPILE_MAX`` the numba backend
+    gives them by the numpy backend's kernels, at once, and right."""
+    path = tmp_path / "long.urdf"
+    path.write_text(long_chain(60))
+    tree = KinematicTree.from_file(str(path))
+    assert not tree._kernels.compiles("links")
+
+    def never(program, name):
+        raise AssertionError(f"compiled {name}, {len(program.live())} statements")
+    monkeypatch.setitem(kernel_set._RENDER, "numba", never)
+    q = configurations(40, len(tree.joint_names), seed=9)
+    single, batch = tree.fk(q[3], backend="numba"), tree.fk(q, backend="numba")
+    oracle = MatrixURDF(path.read_text())
+    for k, pose in ((3, single), (3, batch[3]), (39, batch[39])):
+        expected = oracle.link_poses(dict(zip(tree.joint_names, q[k])))
+        np.testing.assert_allclose(matrix_of_dq(pose[-1]), expected["l60"], atol=TOL)
+    # a small one still compiles
+    small = tmp_path / "short.urdf"
+    small.write_text(long_chain(3))
+    assert KinematicTree.from_file(str(small))._kernels.compiles("links")
 
 
 @pytest.mark.parametrize("backend", BACKENDS)

@@ -26,6 +26,12 @@ from .python_backend import render_python
 _RENDER = {"python": render_python, "numpy": render_numpy,
            "numba": numba_backend.render_numba}
 _USABLE = set()   # backends checked to run here
+COMPILE_MAX = 2000
+"""Programs of more statements run on the numpy backend's kernels even when
+numba is asked for: LLVM takes 10-30 ms a statement (a 50-link chain's
+2,100 took 25-70 s; a 300-link chain, 12,800, most of an hour), while for
+one call numpy's float kernel costs about 60 ns a statement, and its array
+kernel a batch costs little more than compiled code at that size."""
 PER_ROW_MAX = 32
 """A numpy batch of at most this many rows runs the float kernel row by row:
 the array kernel's few hundred calls cost about 100 us whatever the size."""
@@ -53,11 +59,18 @@ class KernelSet:
         self._kernels = {}
         self._singles = {}   # (output, tuples) -> ``_compiled_single``
         self._callers = {}   # (output, tuples) -> ``caller``
+        self._compiles = {}  # output -> ``compiles``
 
     def program(self, output):
         if output not in self._programs:
             self._programs[output] = self._build(output)
         return self._programs[output]
+
+    def compiles(self, output):
+        """Whether the numba backend compiles ``output`` (``COMPILE_MAX``)."""
+        if output not in self._compiles:
+            self._compiles[output] = len(self.program(output).live()) <= COMPILE_MAX
+        return self._compiles[output]
 
     def kernel(self, output, kind):
         """The rendering of ``output`` by ``kind``: "python", "numpy" or "numba"."""
@@ -83,7 +96,8 @@ class KernelSet:
         ndarray, empty, compiled = np.ndarray, np.empty, []
 
         def compiled_single():
-            compiled.append(self._compiled_single(output, tuples))
+            compiled.append(self._compiled_single(output, tuples)
+                            if self.compiles(output) else None)
             return compiled[0]
 
         def run(q, backend=None):
@@ -92,22 +106,26 @@ class KernelSet:
             elif backend not in _USABLE:
                 _USABLE.add(check_backend(backend))
             array = type(q) is ndarray
-            if array and backend == "numba" and q.ndim == 1:
-                single, width = compiled[0] if compiled else compiled_single()
-                # (a kernel refuses anything but a C-contiguous float array
-                # with TypeError, slowly: then the checking path below)
-                try:
-                    if tuples:
-                        result = single(q)
-                        if result[0] == result[0]:   # (NaN: bad input)
-                            return result
-                    else:
-                        out = empty(width)
-                        if single(q, out):
-                            return out
-                except TypeError:
-                    pass
-            elif backend != "numba" and (not array or q.ndim == 1):
+            if backend == "numba":
+                entry = compiled[0] if compiled else compiled_single()
+                if entry is None:
+                    backend = "numpy"   # (too large to compile)
+                elif array and q.ndim == 1:
+                    single, width = entry
+                    # (a kernel refuses anything but a C-contiguous float
+                    # array with TypeError, slowly: then the checking path)
+                    try:
+                        if tuples:
+                            result = single(q)
+                            if result[0] == result[0]:   # (NaN: bad input)
+                                return result
+                        else:
+                            out = empty(width)
+                            if single(q, out):
+                                return out
+                    except TypeError:
+                        pass
+            if backend != "numba" and (not array or q.ndim == 1):
                 values = _finite_floats(q.tolist() if array else q,
                                         len(self.program(output).inputs))
                 if values is not None:
@@ -137,6 +155,8 @@ class KernelSet:
         """``output`` at ``values`` (finite floats): ``(width,)`` for ``(k,)``,
         ``(..., width)`` for ``(..., k)``."""
         backend = check_backend(backend)
+        if backend == "numba" and not self.compiles(output):
+            backend = "numpy"
         if values.ndim == 1:
             if backend == "numba":
                 single, width = self._compiled_single(output)
