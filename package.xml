@@ -24,6 +24,12 @@
   <exec_depend>visualization_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>interactive_markers</exec_depend>
+  <!-- the player's FollowJointTrajectory client and the simulated controller -->
+  <exec_depend>actionlib</exec_depend>
+  <exec_depend>actionlib_msgs</exec_depend>
+  <exec_depend>trajectory_msgs</exec_depend>
+  <!-- dq-fk plot of a recorded bag -->
+  <exec_depend>rosbag</exec_depend>
   <exec_depend>urdfdom_py</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-numba</exec_depend>
@@ -40,6 +46,7 @@
   <test_depend>python3-pykdl</test_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>
+  <test_depend>python3-scipy</test_depend>
 
   <export>
   </export>

@@ -24,8 +24,9 @@ ALLOWED = {
 }
 # The top of the package (dq_fk/__init__.py, __main__.py) gathers names.
 TOP = "dq_fk"
-ROS_RUNTIME = {"rospy", "rosgraph", "tf2_ros", "genpy", "roslib", "std_msgs",
-               "geometry_msgs", "sensor_msgs", "visualization_msgs", "tf2_msgs"}
+ROS_RUNTIME = {"rospy", "rosgraph", "tf2_ros", "genpy", "genmsg", "roslib", "std_msgs",
+               "geometry_msgs", "sensor_msgs", "visualization_msgs", "tf2_msgs",
+               "actionlib", "actionlib_msgs", "trajectory_msgs", "control_msgs", "rosbag"}
 MAX_LINES = 400
 
 

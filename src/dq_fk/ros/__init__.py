@@ -8,7 +8,9 @@ messages; ``nodes`` holds the nodes, which read their parameters through
 a configuration error; ``stopping`` how the nodes stop on a signal
 (rospy's shutdown beside the main thread); ``sliders`` is joint_state_publisher_gui with its
 Debian 12 bug fixed; ``teleop`` drags the tool with an interactive marker; ``master_watchdog`` is the only module that touches
-rospy's internals (checked against rospy 1.15.15).
+rospy's internals (checked against rospy 1.15.15). ``follow_joint_trajectory``
+is control_msgs/FollowJointTrajectory for rospy (declared where
+control_msgs is not installed) and its messages.
 
 Imports: every room below (algebra, kinematics, description), rospy and
 the ROS message packages; importing this package itself imports nothing,
