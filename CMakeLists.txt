@@ -29,6 +29,7 @@ catkin_install_python(PROGRAMS
   scripts/trajectory_player
   scripts/joint_state_sliders
   scripts/tool_teleop
+  scripts/trajectory_controller_sim
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
 )
 

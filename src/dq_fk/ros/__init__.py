@@ -10,7 +10,9 @@ a configuration error; ``stopping`` how the nodes stop on a signal
 Debian 12 bug fixed; ``teleop`` drags the tool with an interactive marker; ``master_watchdog`` is the only module that touches
 rospy's internals (checked against rospy 1.15.15). ``follow_joint_trajectory``
 is control_msgs/FollowJointTrajectory for rospy (declared where
-control_msgs is not installed) and its messages.
+control_msgs is not installed) and its messages; ``trajectory_controller``
+a joint trajectory controller without ROS, which ``trajectory_controller_sim``
+serves as a simulated controller.
 
 Imports: every room below (algebra, kinematics, description), rospy and
 the ROS message packages; importing this package itself imports nothing,
