@@ -121,14 +121,14 @@ class TrajectoryControllerSimNode:
             handle.set_rejected(result_message(-1, repr(error)), repr(error))
             return
         if replaced is not None:
-            replaced.set_canceled(result_message(0), "preempted by a new goal")
+            replaced.set_canceled(result_message(0), "a new goal replaced it")
         handle.set_accepted()
 
     def on_cancel(self, handle):
         with self.lock:
             held = self.core.hold(self._now()) if self.core.goal == handle else None
         if held is not None:
-            handle.set_canceled(result_message(0), "cancelled: the joints hold")
+            handle.set_canceled(result_message(0), "cancelled: the joints hold where they were")
 
     def on_command(self, message):
         """A trajectory on the topic: no result to send, so a refusal is a warning."""
@@ -145,7 +145,7 @@ class TrajectoryControllerSimNode:
             self.warn(("command", rejected.code), f"{NODE}: trajectory refused: {rejected.text}")
             return
         if replaced is not None:
-            replaced.set_canceled(result_message(0), "preempted by a trajectory on a topic")
+            replaced.set_canceled(result_message(0), "a trajectory on a topic replaced it")
 
     def spin(self):
         rate = rospy.Rate(self.rate, reset=True)
