@@ -37,6 +37,7 @@ from .messages import arrow_marker, joint_state, transform_stamped
 from .parameters import file_parameter, read_parameter
 from .respawn import CONFIGURATION_ERROR
 from .stopping import Publishing, handle_stop_signals
+from .trajectory_execution import EXECUTE_MODES, TrajectoryExecution
 from .transform_publisher import TransformPublisher, pose_header, pose_line, stale_note
 
 # A warning with the same key is logged at most once in this many seconds.
@@ -268,7 +269,9 @@ class TrajectoryPlayerNode:
     ``joint_states``, so the first waypoint is not lost. The robot's joints
     come from ``robot_description``; joints the file does not name are held
     at zero (or the nearest limit), so every frame is published. When the
-    clock jumps back, the trajectory starts again.
+    clock jumps back, the trajectory starts again. ``~execute`` action or
+    topic sends the trajectory to the arm's controller instead
+    (``trajectory_execution``).
     """
 
     def __init__(self):
@@ -278,12 +281,15 @@ class TrajectoryPlayerNode:
             self.loop = read_parameter("~loop", False, bool)
             interpolation = read_parameter("~interpolation", "", str) or None
             self.subscribers = read_parameter("~subscribers", 1, int, minimum=0)
+            execute = read_parameter("~execute", "joint_states", str, choices=EXECUTE_MODES)
             if not path:
                 raise InputError("parameter ~trajectory (a trajectory file) is not set")
             description_key, tree = robot_model("trajectory_player")
             joints = tree.commanded_joints
             self.trajectory = JointTrajectory.from_file(
                 file_parameter("~trajectory", path), joints, interpolation, model=tree)
+            self.execution = (None if execute == "joint_states" else
+                              TrajectoryExecution(self.trajectory, joints, execute, self.loop))
         except InputError as error:
             fail_configuration(f"trajectory_player: {error}")
         self.joints = joints
@@ -309,6 +315,8 @@ class TrajectoryPlayerNode:
         return True
 
     def spin(self):
+        if self.execution is not None:
+            sys.exit(self.execution.spin())
         rospy.loginfo(f"trajectory_player: waiting for {self.subscribers} "
                       f"subscriber(s) on {self.publisher.resolved_name}")
         if not self._wait(lambda: self.publisher.get_num_connections() >= self.subscribers) \
