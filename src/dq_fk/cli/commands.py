@@ -1,7 +1,8 @@
 """The ``dq-fk`` commands: each reads its files, calls the library, prints.
 
-``fk``, ``urdf``, ``check``, ``render``, ``plot``, and ``ik`` and
-``jacobian`` (``task_space``). Bad input is an ``InputError``, which
+``fk``, ``urdf``, ``check``, ``render``, ``plot`` (of a trajectory, or of
+a bag: ``render.tracking_plot``), and ``ik`` and ``jacobian``
+(``task_space``). Bad input is an ``InputError``, which
 ``main`` prints as one line.
 """
 
@@ -152,6 +153,8 @@ def command_render(args):
 def command_plot(args):
     from ..render.plot import plot_trajectory
     chain = load_dh_table(args.dh)
+    if args.bag:
+        return _plot_tracking(args, chain)
     trajectory = JointTrajectory.from_file(args.trajectory, chain.joints, model=chain)
     output = args.output or (os.path.splitext(os.path.basename(args.trajectory))[0]
                              + "_plot.png")
@@ -161,6 +164,19 @@ def command_plot(args):
           f"{trajectory.duration:g} s, tool path {summary['length']:.3f} m, "
           f"x {low[0]:+.3f}..{high[0]:+.3f}  y {low[1]:+.3f}..{high[1]:+.3f}  "
           f"z {low[2]:+.3f}..{high[2]:+.3f} m")
+    return 0
+
+
+def _plot_tracking(args, chain):
+    from ..render.tracking_plot import plot_tracking
+    output = args.output or (os.path.splitext(os.path.basename(args.bag))[0]
+                             + "_tracking.png")
+    s = plot_tracking(chain, args.bag, output, args.goal)
+    print(f"wrote {output}: trajectory {s['goal']} of {s['goals']}, {s['points']} points "
+          f"over {s['duration']:g} s, {s['states']} joint states; largest joint error "
+          f"{s['joint_error']:+.6f} {s['unit']} ({s['joint']}, at {s['joint_error_time']:.3f} s); "
+          f"tool off its path by at most {1000 * s['off_path']:.6f} mm, "
+          f"{1000 * s['lag']:.6f} mm from where the plan has it")
     return 0
 
 

@@ -159,16 +159,29 @@ def build_parser():
                         help="seconds to wait for RViz to start (default 60)")
 
     plot = commands.add_parser(
-        "plot", help="plot a trajectory's tool path with matplotlib (no RViz)",
+        "plot", help="plot a trajectory's tool path with matplotlib (no RViz), "
+                     "or what a controller did with one (a recorded bag)",
         description="Sample a joint-space trajectory, compute the tool pose "
                     "of every sample with one batch FK call, and draw the "
                     "tool's path in 3D and its position and orientation "
-                    "(quaternion, roll-pitch-yaw) against time, as a PNG.")
+                    "(quaternion, roll-pitch-yaw) against time, as a PNG. "
+                    "With --bag instead: the trajectory a controller was sent "
+                    "(a FollowJointTrajectory goal or a joint_path_command) and "
+                    "the joint states it reported, from a bag rosbag recorded: "
+                    "joint values planned against executed, and the tool's "
+                    "deviation from its path.")
     plot.add_argument("--dh", required=True, metavar="FILE", help="DH table (YAML)")
-    plot.add_argument("--trajectory", "-t", required=True, metavar="FILE",
+    what = plot.add_mutually_exclusive_group(required=True)
+    what.add_argument("--trajectory", "-t", metavar="FILE",
                       help="joint-space trajectory, YAML or CSV")
+    what.add_argument("--bag", metavar="FILE",
+                      help="bag recorded while a controller ran a trajectory "
+                           "(its goal or joint_path_command, and joint_states)")
+    plot.add_argument("--goal", type=_count, default=1,
+                      help="with --bag: which trajectory sent, 1 for the first (default 1)")
     plot.add_argument("--output", "-o", metavar="FILE",
-                      help="PNG to write (default: <trajectory name>_plot.png)")
+                      help="PNG to write (default: <trajectory name>_plot.png, "
+                           "<bag name>_tracking.png)")
     plot.add_argument("--samples", type=_count, default=500,
                       help="sample times from start to end (default 500)")
     from .task_space import add_parsers

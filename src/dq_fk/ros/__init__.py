@@ -12,7 +12,9 @@ rospy's internals (checked against rospy 1.15.15). ``follow_joint_trajectory``
 is control_msgs/FollowJointTrajectory for rospy (declared where
 control_msgs is not installed) and its messages; ``trajectory_controller``
 a joint trajectory controller without ROS, which ``trajectory_controller_sim``
-serves as a simulated controller.
+serves as a simulated controller; ``trajectory_execution`` sends the
+player's trajectory to a controller instead of publishing it;
+``bag_tracks`` reads a recorded bag for ``dq-fk plot --bag``.
 
 Imports: every room below (algebra, kinematics, description), rospy and
 the ROS message packages; importing this package itself imports nothing,
