@@ -3,7 +3,7 @@ a joint trajectory controller, interpolated as the controller does
 (joint_splines, itself checked against scipy), against the trajectory's
 own law written out here: the quintic time law between waypoints, lines
 for the linear one, and for a program the tool on the program's lines
-by the matrix oracle's forward kinematics."""
+(test/pick_and_place_oracle.py) by the matrix oracle's forward kinematics."""
 
 import math
 import re
@@ -17,6 +17,7 @@ from dq_fk.kinematics.joint_splines import JointSplines
 from dq_fk.kinematics.trajectory_points import (controller_points, largest_velocity_jump,
                                                 point_problems)
 from oracle import LIRL15_ROWS, chain_matrices
+from pick_and_place_oracle import LINES, program_tool
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 TRAJECTORIES = os.path.join(ROOT, "config", "trajectories")
@@ -59,30 +60,6 @@ def test_waypoints_become_points_the_controller_joins_as_the_player_does(interpo
     t = np.linspace(0, 9, 2001)
     want = waypoint_law(t, np.array(WAVE_TIMES), np.radians(WAVE), interpolation == "quintic")
     np.testing.assert_allclose(splines_of(points).sample(t)[0], want, rtol=0, atol=1e-12)
-
-
-# config/trajectories/pick_and_place_program.yaml: (start s, end s, from, to)
-# of its move_linear segments, the quintic law along each (as program_on_tf.py)
-HOME = (0.81, 0.0, 1.07)
-PICK_HIGH, PICK_LOW = (0.9, -0.3, 0.35), (0.9, -0.3, 0.10)
-PLACE_HIGH, PLACE_LOW = (0.3, 0.8, 0.35), (0.3, 0.8, 0.10)
-LINES = [(0.0, 2.5, HOME, PICK_HIGH), (2.5, 3.5, PICK_HIGH, PICK_LOW),
-         (4.0, 5.0, PICK_LOW, PICK_HIGH), (5.0, 7.5, PICK_HIGH, PLACE_HIGH),
-         (7.5, 8.5, PLACE_HIGH, PLACE_LOW), (9.0, 10.0, PLACE_LOW, PLACE_HIGH)]
-WAITS = [(3.5, 4.0, PICK_LOW), (8.5, 9.0, PLACE_LOW), (12.5, 13.0, HOME)]
-
-
-def program_tool(t):
-    """Where the program puts the tool at ``t`` s, or None in its joint move."""
-    for start, end, a, b in LINES:
-        if start <= t <= end:
-            u = (t - start) / (end - start)
-            s = u ** 3 * (10 - 15 * u + 6 * u * u)
-            return np.array(a) + s * (np.array(b) - np.array(a))
-    for start, end, at in WAITS:
-        if start <= t <= end:
-            return np.array(at)
-    return None
 
 
 def test_a_program_becomes_points_that_keep_the_tool_on_its_lines():
