@@ -32,7 +32,7 @@ import threading
 import time
 
 import actionlib
-from actionlib.action_client import get_name_of_constant
+from actionlib.action_client import CommState, get_name_of_constant
 import rospy
 from actionlib_msgs.msg import GoalStatus
 from sensor_msgs.msg import JointState
@@ -109,7 +109,7 @@ class TrajectoryExecution:
                           f"no controller follows a jump, the arm leaves the path there")
         self.duration = float(self.points.times[-1])
         self._done = threading.Event()
-        self._active = False
+        self._handle = None         # the goal under way
         self._cancelled = False
         self._stop_topic = None
 
@@ -118,8 +118,10 @@ class TrajectoryExecution:
         rospy.on_shutdown(self._on_shutdown)
         if self.mode == "topic":
             return self._on_topic()
-        client = actionlib.SimpleActionClient(self.action_ns, types().action)
-        self.client = client
+        # actionlib's ActionClient, not its SimpleActionClient: that one
+        # compares each transition's goal handle with the one it stores after
+        # sending, and a fast controller's first answer can come before.
+        client = actionlib.ActionClient(self.action_ns, types().action)
         where = rospy.resolve_name(self.action_ns)
         if not client.wait_for_server(rospy.Duration(self.server_timeout)):
             if not rospy.core.is_shutdown_requested():
@@ -139,23 +141,31 @@ class TrajectoryExecution:
 
         goal = goal_message(trajectory, every_joint(self.path_tolerance),
                             every_joint(self.goal_tolerance), self.goal_time_tolerance)
-        self._done.clear()
-        self._active = True
-        connected(client.action_client.pub_goal)
-        client.send_goal(goal, done_cb=lambda *_: self._done.set())
+        done = self._done = threading.Event()
+
+        def transition(handle):
+            if handle.get_comm_state() == CommState.DONE:
+                done.set()
+
+        connected(client.pub_goal)
+        self._handle = client.send_goal(goal, transition_cb=transition)
         rospy.loginfo(f"trajectory_player: sent {len(trajectory.points)} points "
                       f"({trajectory.points[-1].time_from_start.to_sec():.3f} s) to {where}")
-        while not self._done.wait(POLL):
+        while not done.wait(POLL):
             if rospy.core.is_shutdown_requested():
-                self._done.wait(CANCEL_TIMEOUT + 1.0)   # (the shutdown hook cancels)
+                done.wait(CANCEL_TIMEOUT + 1.0)   # (the shutdown hook cancels)
                 break
-        self._active = False
-        return self._outcome(client)
+        handle, self._handle = self._handle, None
+        return self._outcome(handle)
 
-    def _outcome(self, client):
-        state = client.get_state()
-        result = client.get_result()
-        text = client.get_goal_status_text()
+    def _outcome(self, handle):
+        if handle.get_comm_state() != CommState.DONE:
+            said = "cancel sent, not confirmed" if self._cancelled else "no result"
+            self._report(f"{said} by the controller (goal "
+                         f"{CommState.to_string(handle.get_comm_state())})", error=True)
+            return 1
+        state, result = handle.get_goal_status(), handle.get_result()
+        text = handle.get_goal_status_text()
         if state == GoalStatus.SUCCEEDED and result is not None and result.error_code == 0:
             self._report(f"SUCCESSFUL: {self.source} ({self.duration:.3f} s)")
             return 0
@@ -233,9 +243,10 @@ class TrajectoryExecution:
 
     def _on_shutdown(self):
         """rospy's shutdown hook, before the topics close: stop the arm."""
-        if self._active:
+        handle = self._handle
+        if handle is not None:
             self._cancelled = True
-            self.client.cancel_goal()
+            handle.cancel()
             self._done.wait(CANCEL_TIMEOUT)
         elif self._stop_topic is not None:
             self._stop_topic.publish(JointTrajectory(joint_names=list(self.points.names)))
