@@ -24,6 +24,8 @@
        doc="drag the tool in RViz (scripts/tool_teleop: an interactive marker at tool0, inverse kinematics publishes joint_states) instead of the player or the sliders"/>
   <arg name="teleop_start" default="[0, 0, 0, 0, 1.5707963, 0]"
        doc="joint values (rad, m) the teleop starts from: LIRL15's home, tool down"/>
+  <arg name="controller" default="none"
+       doc="sim: the player sends the trajectory to a simulated controller (scripts/trajectory_controller_sim, serving the FollowJointTrajectory action /arm_controller/follow_joint_trajectory), which moves the joints and publishes joint_states; none: the player publishes joint_states itself"/>
 
   <include file="$(find lirl15)/launch/transform_publisher.launch">
     <arg name="model" value="$(arg model)"/>
@@ -39,7 +41,12 @@
         type="trajectory_player" output="screen">
     <param name="trajectory" value="$(arg trajectory)"/>
     <param name="loop" value="$(arg loop)"/>
+    <param if="$(eval controller == 'sim')" name="execute" value="action"/>
+    <param if="$(eval controller == 'sim')" name="action_ns"
+           value="/arm_controller/follow_joint_trajectory"/>
   </node>
+  <node if="$(eval controller == 'sim' and not gui and not teleop)" name="arm_controller"
+        pkg="lirl15" type="trajectory_controller_sim" output="screen"/>
   <node if="$(arg teleop)" name="tool_teleop" pkg="lirl15" type="tool_teleop" output="screen">
     <rosparam param="initial_positions" subst_value="true">$(arg teleop_start)</rosparam>
   </node>
