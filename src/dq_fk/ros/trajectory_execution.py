@@ -85,6 +85,20 @@ def connected(publisher, timeout=CONNECT_TIMEOUT):
         time.sleep(POLL)
 
 
+def approach_delay(points, names, positions, speed):
+    """``(delay s, joint, gap)``: how long the arm, at ``positions`` of the
+    joints ``names``, takes to reach the first of ``points`` in a move at
+    rest at both ends whose fastest joint peaks at ``speed``; 0 when every
+    joint is within ``START_TOLERANCE`` of it (or none is in ``names``)."""
+    now = dict(zip(names, positions))
+    gaps = {name: abs(now[name] - value)
+            for name, value in zip(points.names, points.positions[0].tolist()) if name in now}
+    if not gaps or max(gaps.values()) <= START_TOLERANCE:
+        return 0.0, None, 0.0
+    name = max(gaps, key=gaps.get)
+    return max(MIN_APPROACH, QUINTIC_PEAK * gaps[name] / speed), name, gaps[name]
+
+
 class TrajectoryExecution:
     """``trajectory`` (a ``JointTrajectory``) on the robot's ``joints``,
     executed the ``mode`` way (``action`` or ``topic``); ``InputError`` for
@@ -230,15 +244,11 @@ class TrajectoryExecution:
                               f"{STATE_TIMEOUT:g} s: the trajectory goes as it is, from its "
                               f"first point")
             return 0.0
-        now = dict(zip(state.name, state.position))
-        first = dict(zip(self.points.names, self.points.positions[0].tolist()))
-        gaps = {name: abs(now[name] - value) for name, value in first.items() if name in now}
-        if not gaps or max(gaps.values()) <= START_TOLERANCE:
-            return 0.0
-        name = max(gaps, key=gaps.get)
-        delay = max(MIN_APPROACH, QUINTIC_PEAK * gaps[name] / self.approach_speed)
-        rospy.loginfo(f"trajectory_player: the arm is {gaps[name]:.4f} from the start "
-                      f"({name}): {delay:.2f} s to get there first")
+        delay, name, gap = approach_delay(self.points, state.name, state.position,
+                                          self.approach_speed)
+        if delay:
+            rospy.loginfo(f"trajectory_player: the arm is {gap:.4f} from the start "
+                          f"({name}): {delay:.2f} s to get there first")
         return delay
 
     def _on_shutdown(self):
