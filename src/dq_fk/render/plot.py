@@ -99,7 +99,7 @@ def plot_trajectory(chain, trajectory, output, samples=DEFAULT_SAMPLES,
     path.scatter(*xyz[-1], color="tab:red", s=60, marker="X", label="end")
     path.scatter(0, 0, 0, color="black", s=30, marker="^",
                  label="base_link origin")
-    _equal_axes(path, np.vstack([xyz, np.zeros((1, 3))]))
+    equal_axes(path, np.vstack([xyz, np.zeros((1, 3))]))
     path.set_xlabel("x (m)")
     path.set_ylabel("y (m)")
     path.set_zlabel("z (m)")
@@ -130,7 +130,7 @@ def plot_trajectory(chain, trajectory, output, samples=DEFAULT_SAMPLES,
             "lower": xyz.min(axis=0), "upper": xyz.max(axis=0)}
 
 
-def _equal_axes(axes, points):
+def equal_axes(axes, points):
     """The same scale on x, y and z, so a circle looks round."""
     lower, upper = points.min(axis=0), points.max(axis=0)
     centre = 0.5 * (lower + upper)

@@ -32,6 +32,7 @@ from ..algebra.errors import InputError, one_line
 from ..description.files import atomic_output
 from ..kinematics.dh_convention import REVOLUTE
 from ..kinematics.joint_splines import JointSplines
+from .plot import equal_axes
 
 FIGURE_SIZE = (13.0, 8.5)     # inches
 DPI = 100
@@ -170,6 +171,7 @@ def plot_tracking(chain, bag, output, goal=1):
     path, executed = track["path"], track["tool_executed"]
     space.plot(*path.T, "--", color="0.4", linewidth=1.0, label="planned")
     space.plot(*executed.T, color="tab:red", linewidth=1.0, label="executed")
+    equal_axes(space, np.vstack([path, executed]))
     space.set_xlabel("x (m)")
     space.set_ylabel("y (m)")
     space.set_zlabel("z (m)")
