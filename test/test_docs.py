@@ -76,6 +76,12 @@ NOT_RUN = {
     "rosparam set robot_description": "needs a master (test/test_urdf_through_rosparam.py)",
     "rostest --text lirl15": "rostests run in ./run test",
     ".ws/venv/bin/python3 -m pytest": "pytest runs this test",
+    "rosrun lirl15 trajectory_player": "sends to a running controller "
+                                      "(test/ros/program_through_controller.test runs it so)",
+    "rosrun lirl15 trajectory_controller_sim": "a node of a running graph "
+                                              "(test/ros/program_through_controller.test)",
+    "rosbag record": "records a running graph (test/ros/program_through_controller.test "
+                     "records one)",
 }
 DQ_FK = (("dq-fk",), ("rosrun", "lirl15", "dq-fk"), ("python", "-m", "dq_fk"),
          ("python3", "-m", "dq_fk"))
