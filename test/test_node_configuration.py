@@ -77,6 +77,16 @@ def one_error(result):
     ("trajectory_player", [f"_trajectory:={WAVE}", "_subscribers:=1.5"],
      "subscribers must be an integer >= 0, got 1.5"),
     ("trajectory_player", ["_trajectory:=7"], "trajectory must be a string, got 7"),
+    ("trajectory_player", [f"_trajectory:={WAVE}", "_execute:=robot"],
+     "execute must be one of 'joint_states', 'action', 'topic', got 'robot'"),
+    ("trajectory_player", [f"_trajectory:={WAVE}", "_execute:=action", "_approach_speed:=0"],
+     "approach_speed must be a number > 0, got 0"),
+    ("trajectory_controller_sim", ["_tracking_lag:=-1"],
+     "tracking_lag must be a number >= 0, got -1"),
+    ("trajectory_controller_sim", ["_initial_positions:=[0, 0]"],
+     "initial_positions: "),
+    ("trajectory_controller_sim", ["_constraints/joint_2/goal:=tight"],
+     "constraints/joint_2/goal must be a number >= 0, got 'tight'"),
 ])
 def test_a_parameter_of_the_wrong_type_is_one_line_naming_it(ros, node, params, expected):
     env, _ = ros
