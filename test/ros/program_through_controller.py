@@ -10,9 +10,11 @@ publisher's /tf.
    1e-8 rad, counting time from where the controller's feedback says the
    goal started; dq-fk plot of the bag recorded meanwhile finds the tool
    that close to its path.
-2. The same program cancelled after 3 s (SIGINT to the player): the player
-   reports the cancel and exits 1; every joint state stamped a controller
-   period after the cancel's result holds the same positions at rest.
+2. The same program, replaced 2 s in by the same program from another
+   player, which the first reports (preempted, exit 1); the new goal
+   cancelled 3 s in (SIGINT to its player): the player reports the cancel
+   and exits 1; every joint state stamped a controller period after the
+   cancel's result holds the same positions at rest.
 3. Bad goals sent here: wrong joint names, times that go back, NaN, a
    position past a limit: each refused with its error code; then a good
    goal succeeds, and the arm ends where it says.
@@ -93,11 +95,12 @@ class ProgramThroughController(unittest.TestCase):
         rospy.loginfo(f"program_through_controller: the player said:\n{output}")
         return process.returncode, output
 
-    def started(self, since):
-        """The start of the first goal with feedback after ``since`` (a
-        rospy.Time), as its feedback says, and its goal id."""
+    def started(self, since, other_than=None):
+        """The start of the first goal (but ``other_than``) with feedback
+        after ``since`` (a rospy.Time), as its feedback says, and its goal id."""
         with self.lock:
-            first = next(f for f in self.feedback if f.header.stamp > since)
+            first = next(f for f in self.feedback if f.header.stamp > since
+                         and f.status.goal_id.id != other_than)
         return (first.feedback.header.stamp - first.feedback.actual.time_from_start,
                 first.status.goal_id.id)
 
@@ -148,26 +151,37 @@ class ProgramThroughController(unittest.TestCase):
         off_path = float(plotted.stdout.split("off its path by at most ")[1].split()[0])
         self.assertLessEqual(off_path, 1000 * TOLERANCE, plotted.stdout)   # mm
 
-    def test_2_a_cancel_in_the_middle_stops_the_arm_within_a_period(self):
+    def test_2_a_new_program_replaces_the_goal_and_a_cancel_stops_the_arm(self):
         since = rospy.Time.now()
-        process = player("__name:=player", "_execute:=action",
-                         "_trajectory:=config/trajectories/pick_and_place_program.yaml")
+        program = "_trajectory:=config/trajectories/pick_and_place_program.yaml"
+        first = player("__name:=player", "_execute:=action", program)
         wait_for(lambda: any(f.header.stamp > since and
-                             f.feedback.actual.time_from_start.to_sec() > 3.0
-                             for f in list(self.feedback)), "3 s of the program", DEADLINE)
-        process.send_signal(signal.SIGINT)
-        status, output = self.run_player(process)
+                             f.feedback.actual.time_from_start.to_sec() > 2.0
+                             for f in list(self.feedback)), "2 s of the program", DEADLINE)
+        _, first_goal = self.started(since)
+        replaced = rospy.Time.now()
+        second = player("__name:=other_player", "_execute:=action", program)
+        status, output = self.run_player(first)
+        self.assertEqual(status, 1, output)
+        self.assertIn("trajectory_player: preempted: a new goal replaced it", output)
+        wait_for(lambda: any(f.header.stamp > replaced and f.status.goal_id.id != first_goal
+                             and f.feedback.actual.time_from_start.to_sec() > 3.0
+                             for f in list(self.feedback)), "3 s of the new goal", DEADLINE)
+        second.send_signal(signal.SIGINT)
+        status, output = self.run_player(second)
         self.assertEqual(status, 1, output)
         self.assertIn("trajectory_player: cancelled: the controller stopped the arm", output)
-        _, goal_id = self.started(since)
+        _, goal_id = self.started(replaced, other_than=first_goal)
         with self.lock:
-            result = next(r for r in self.results if r.status.goal_id.id == goal_id)
+            outcomes = {r.status.goal_id.id: r for r in self.results}
+        self.assertEqual(outcomes[first_goal].status.status, GoalStatus.PREEMPTED)
+        result = outcomes[goal_id]
         self.assertEqual(result.status.status, GoalStatus.PREEMPTED)
         stopped = result.header.stamp
         rospy.sleep(0.5)
         with self.lock:
             after = [s for s in self.states if s.header.stamp > stopped + rospy.Duration(PERIOD)]
-            before = [s for s in self.states if since < s.header.stamp < stopped]
+            before = [s for s in self.states if replaced < s.header.stamp < stopped]
         self.assertGreater(len(after), 20)
         self.assertTrue(any(any(s.velocity) for s in before[-10:]), "moving before the cancel")
         for state in after:
