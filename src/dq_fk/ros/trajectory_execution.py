@@ -32,8 +32,8 @@ import threading
 import time
 
 import actionlib
-from actionlib.action_client import CommState, get_name_of_constant
 import rospy
+from actionlib.action_client import CommState, get_name_of_constant
 from actionlib_msgs.msg import GoalStatus
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory
@@ -223,6 +223,7 @@ class TrajectoryExecution:
                 self._report(f"stopped: sent an empty trajectory on {where}", error=True)
                 return 1
             time.sleep(POLL)
+        self._stop_topic = None     # done: the shutdown must not stop a late arm
         self._report(f"sent: {self.source} ({self.duration:.3f} s) on {where}")
         return 0
 
