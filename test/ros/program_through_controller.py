@@ -19,7 +19,7 @@ publisher's /tf.
    position past a limit: each refused with its error code; then a good
    goal succeeds, and the arm ends where it says.
 4. _execute:=topic: the trajectory on joint_path_command moves the arm to
-   its last waypoint, and the player exits 0.
+   its last waypoint, and the player exits 0 without sending a stop.
 """
 
 import math
@@ -38,6 +38,7 @@ import rostest
 import tf2_ros
 from actionlib_msgs.msg import GoalStatus
 from sensor_msgs.msg import JointState
+from trajectory_msgs.msg import JointTrajectory
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.dirname(HERE))
@@ -226,11 +227,15 @@ class ProgramThroughController(unittest.TestCase):
             stream.write("joint_names: [joint_1, joint_5]\nunits: {angle: deg, length: m}\n"
                          "waypoints:\n  - {time_from_start: 0.0, positions: [0, 90]}\n"
                          "  - {time_from_start: 1.0, positions: [-20, 60]}\n")
+        sent = []
+        rospy.Subscriber("/joint_path_command", JointTrajectory, sent.append)
         status, output = self.run_player(player("__name:=topic_player", "_execute:=topic",
                                                 f"_trajectory:={path}"))
         self.assertEqual(status, 0, output)
         self.assertIn("on /joint_path_command", output)
         rospy.sleep(0.3)
+        # one trajectory, and no empty one (a stop) when the player ended
+        self.assertEqual([len(t.points) for t in sent], [2])
         with self.lock:
             np.testing.assert_allclose(self.states[-1].position,
                                        [math.radians(-20), 0, 0, 0, math.radians(60), 0],
