@@ -144,6 +144,10 @@ class TrajectoryControllerSimNode:
         except Rejected as rejected:
             self.warn(("command", rejected.code), f"{NODE}: trajectory refused: {rejected.text}")
             return
+        except Exception as error:   # a bug: drop the trajectory, keep the controller
+            self.warn.exception(("command", type(error).__name__),
+                                f"{NODE}: trajectory dropped: {error!r}")
+            return
         if replaced is not None:
             replaced.set_canceled(result_message(0), "a trajectory on a topic replaced it")
 
