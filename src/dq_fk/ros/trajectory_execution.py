@@ -24,9 +24,10 @@ Private parameters: ``~action_ns`` (``arm_controller/follow_joint_trajectory``),
 leaves the controller's, -1 lifts it), ``~goal_time_tolerance`` (s, 0: the
 controller's), ``~server_timeout`` (s, 10: for the controller to appear),
 ``~approach_speed`` (rad/s or m/s, 0.5: the fastest joint's peak speed on
-the way to the start).
+the way to the start). A ``~server_timeout`` of 0 waits for ever.
 """
 
+import math
 import os
 import threading
 import time
@@ -202,7 +203,8 @@ class TrajectoryExecution:
         publisher = rospy.Publisher("joint_path_command", JointTrajectory, queue_size=1,
                                     latch=True)
         where = publisher.resolved_name
-        deadline = time.monotonic() + self.server_timeout
+        # 0 waits for ever, as actionlib's wait_for_server does
+        deadline = time.monotonic() + (self.server_timeout or math.inf)
         while publisher.get_num_connections() < 1:
             if rospy.core.is_shutdown_requested():
                 return 1
