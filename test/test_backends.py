@@ -209,6 +209,24 @@ def test_a_batch_large_enough_for_every_core_equals_chunk_by_chunk():
                                    chain_matrices(LIRL15_ROWS, q[k])[-1], atol=TOL)
 
 
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_read_only_configurations(backend):
+    """Arrays a caller cannot write to (a trajectory's samples, np.broadcast_to)
+    are inputs like any other: the compiled kernels refused them."""
+    chain = chain_of(LIRL15_ROWS, DHChain)
+    q = configurations(50, 6, seed=12)
+    q.flags.writeable = False
+    batch, single = chain.fk(q, backend=backend), chain.fk(q[7], backend=backend)
+    position, quaternion = chain.pose(q[7], backend=backend)
+    everywhere = chain.fk(np.broadcast_to(q[7], (3, 6)), backend=backend)
+    for pose in (batch[7], single, everywhere[2]):
+        np.testing.assert_allclose(matrix_of_dq(pose), chain_matrices(LIRL15_ROWS, q[7])[-1],
+                                   atol=TOL)
+    np.testing.assert_allclose(np.concatenate([position, quaternion]),
+                               np.concatenate([dq_fk.position(single),
+                                               dq_fk.orientation(single)]), atol=TOL)
+
+
 def test_bad_input_gets_the_same_message_on_both_backends():
     chain = chain_of(LIRL15_ROWS, DHChain)
     for backend in BACKENDS:

@@ -121,7 +121,7 @@ def _module_source(program, name, trig):
     lines, outputs = straight_line(program)
     finite = " + ".join(program.inputs) or "0.0"
     single = (
-        f"@njit('boolean(float64[::1], float64[::1])', cache=True, nogil=True)\n"
+        f"@njit(boolean(IN_1D, float64[::1]), cache=True, nogil=True)\n"
         f"def single(q, out):\n"
         f"    if q.shape[0] != {k} or out.shape[0] != {width}:\n"
         f"        return False\n"
@@ -135,7 +135,7 @@ def _module_source(program, name, trig):
     # for bad input (the caller then takes the checking path).
     nan = "(" + "nan, " * width + ")"
     single_tuple = (
-        f"@njit('UniTuple(float64, {width})(float64[::1])', cache=True, nogil=True)\n"
+        f"@njit(UniTuple(float64, {width})(IN_1D), cache=True, nogil=True)\n"
         f"def single_tuple(q):\n"
         f"    if q.shape[0] != {k}:\n"
         f"        return {nan}\n"
@@ -148,7 +148,7 @@ def _module_source(program, name, trig):
     terms = [" + ".join([f"{a[j, i]!r} * q[{i}]" for i in range(k) if a[j, i]]
                         + [repr(float(b[j]))]) for j in range(len(b))]
     angles = (
-        "@njit('void(float64[:, ::1], float64[:, ::1])', cache=True, nogil=True)\n"
+        "@njit(void(IN_2D, float64[:, ::1]), cache=True, nogil=True)\n"
         "def angles(Q, out):\n"
         "    for r in range(out.shape[0]):\n"
         "        q = Q[r]\n"
@@ -159,8 +159,8 @@ def _module_source(program, name, trig):
     rows = "".join(f"        {v} = Q[i, {j}]\n" for j, v in enumerate(program.inputs)
                    if v in used)
     batch = (
-        "@njit('void(float64[:, ::1], float64[:, ::1], float64[:, ::1], "
-        "float64[:, ::1])', cache=True, nogil=True)\n"
+        "@njit(void(IN_2D, float64[:, ::1], float64[:, ::1], "
+        "float64[:, ::1]), cache=True, nogil=True)\n"
         "def batch(Q, C, S, out):\n"
         "    for i in range(out.shape[0]):\n"
         + rows
@@ -168,7 +168,13 @@ def _module_source(program, name, trig):
         + "".join(f"        out[i, {j}] = {v}\n" for j, v in enumerate(outputs)))
     return (f'"""dq_fk kernel {name}: generated, do not edit."""\n'
             f"import numpy as np\nfrom math import cos, sin, isfinite, nan\n"
-            f"from numba import njit\n\n\n{single}\n\n{single_tuple}\n\n"
+            f"from numba import boolean, float64, njit, void\n"
+            f"from numba.types import Array, UniTuple\n\n"
+            f"# Inputs read-only, so that arrays a caller cannot write to are\n"
+            f"# taken too (writable ones convert to these).\n"
+            f"IN_1D = Array(float64, 1, 'C', readonly=True)\n"
+            f"IN_2D = Array(float64, 2, 'C', readonly=True)\n\n\n"
+            f"{single}\n\n{single_tuple}\n\n"
             f"{angles}\n\n{batch}")
 
 
