@@ -212,9 +212,9 @@ def test_segments_that_leave_the_workspace_a_limit_or_cross_a_singularity_are_re
      "segments[1].move_joint.positions (joint_5): 200 deg is above the upper limit"),
     ((HOME, "- wait: {}\n"),
      "segments[1].wait.duration: missing"),
-    ((HOME, "- move_joint: {positions: [10, 0, 0, 0, 90, 0], duration: 1e6}\n"),
+    ((HOME, "- move_joint: {positions: [10, 0, 0, 0, 90, 0], duration: 1e4}\n"),
      "segments[1] (move_joint) at t = 0.000 s: the program needs more than 30000 knots"),
-    ((HOME, "- move_linear: {position: [0.9, 0, 0.5], speed: 1e-300}\n"),
+    ((HOME, "- move_linear: {position: [0.9, 0, 0.5], speed: 1e-5}\n"),
      "segments[1] (move_linear) at t = 0.000 s: the program needs more than 30000 knots"),
 ])
 def test_bad_programs_are_refused_naming_the_segment_and_field(chain, tmp_path, body,
@@ -247,3 +247,59 @@ def test_task_moves_need_the_kinematics_and_a_known_tool_frame(chain, tmp_path):
     # half-way through the quintic joint move, half-way in joint space
     np.testing.assert_allclose(trajectory.sample(2.0)[0], np.radians([5, 0, 0, 0, 90, 0]),
                                atol=1e-9)
+
+
+# Issue 21, points 1 and 10: durations and speeds outside sane bounds were an
+# OverflowError traceback (1e308 s, 1e-320 m/s), were taken (a wait of 1e308
+# s, 10 deg in 1e-300 s at 1.75e299 rad/s), or were refused naming
+# ``waypoints[k]``, which programs do not have.
+LINE = "- move_linear: {position: [0.9, -0.3, 0.35], rpy: [180, 0, 0], %s}\n"
+ARC = ("- move_circular: {via: {position: [0.85, 0.2, 0.35]}, "
+       "position: [0.65, 0.0, 0.35], %s}\n")
+JOINT = "- move_joint: {positions: [10, 20, 0, 0, 90, 0], %s}\n"
+
+
+@pytest.mark.parametrize("segment, expected", [
+    (JOINT % "duration: 1.0e308",
+     "segments[1].move_joint.duration: 1e+308 s is above the range of a duration, "
+     "0.001 to 86400 s"),
+    (JOINT % "duration: 1.8e306", "segments[1].move_joint.duration: 1.8e+306 s is above"),
+    (ARC % "duration: 1.0e308", "segments[1].move_circular.duration: 1e+308 s is above"),
+    (LINE % "speed: 1.0e-320", "segments[1].move_linear.speed: 9.99989e-321 m/s is below "
+                               "the range of a speed, 1e-06 to 10 m/s"),
+    ("- wait: {duration: 1.0e308}\n", "segments[1].wait.duration: 1e+308 s is above"),
+    (JOINT % "duration: 1.0e-300", "segments[1].move_joint.duration: 1e-300 s is below"),
+    (JOINT % "duration: 5.0e-324", "segments[1].move_joint.duration: 4.94066e-324 s is below"),
+    (LINE % "duration: 1.0e-300", "segments[1].move_linear.duration: 1e-300 s is below"),
+    (LINE % "duration: 1.0e-9", "segments[1].move_linear.duration: 1e-09 s is below"),
+    (LINE % "speed: 1.0e308", "segments[1].move_linear.speed: 1e+308 m/s is above"),
+    (ARC % "speed: 1.0e300", "segments[1].move_circular.speed: 1e+300 m/s is above"),
+])
+@pytest.mark.parametrize("interpolation", ["quintic", "linear"])
+def test_durations_and_speeds_out_of_bounds_are_refused_naming_the_field(
+        chain, tmp_path, segment, expected, interpolation):
+    path = tmp_path / "program.yaml"
+    path.write_text(HEADER + f"interpolation: {interpolation}\nsegments:\n  " + HOME
+                    + "  " + segment)
+    message = refused(chain, str(path))
+    assert message == f"{path}: {expected}" or message.startswith(f"{path}: {expected}"), \
+        message
+    assert "waypoints" not in message
+
+
+def test_speeds_in_millimetres_are_bounded_in_millimetres(chain, tmp_path):
+    path = tmp_path / "program.yaml"
+    path.write_text(HEADER.replace("length: m", "length: mm") + "segments:\n  " + HOME +
+                    "  - move_linear: {position: [900, -300, 350], speed: 20000}\n")
+    assert refused(chain, str(path)).endswith(
+        "segments[1].move_linear.speed: 20000 mm/s is above the range of a speed, "
+        "0.001 to 10000 mm/s (a wrong unit?)")
+
+
+def test_durations_and_speeds_at_the_bounds_load(chain, tmp_path):
+    path = program(tmp_path, HOME,
+                   "- move_linear: {position: [0.81, 0.0, 1.069999], speed: 10}\n",
+                   "- move_linear: {position: [0.81, 0.0, 1.07], speed: 1.0e-6}\n",
+                   JOINT % "duration: 0.001", "- wait: {duration: 86400}\n")
+    trajectory = JointTrajectory.from_file(path, chain.joints, model=chain)
+    assert math.isclose(trajectory.duration, 1e-7 + 1.0 + 0.001 + 86400, rel_tol=1e-9)

@@ -36,9 +36,9 @@ task-space moves, like a robot program (``kinematics.task_space``)::
                         position: [0.65, 0.0, 0.35], duration: 4}
 
 The first segment is a ``move_joint`` without a duration: where the program
-starts. Every other segment takes a ``duration`` (s), or for ``move_linear``
-and ``move_circular`` a ``speed`` (the file's length unit per second, along
-the path, on average). Poses are of the tool (a DH table's tool, or
+starts. Every other segment takes a ``duration`` (s, from a millisecond to a
+day), or for ``move_linear`` and ``move_circular`` a ``speed`` (the file's
+length unit per second, along the path, on average; 1 um/s to 10 m/s). Poses are of the tool (a DH table's tool, or
 ``tool_frame``) in the robot's base frame: ``position`` in the file's length
 unit, the orientation as ``rpy`` (roll, pitch, yaw about the fixed x, y, z
 axes, in the angle unit) or ``quaternion_wxyz``; without either the tool
@@ -92,6 +92,8 @@ _SEGMENT_FIELDS = {"move_joint": {"positions", "duration"},
 # A quaternion written to four decimals is 1e-4 from unit; it is normalised.
 UNIT_QUATERNION_SLACK = 1e-3
 _WAYPOINT_FIELDS = {"time_from_start", "positions"}
+DURATIONS = (task_space.MIN_DURATION, task_space.MAX_DURATION)    # s
+SPEEDS = (task_space.MIN_SPEED, task_space.MAX_SPEED)             # m/s
 _HEADER_CELL = re.compile(r"^\s*([^\s\[\]]+)\s*\[\s*([^\s\[\]]+)\s*\]\s*$")
 
 
@@ -302,7 +304,7 @@ def _segment(reader, raw, k, columns, column_units, scales, units):
         reader.fail(field, f"{shown(kind)} is not one of {', '.join(_SEGMENT_FIELDS)}")
     where, label = f"{field}.{kind}", f"{field} ({kind})"
     body = reader.mapping(body, where, _SEGMENT_FIELDS[kind])
-    duration = _positive(reader, body, "duration", where)
+    duration = _bounded(reader, body, "duration", where, DURATIONS, "s")
     if kind == "move_joint":
         row = reader.numbers(body.get("positions"), f"{where}.positions", len(columns))
         _check_limits(reader, columns, column_units, scales, [row], [where])
@@ -312,7 +314,8 @@ def _segment(reader, raw, k, columns, column_units, scales, units):
         if duration is None:
             reader.fail(f"{where}.duration", "missing")
         return task_space.Wait(label, duration)
-    speed = _positive(reader, body, "speed", where, LENGTH_UNITS[units[1]])
+    speed = _bounded(reader, body, "speed", where, SPEEDS, f"{units[1]}/s",
+                     LENGTH_UNITS[units[1]])
     if (duration is None) == (speed is None):
         reader.fail(where, "give a duration (s) or a speed, one of them")
     position, rotation = _pose(reader, body, where, units, required=True)
@@ -325,12 +328,21 @@ def _segment(reader, raw, k, columns, column_units, scales, units):
                                    rotation, duration, speed)
 
 
-def _positive(reader, body, key, where, scale=1.0):
+def _bounded(reader, body, key, where, bounds, unit, scale=1.0):
+    """``body[key]`` (None if absent) times ``scale``, within ``bounds``
+    (lowest, highest: after scaling); ``unit`` is the file's."""
     if key not in body:
         return None
-    value = reader.number(body[key], f"{where}.{key}")
+    field = f"{where}.{key}"
+    value = reader.number(body[key], field)
     if not value > 0:
-        reader.fail(f"{where}.{key}", f"{value:g} is not positive")
+        reader.fail(field, f"{value:g} is not positive")
+    low, high = bounds
+    if not low <= value * scale <= high:
+        side = "below" if value * scale < low else "above"
+        reader.fail(field, f"{value:g} {unit} is {side} the range of a {key}, "
+                           f"{low / scale:g} to {high / scale:g} {unit} (a wrong "
+                           f"unit?)")
     return value * scale
 
 

@@ -39,6 +39,12 @@ from .task_paths import ArcPath, LinePath
 from .trajectory import SampledTrajectory, held_value, time_law
 
 RATE = 100.0              # knots per second
+# What a program may ask, as a length has its MAX_LENGTH: a duration (s) or
+# speed (m/s) outside these is a wrong unit or junk, not a robot's motion.
+MIN_DURATION = 1e-3       # a millisecond
+MAX_DURATION = 86_400.0   # a day
+MIN_SPEED = 1e-6          # a micrometre a second
+MAX_SPEED = 10.0          # faster than any arm's tool
 # The most knots a program may have: loading solves about 3,000 a second.
 MAX_KNOTS = 30_000
 GUIDE_RATE = 20.0         # knots per second solved one after another
@@ -159,7 +165,7 @@ class _Sampler:
 
     def _budget(self, segment, t0, count):
         """``InputError`` if ``count`` more knots pass ``MAX_KNOTS``."""
-        if len(self.times) + count > MAX_KNOTS:
+        if not len(self.times) + count <= MAX_KNOTS:
             raise self._error(segment, t0, f"the program needs more than {MAX_KNOTS} "
                               f"knots (about {MAX_KNOTS / RATE:g} s of motion at "
                               f"{RATE:g} per second): make it shorter, or write "
@@ -191,9 +197,9 @@ class _Sampler:
         else:
             duration = segment.duration
         # (a wait is one interval: standing still interpolates exactly)
-        count = 1 if isinstance(segment, Wait) else \
-            max(1, math.ceil(duration * self.rate - 1e-9))
-        self._budget(segment, t0, count)
+        count = 1 if isinstance(segment, Wait) else duration * self.rate
+        self._budget(segment, t0, count)   # (before ceil, which fails on inf)
+        count = max(1, math.ceil(count - 1e-9))
         s0, ds0 = time_law(np.zeros(1), self.interpolation)
         if isinstance(segment, Wait):
             u = np.ones(1)
