@@ -303,3 +303,11 @@ def test_durations_and_speeds_at_the_bounds_load(chain, tmp_path):
                    JOINT % "duration: 0.001", "- wait: {duration: 86400}\n")
     trajectory = JointTrajectory.from_file(path, chain.joints, model=chain)
     assert math.isclose(trajectory.duration, 1e-7 + 1.0 + 0.001 + 86400, rel_tol=1e-9)
+
+
+def test_a_joint_named_twice_in_a_program_is_refused(chain, tmp_path):
+    """Issue 21, point 2: joint_1 took joint_2's 20 deg, joint_2 stayed at 0."""
+    path = tmp_path / "program.yaml"
+    path.write_text(HEADER.replace("joint_2", "joint_1") + "segments:\n  " + HOME +
+                    "  " + JOINT % "duration: 2")
+    assert refused(chain, str(path)) == f"{path}: joint_names: repeated: joint_1"

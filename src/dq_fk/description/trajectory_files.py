@@ -140,6 +140,9 @@ def _header(reader, content, joints):
                                    f"{shown(raw_names)}")
     names = [reader.text(n, f"joint_names[{i}]")
              for i, n in enumerate(raw_names)]
+    repeated = sorted({n for n in names if names.count(n) > 1})
+    if repeated:   # (a program's move would give the later value to the first)
+        reader.fail("joint_names", f"repeated: {', '.join(repeated)}")
     columns = _robot_joints(reader, names, joints, "joint_names")
     units = reader.mapping(content["units"], "units", {"angle", "length"},
                            required=("angle", "length"))
