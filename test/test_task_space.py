@@ -311,3 +311,20 @@ def test_a_joint_named_twice_in_a_program_is_refused(chain, tmp_path):
     path.write_text(HEADER.replace("joint_2", "joint_1") + "segments:\n  " + HOME +
                     "  " + JOINT % "duration: 2")
     assert refused(chain, str(path)) == f"{path}: joint_names: repeated: joint_1"
+
+
+def test_a_tool_frame_a_dh_table_has_not_is_refused(chain, tmp_path):
+    """Issue 21, point 12: ``tool_frame: nosuch`` with a DH table was ignored
+    (the player, on the URDF, refused it); ``tool0`` is the table's tool."""
+    move = "  - move_linear: {position: [0.9, 0, 0.5], duration: 2}\n"
+    framed = tmp_path / "framed.yaml"
+    framed.write_text(HEADER + "tool_frame: nosuch\nsegments:\n  " + HOME + move)
+    assert refused(chain, str(framed)) == (
+        f"{framed}: tool_frame: 'nosuch': with a DH table the poses are of its tool, "
+        f"tool0 (or leave tool_frame out); another link needs the URDF")
+    framed.write_text(HEADER + "tool_frame: tool0\nsegments:\n  " + HOME + move)
+    plain = program(tmp_path, HOME, move, name="plain.yaml")
+    times = np.linspace(0, 2, 21)
+    np.testing.assert_array_equal(
+        JointTrajectory.from_file(str(framed), chain.joints, model=chain).sample(times)[0],
+        JointTrajectory.from_file(plain, chain.joints, model=chain).sample(times)[0])

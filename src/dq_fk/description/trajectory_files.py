@@ -27,6 +27,7 @@ task-space moves, like a robot program (``kinematics.task_space``)::
     units: {angle: deg, length: m}
     interpolation: quintic        # each segment's time law
     tool_frame: tool0             # optional: the URDF link the poses are of
+                                  # (a DH table's is its tool, tool0)
     segments:
       - move_joint: {positions: [0, 0, 0, 0, 90, 0]}      # the start
       - move_linear: {position: [0.9, -0.3, 0.35], rpy: [180, 0, 0], duration: 2.5}
@@ -64,7 +65,9 @@ import numpy as np
 from ..algebra.errors import InputError, shown
 from ..algebra.quaternion import quat_from_rpy
 from ..kinematics import file_readers, task_space
+from ..kinematics.kinematic_tree import KinematicTree
 from ..kinematics.trajectory import INTERPOLATIONS, JointTrajectory
+from .dh_urdf_names import TOOL_LINK
 from .files import (ANGLE_UNITS, LENGTH_UNITS, MIB, FieldReader, read_text,
                     read_yaml)
 
@@ -276,6 +279,12 @@ def _read_program(reader, document, joints, interpolation, model):
     names, columns, column_units, units = _header(reader, content, joints)
     link = (reader.text(content["tool_frame"], "tool_frame")
             if "tool_frame" in content else None)
+    if link is not None and model is not None and not isinstance(model, KinematicTree):
+        if link != TOOL_LINK:
+            reader.fail("tool_frame", f"{shown(link)}: with a DH table the poses are "
+                                      f"of its tool, {TOOL_LINK} (or leave tool_frame "
+                                      f"out); another link needs the URDF")
+        link = None
     raw = content["segments"]
     if not isinstance(raw, list) or not raw:
         reader.fail("segments", f"expected a non-empty list, got {shown(raw)}")
