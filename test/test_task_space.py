@@ -154,7 +154,7 @@ def segment_time(message):
 def test_segments_that_leave_the_workspace_a_limit_or_cross_a_singularity_are_refused(
         chain, tmp_path):
     out_of_reach = refused(chain, program(tmp_path, HOME, """\
-        - move_linear: {position: [2.5, 0, 0.5], duration: 2}
+        - move_linear: {position: [1.8, 0, 0.5], duration: 2}
         """))
     assert "segments[1] (move_linear) at t = " in out_of_reach
     assert "the pose is out of reach" in out_of_reach
@@ -328,3 +328,34 @@ def test_a_tool_frame_a_dh_table_has_not_is_refused(chain, tmp_path):
     np.testing.assert_array_equal(
         JointTrajectory.from_file(str(framed), chain.joints, model=chain).sample(times)[0],
         JointTrajectory.from_file(plain, chain.joints, model=chain).sample(times)[0])
+
+
+# Issue 21, point 11: these said "joint_5 would jump ... through a
+# singularity or into another configuration" (or "reaches its lower limit"
+# for a position 1,000 m away), where the move is too fast or out of reach.
+@pytest.mark.parametrize("units, segment, expected", [
+    ("length: m", "- move_linear: {position: [900, -300, 350], rpy: [180, 0, 0], "
+                  "duration: 2.5}\n",
+     "segments[1] (move_linear) at t = 0.000 s: the position is out of reach: 1011 m "
+     "from the base, and no pose of the tool is farther than 1.954 m (a length in "
+     "another unit?)"),
+    ("length: m", "- move_circular: {via: {position: [850, 200, 350]}, "
+                  "position: [0.65, 0.0, 0.35], duration: 4}\n",
+     "segments[1] (move_circular) at t = 0.000 s: the via position is out of reach: "
+     "940.7 m from the base"),
+    ("length: m", "- move_linear: {position: [0.9, -0.3, 0.35], rpy: [180, 0, 0], "
+                  "duration: 0.05}\n",
+     "segments[1] (move_linear) at t = 0.050 s: too fast: joint_"),
+    ("length: mm", "- move_linear: {position: [900, -300, 350], rpy: [180, 0, 0], "
+                   "speed: 9000}\n",
+     "too fast"),
+])
+@pytest.mark.parametrize("interpolation", ["quintic", "linear"])
+def test_a_move_too_fast_or_out_of_reach_says_so(chain, tmp_path, units, segment,
+                                                 expected, interpolation):
+    path = tmp_path / "program.yaml"
+    path.write_text(HEADER.replace("length: m", units) +
+                    f"interpolation: {interpolation}\nsegments:\n  " + HOME + "  " + segment)
+    message = refused(chain, str(path))
+    assert expected in message, message
+    assert "singularity" not in message and "jump" not in message

@@ -19,10 +19,11 @@ stop at the end of every segment; linear: constant speed). Every
 knot's solution moved on by its velocity, gives the joint values, and the
 Jacobian the joint velocities of the path's twist; playback interpolates
 them (cubic Hermite). A task-space segment is refused, naming the segment
-and the time, where the pose is out of reach, needs a joint beyond its
-limits, comes nearer a singularity than ``SINGULAR_BELOW`` (the Jacobian's
-smallest singular value), or makes a joint jump (another configuration of
-the arm).
+and the time, where the pose is out of reach (a position beyond the tool's
+``reach`` at once), needs a joint beyond its limits, comes nearer a
+singularity than ``SINGULAR_BELOW`` (the Jacobian's smallest singular
+value), makes a joint jump (another configuration of the arm), or moves
+too fast for its knots (``tool_model``).
 """
 
 import math
@@ -34,8 +35,8 @@ from ..algebra.dual_quaternion import position
 from ..algebra.errors import InputError, one_line
 from ..algebra.quaternion import quat_conjugate, quat_multiply
 from .jacobians import smallest_singular_value
-from .kinematic_tree import KinematicTree
 from .task_paths import ArcPath, LinePath
+from .tool_model import ToolModel
 from .trajectory import SampledTrajectory, held_value, time_law
 
 RATE = 100.0              # knots per second
@@ -52,7 +53,6 @@ SINGULAR_BELOW = 1e-3     # smallest singular value of the geometric Jacobian
 # A knot's joint value this far (rad or m) from where the knots before it
 # lead has jumped to another solution of the inverse kinematics.
 JUMP = 0.2
-AT_LIMIT = 1e-9
 # The tool stays within this of its path (m and rad): knots are solved to
 # well within it, and made denser (up to 2 ** REFINEMENTS times) until the
 # interpolation half-way between them is within half of it.
@@ -95,32 +95,6 @@ class Wait:
 
 
 TASK_MOVES = (MoveLinear, MoveCircular)
-
-
-class ToolModel:
-    """The pose, Jacobian and IK of a model's tool: a chain's tool, or a
-    tree's ``link`` (default its one leaf)."""
-
-    def __init__(self, model, link=None):
-        self.model = model
-        self.joint_names = list(model.joint_names)
-        self.lower, self.upper = model.lower_limits, model.upper_limits
-        if isinstance(model, KinematicTree):
-            self.link = model.end_link(link)
-            self._index = model.link_index(self.link)
-            self._options = {"link": self.link}
-        else:
-            self.link, self._options = None, {}
-
-    def pose(self, q):
-        out = self.model.fk(q)
-        return out if self.link is None else out[..., self._index, :]
-
-    def jacobian(self, q):
-        return self.model.jacobian(q, **self._options)
-
-    def ik(self, target, q0=None, **options):
-        return self.model.ik(target, q0, **self._options, **options)
 
 
 def sample_program(joints, start, segments, interpolation, source, model=None,
@@ -223,6 +197,16 @@ class _Sampler:
         self.labels.append((segment.label, t0, t0 + duration))
 
     def _path(self, segment, q0, t0):
+        points = [("position", segment.position)]
+        if isinstance(segment, MoveCircular):
+            points.append(("via position", segment.via))
+        for name, point in points:
+            distance = float(np.linalg.norm(point))
+            if distance > self.tool.reach * (1 + 1e-9):
+                raise self._error(segment, t0, f"the {name} is out of reach: "
+                                  f"{distance:.4g} m from the base, and no pose of "
+                                  f"the tool is farther than {self.tool.reach:.4g} m "
+                                  f"(a length in another unit?)")
         start = self.tool.pose(q0[self.order])
         end_rotation = start[:4] if segment.rotation is None else segment.rotation
         try:
@@ -279,9 +263,12 @@ class _Sampler:
                                   position_tolerance=KNOT_TOLERANCE,
                                   rotation_tolerance=KNOT_TOLERANCE)
             if not result.success:
-                raise self._error(segment, t, self._why(result, path.pose(s[k])))
+                raise self._error(segment, t, self.tool.why_unsolved(result, path.pose(s[k])))
             jacobian = self.tool.jacobian(result.q[None])
-            self._check(segment, t, result.q[None], guess[None], jacobian, t_previous)
+            s_previous = s[k - 1] if k else 0.0
+            self._check(segment, t, result.q[None], guess[None], jacobian, t_previous,
+                        lambda i, q=q, s0=s_previous, s1=s[k], dt=t - t_previous:
+                        self._too_fast(path, q, s0, s1, dt, i))
             q, t_previous = result.q, t
             velocity = self._velocities(path, u[k:k + 1], duration, jacobian)[0]
             values.append(q)
@@ -299,19 +286,24 @@ class _Sampler:
             k = failed[0]
             single = self.tool.ik(targets[k], q0=seeds[k], seeds=1)
             raise self._error(segment, t0 + duration * u[k],
-                              self._why(single, targets[k]))
+                              self.tool.why_unsolved(single, targets[k]))
         jacobian = self.tool.jacobian(result.q)
         self._check(segment, t0 + duration * u, result.q, seeds, jacobian)
         return result.q, self._velocities(path, u, duration, jacobian)
 
-    def _check(self, segment, times, q, expected, jacobian, since=None):
+    def _check(self, segment, times, q, expected, jacobian, since=None,
+               too_fast=None):
         """No knot far from where it was expected (another configuration
-        of the arm), none near a singularity (``jacobian``: the tool's at
-        ``q``)."""
+        of the arm, or a move too fast for its knots: ``too_fast(joint
+        index)`` says which, a message or None), none near a singularity
+        (``jacobian``: the tool's at ``q``)."""
         times = np.atleast_1d(times)
         jump = np.abs(q - expected)
         if jump.max() > JUMP:
             k, i = np.unravel_index(int(np.argmax(jump)), jump.shape)
+            speed = too_fast(i) if too_fast else None
+            if speed:
+                raise self._error(segment, times[k], speed)
             when = "" if since is None else f" from t = {since:.3f} s"
             raise self._error(segment, times[k], f"{self.tool.joint_names[i]} would "
                               f"jump by {jump[k, i]:.3g}{when}: the path takes the "
@@ -323,6 +315,17 @@ class _Sampler:
             raise self._error(segment, times[k], f"the arm is at a singularity (the "
                               f"Jacobian's smallest singular value is {sigma[k]:.2g}, "
                               f"below {SINGULAR_BELOW:g})")
+
+    def _too_fast(self, path, q, s0, s1, dt, i):
+        """Why a joint jumped between two knots ``dt`` s apart when small
+        steps along the path follow it there (else None): too fast."""
+        end = self.tool.follows(path, q, s0, s1, JUMP, KNOT_TOLERANCE)
+        if end is None:
+            return None
+        unit = "m" if self.tool.joints[i].type == "prismatic" else "rad"
+        return (f"too fast: {self.tool.joint_names[i]} moves "
+                f"{abs(end[i] - q[i]):.3g} {unit} in {dt:.3g} s here; give the "
+                f"segment a longer duration or a lower speed")
 
     def _velocities(self, path, u, duration, jacobian):
         """Joint velocities ``(K, n)`` giving the tool the path's twist at
@@ -347,29 +350,6 @@ class _Sampler:
         rotation_error = 2 * np.arctan2(np.linalg.norm(relative[:, 1:], axis=1),
                                         np.abs(relative[:, 0]))
         return float(max(position_error.max(), rotation_error.max()))
-
-    def _why(self, result, target):
-        """Why no solution continues the path: a limit, reach or a singularity."""
-        names = self.tool.joint_names
-        types = {j.name: j.type for j in self.joints}
-        for i, (value, low, high) in enumerate(zip(result.q, self.tool.lower,
-                                                   self.tool.upper)):
-            unit = "m" if types[names[i]] == "prismatic" else "rad"
-            for limit, side in ((low, "lower"), (high, "upper")):
-                if abs(value - limit) <= AT_LIMIT:
-                    return (f"{names[i]} reaches its {side} limit ({limit:.6g} "
-                            f"{unit}); the "
-                            f"pose there is {result.position_error:.3g} m and "
-                            f"{result.rotation_error:.3g} rad off the path")
-        anywhere = self.tool.ik(target)
-        if anywhere.status == "unreachable":
-            return (f"the pose is out of reach (the closest pose found is "
-                    f"{anywhere.position_error:.3g} m and "
-                    f"{anywhere.rotation_error:.3g} rad away)")
-        if anywhere.status == "limited":
-            return "the pose needs a joint beyond its limits"
-        return ("the path takes the arm through a singularity (the pose is "
-                "reachable only in another configuration of the arm)")
 
     def trajectory(self):
         return SampledTrajectory(self.names, self.times, self.positions,

@@ -1,0 +1,105 @@
+"""The tool a program moves, and why a knot of its path cannot be solved.
+
+``ToolModel`` gives the pose, Jacobian and inverse kinematics of a chain's
+tool or a tree's ``link`` (default its one leaf), in the model's joint
+order, and ``reach``: no pose farther than that from the base origin is
+reachable, so a position beyond it (a length in mm in a file of metres) is
+refused before any inverse kinematics. ``why_unsolved`` says why no
+solution continues the path at a knot (out of reach, a limit, a
+singularity), and ``follows`` whether small steps along the path get from
+one knot to the next without a jump (then a jump between them was the
+segment's speed, not another configuration of the arm).
+"""
+
+import math
+
+import numpy as np
+
+from ..algebra.dual_quaternion import position
+from .kinematic_tree import KinematicTree
+
+AT_LIMIT = 1e-9
+# Steps along the path between two knots that ``follows`` takes.
+FOLLOW_STEPS = 64
+
+
+class ToolModel:
+    """The pose, Jacobian and IK of a model's tool: a chain's tool, or a
+    tree's ``link`` (default its one leaf)."""
+
+    def __init__(self, model, link=None):
+        self.model = model
+        self.joint_names = list(model.joint_names)
+        self.lower, self.upper = model.lower_limits, model.upper_limits
+        if isinstance(model, KinematicTree):
+            self.link = model.end_link(link)
+            self._index = model.link_index(self.link)
+            self._options = {"link": self.link}
+            self.joints = model.commanded_joints
+        else:
+            self.link, self._options = None, {}
+            self.joints = list(model.joints)
+        self.reach = self._reach()
+
+    def pose(self, q):
+        out = self.model.fk(q)
+        return out if self.link is None else out[..., self._index, :]
+
+    def jacobian(self, q):
+        return self.model.jacobian(q, **self._options)
+
+    def ik(self, target, q0=None, **options):
+        return self.model.ik(target, q0, **self._options, **options)
+
+    def _reach(self):
+        """The sum of the lengths (m) of every transform of the model, each
+        at its longest: a revolute joint's does not change as it turns, a
+        prismatic one's is longest at a limit (``|t + q u|`` is convex in
+        ``q``). Infinite for a prismatic joint without limits."""
+        sliding = np.array([j.type == "prismatic" for j in self.joints])
+        ends = [np.where(sliding, bound, 0.0) for bound in (self.lower, self.upper)]
+        if not all(np.all(np.isfinite(end)) for end in ends):
+            return math.inf
+        if isinstance(self.model, KinematicTree):
+            moving = [self.model.joint_transforms(self.model.movable_positions(end))
+                      for end in ends]
+            fixed = [dq for _, dq in self.model.fixed_transforms()]
+        else:
+            moving = [self.model.links(end) for end in ends]
+            fixed = [self.model.base, self.model.tool]
+        lengths = np.maximum(*(np.linalg.norm(position(m), axis=-1) for m in moving))
+        return float(np.sum(lengths) + sum(np.linalg.norm(position(dq)) for dq in fixed))
+
+    def why_unsolved(self, result, target):
+        """Why no solution continues the path at ``target``, whose solve from
+        the knot before gave ``result``: out of reach, a limit, or a
+        singularity on the way."""
+        anywhere = self.ik(target)
+        if anywhere.status == "unreachable":
+            return (f"the pose is out of reach (the closest pose found is "
+                    f"{anywhere.position_error:.3g} m and "
+                    f"{anywhere.rotation_error:.3g} rad away)")
+        for i, (value, low, high) in enumerate(zip(result.q, self.lower, self.upper)):
+            unit = "m" if self.joints[i].type == "prismatic" else "rad"
+            for limit, side in ((low, "lower"), (high, "upper")):
+                if abs(value - limit) <= AT_LIMIT:
+                    return (f"{self.joint_names[i]} reaches its {side} limit "
+                            f"({limit:.6g} {unit}); the pose there is "
+                            f"{result.position_error:.3g} m and "
+                            f"{result.rotation_error:.3g} rad off the path")
+        if anywhere.status == "limited":
+            return "the pose needs a joint beyond its limits"
+        return ("the path takes the arm through a singularity (the pose is "
+                "reachable only in another configuration of the arm)")
+
+    def follows(self, path, q, s0, s1, jump, tolerance):
+        """The joint values at ``path``'s ``s1`` reached from ``q`` at ``s0``
+        in ``FOLLOW_STEPS`` steps, none moving a joint by more than
+        ``jump``; None when a step cannot be solved or jumps."""
+        for s in np.linspace(s0, s1, FOLLOW_STEPS + 1)[1:]:
+            result = self.ik(path.pose(s), q0=q, seeds=1, position_tolerance=tolerance,
+                             rotation_tolerance=tolerance)
+            if not result.success or np.abs(result.q - q).max() > jump:
+                return None
+            q = result.q
+        return q
