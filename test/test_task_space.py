@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from dq_fk import DHChain, InputError, JointTrajectory, KinematicTree
-from oracle import LIRL15_ROWS, chain_matrices
+from oracle import LIRL15_ROWS, chain_matrices, rot_x, rot_y, rot_z
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
@@ -359,3 +359,43 @@ def test_a_move_too_fast_or_out_of_reach_says_so(chain, tmp_path, units, segment
     message = refused(chain, str(path))
     assert expected in message, message
     assert "singularity" not in message and "jump" not in message
+
+
+def rpy_matrix(roll, pitch, yaw):
+    """``Rz(yaw) Ry(pitch) Rx(roll)``, degrees, written out again."""
+    return (rot_z(math.radians(yaw)) @ rot_y(math.radians(pitch)) @
+            rot_x(math.radians(roll)))[:3, :3]
+
+
+@pytest.mark.parametrize("via_rpy", [(180, 0, 1), (180, 0, 10), (170, 10, 30)])
+def test_a_via_orientation_is_passed_through_smoothly(chain, tmp_path, via_rpy):
+    """Issue 21, point 19: two ScLERPs meeting at the via point turned the
+    tool abruptly there, and the program was refused ("the tool leaves its
+    path by 2.7e-06 between knots 800 per second") whatever the via."""
+    text = open(os.path.join(TRAJECTORIES, "circle_program.yaml")).read().replace(
+        "via: {position: [0.85, 0.2, 0.35]}, position: [0.65, 0.0, 0.35],",
+        f"via: {{position: [0.85, 0.2, 0.35], rpy: {list(via_rpy)}}}, "
+        f"position: [0.65, 0.0, 0.35], rpy: [180, 0, 0],")
+    path = tmp_path / "via.yaml"
+    path.write_text(text)
+    trajectory = JointTrajectory.from_file(str(path), chain.joints, model=chain)
+    # at the via (a quarter turn of 8 s at constant speed: t = 2) and the end
+    for t, rpy in ((2.0, via_rpy), (4.0, (180, 0, 0))):
+        m = oracle_tool(trajectory.sample(t)[0])
+        assert rotation_distance(m[:3, :3], rpy_matrix(*rpy)) <= LINE_TOLERANCE, t
+    # still on the circle
+    for t in np.random.default_rng(4).uniform(0, 4, 500):
+        angle = 2 * math.pi * t / 8.0
+        on_circle = np.array([0.85 + 0.2 * math.cos(angle), 0.2 * math.sin(angle), 0.35])
+        m = oracle_tool(trajectory.sample(t)[0])
+        assert np.linalg.norm(m[:3, 3] - on_circle) <= LINE_TOLERANCE, t
+    # the angular velocity (finite differences of the oracle's rotations)
+    # does not jump at the via: just before it as just after it
+    h = 1e-4
+
+    def angular_speed(t):
+        a, b = (oracle_tool(trajectory.sample(t + d)[0])[:3, :3] for d in (-h, h))
+        return rotation_distance(a, b) / (2 * h)
+
+    assert abs(angular_speed(2.0 - 1e-3) - angular_speed(2.0 + 1e-3)) < 1e-2 * max(
+        angular_speed(1.0), 1e-3)

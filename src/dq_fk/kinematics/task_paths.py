@@ -18,8 +18,8 @@ import math
 
 import numpy as np
 
-from ..algebra.dual_quaternion import (dq_from_rotation_translation, dq_log,
-                                       position, sclerp)
+from ..algebra.dual_quaternion import (dq_exp, dq_from_rotation_translation,
+                                       dq_log, position, sclerp)
 from ..algebra.errors import InputError
 from ..algebra.quaternion import quat_conjugate, quat_multiply, rotate_vectors
 
@@ -29,9 +29,20 @@ COINCIDENT = 1e-9
 
 
 class Rotation:
-    """ScLERP from rotation ``r0`` to ``r1`` (unit quaternions, w first)."""
+    """ScLERP from rotation ``r0`` to ``r1`` (unit quaternions, w first),
+    bent smoothly through ``via`` at ``s = split`` if given.
 
-    def __init__(self, r0, r1):
+    The bend is a rotation ``C(s)`` applied after the ScLERP rotation
+    ``A(s)``: ``r(s) = A(s) C(s)``, ``C = exp(b(s) bend / 2)``, where
+    ``bend`` is the rotation (axis times angle, in ``A(split)``'s frame)
+    from ``A(split)`` to ``via`` and ``b`` rises from 0 at ``s = 0`` to 1 at
+    ``split`` and falls back to 0 at ``s = 1`` as ``sin^2``, with zero slope
+    at all three: the tool passes through ``via`` and its angular velocity
+    changes without a jump (two ScLERPs meeting at the via point turned it
+    abruptly there, a corner no playback of knots can follow).
+    """
+
+    def __init__(self, r0, r1, via=None, split=None):
         self.start = _pure_rotation(r0)
         self.end = _pure_rotation(r1)
         # the shorter way's angular velocity per unit s: constant, and the
@@ -39,10 +50,40 @@ class Rotation:
         body = 2.0 * dq_log(np.concatenate([quat_multiply(quat_conjugate(r0), r1),
                                             np.zeros(4)]))[1:4]
         self.angular = rotate_vectors(r0, body)
+        self.bend = None
+        if via is not None:
+            self.split = split
+            deviation = quat_multiply(quat_conjugate(self._straight(split)), via)
+            self.bend = 2.0 * dq_log(_pure_rotation(deviation))[1:4]
+
+    def _straight(self, s):
+        return sclerp(self.start, self.end, s)[..., :4]
+
+    def _bump(self, s):
+        """``(b(s), db/ds)``."""
+        rising = s <= self.split
+        width = np.where(rising, self.split, 1.0 - self.split)
+        x = 0.5 * math.pi * np.where(rising, s, 1.0 - s) / width
+        slope = 0.5 * math.pi / width * np.where(rising, 1.0, -1.0)
+        return np.sin(x) ** 2, np.sin(2.0 * x) * slope
 
     def at(self, s):
         """The rotations ``(..., 4)`` at ``s`` ``(...)``."""
-        return sclerp(self.start, self.end, s)[..., :4]
+        straight = self._straight(s)
+        if self.bend is None:
+            return straight
+        b, _ = self._bump(s)
+        half = np.concatenate([np.zeros(np.shape(s) + (1,)), 0.5 * b[..., None] * self.bend,
+                               np.zeros(np.shape(s) + (4,))], axis=-1)
+        return quat_multiply(straight, dq_exp(half)[..., :4])
+
+    def rate(self, s):
+        """The angular velocities ``(..., 3)`` per unit s, base frame."""
+        angular = np.broadcast_to(self.angular, np.shape(s) + (3,))
+        if self.bend is None:
+            return angular.copy()
+        _, slope = self._bump(s)
+        return angular + rotate_vectors(self._straight(s), slope[..., None] * self.bend)
 
 
 def _pure_rotation(r):
@@ -68,8 +109,8 @@ class LinePath:
     def rate(self, s):
         """Twists per unit s ``(..., 6)``: velocity, then angular velocity."""
         s = np.asarray(s, dtype=float)
-        twist = np.concatenate([self.p1 - self.p0, self.rotation.angular])
-        return np.broadcast_to(twist, s.shape + (6,)).copy()
+        velocity = np.broadcast_to(self.p1 - self.p0, s.shape + (3,))
+        return np.concatenate([velocity, self.rotation.rate(s)], axis=-1)
 
 
 class ArcPath:
@@ -77,7 +118,7 @@ class ArcPath:
     from the start through the via point to the end (less than a full turn).
 
     The orientation goes from ``start``'s to ``end_rotation``, through
-    ``via_rotation`` at the via point if one is given.
+    ``via_rotation`` at the via point if one is given (``Rotation``'s bend).
     """
 
     def __init__(self, start, via, end_position, end_rotation, via_rotation=None):
@@ -103,36 +144,20 @@ class ArcPath:
         # a, b, c turn positively about ``axis``: b comes before c
         self.via_angle, self.angle = self._angle(b), self._angle(c)
         self.length = self.radius * self.angle
-        if via_rotation is None:
-            self.rotations = [(0.0, 1.0, Rotation(start[:4], end_rotation))]
-        else:
-            split = self.via_angle / self.angle
-            self.rotations = [(0.0, split, Rotation(start[:4], via_rotation)),
-                              (split, 1.0, Rotation(via_rotation, end_rotation))]
+        self.rotation = Rotation(start[:4], end_rotation, via_rotation,
+                                 self.via_angle / self.angle)
 
     def _angle(self, p):
         d = p - self.centre
         angle = math.atan2(float(np.dot(d, self.e2)), float(np.dot(d, self.e1)))
         return angle if angle > 0 else angle + 2 * math.pi
 
-    def _pieces(self, s):
-        """Per value of ``s``: the piece of the orientation, and ``s`` within it."""
-        index = np.zeros(s.shape, dtype=int)
-        if len(self.rotations) == 2:
-            index = (s > self.rotations[0][1]).astype(int)
-        low = np.array([r[0] for r in self.rotations])[index]
-        high = np.array([r[1] for r in self.rotations])[index]
-        return index, (s - low) / (high - low), high - low
-
     def pose(self, s):
         """Poses ``(..., 8)`` at ``s`` ``(...)``, 0 to 1."""
         s = np.asarray(s, dtype=float)
         phi = (s * self.angle)[..., None]
         p = self.centre + self.radius * (np.cos(phi) * self.e1 + np.sin(phi) * self.e2)
-        index, local, _ = self._pieces(s)
-        rotation = np.where(index[..., None] == 0, self.rotations[0][2].at(local),
-                            self.rotations[-1][2].at(local))
-        return dq_from_rotation_translation(rotation, p)
+        return dq_from_rotation_translation(self.rotation.at(s), p)
 
     def rate(self, s):
         """Twists per unit s ``(..., 6)``: velocity, then angular velocity."""
@@ -140,6 +165,4 @@ class ArcPath:
         phi = (s * self.angle)[..., None]
         velocity = self.radius * self.angle * (-np.sin(phi) * self.e1
                                                + np.cos(phi) * self.e2)
-        index, _, width = self._pieces(s)
-        angular = np.array([r[2].angular for r in self.rotations])[index]
-        return np.concatenate([velocity, angular / width[..., None]], axis=-1)
+        return np.concatenate([velocity, self.rotation.rate(s)], axis=-1)
