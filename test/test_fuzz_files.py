@@ -954,7 +954,8 @@ def test_write_atomically_leaves_the_old_file_when_the_rename_fails(folder, monk
 @pytest.mark.parametrize("change, named", [
     (("robot: lirl15", 'robot: "a\\nb"'), "robot: "),
     (("name: joint_1,", 'name: "joint\\u2028one",'), "joints[0].name: "),
-    (("robot: lirl15", 'robot: "\\ud800"'), "robot: "),
+    # (libyaml refuses the escape itself, PyYAML's own parser the text)
+    (("robot: lirl15", 'robot: "\\ud800"'), ("line 12: found invalid Unicode", "robot: ")),
     (("d: 0.450", "d: 1" + "0" * 400), "joints[0] (joint_1).d: "),
     (("alpha: -pi/2", "alpha: -pi/0"), "joints[0] (joint_1).alpha: "),
     (("  zero: [", '  "a\x1eb": ['), "line 23"),
@@ -977,4 +978,5 @@ def test_cli_regressions_are_one_line(folder, change, named):
             assert result.returncode == status, (command, result.stderr)
             if status:
                 assert result.stderr.startswith(f"dq-fk: error: {path}: "), result.stderr
-                assert named in result.stderr, result.stderr
+                assert any(n in result.stderr for n in
+                           (named if isinstance(named, tuple) else (named,))), result.stderr

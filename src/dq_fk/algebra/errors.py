@@ -1,9 +1,9 @@
 """The one exception type the library raises for bad input, and its messages.
 
 Every message is one line: ``one_line`` escapes line breaks and control
-characters that a file or a message brought in, and ``shown`` quotes a value
+characters that a file or a message brought in, ``shown`` quotes a value
 shortened (a YAML alias bomb quoted in full would take minutes and
-gigabytes).
+gigabytes), and ``listed`` lists the first few of many.
 """
 
 import reprlib
@@ -23,6 +23,14 @@ _SHOWN.maxlevel = 3
 def shown(value):
     """``repr(value)``, shortened, for a message."""
     return _SHOWN.repr(value)
+
+
+def listed(items, most=8):
+    """``a, b, c``, or the first ``most`` and how many in all: a message
+    that lists what a file holds stays short whatever the file holds."""
+    items = list(items)
+    shown_items = ", ".join(str(item) for item in items[:most])
+    return shown_items + (f", ... ({len(items)} in all)" if len(items) > most else "")
 
 
 def has_control(text):

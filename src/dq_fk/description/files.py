@@ -16,7 +16,7 @@ import tempfile
 
 import yaml
 
-from ..algebra.errors import InputError, has_control, one_line, shown
+from ..algebra.errors import InputError, has_control, listed, one_line, shown
 
 _EXPONENT_FLOAT = re.compile(r"^[+-]?(\d+\.?\d*|\.\d+)[eE][+-]?\d+$")
 _PI_MULTIPLE = re.compile(
@@ -67,7 +67,7 @@ class FieldReader:
             self.fail(field, f"expected a mapping, got {_kind(value)}")
         unknown = sorted(str(k)[:80] for k in value if k not in allowed)
         if unknown:
-            self.fail(field, f"unknown field(s) {', '.join(unknown)}; "
+            self.fail(field, f"unknown field(s) {listed(unknown)}; "
                              f"expected {', '.join(sorted(allowed))}")
         for key in required:
             if key not in value:
@@ -144,7 +144,19 @@ class _DuplicateKey(yaml.constructor.ConstructorError):
     pass
 
 
-class UniqueKeyLoader(yaml.SafeLoader):
+# libyaml's parser when PyYAML has it (Debian's does): it reads a YAML file
+# about three times as fast as PyYAML's own (2 MiB of waypoints: 4 s against
+# 14 s). Its composer recurses in C, without Python's recursion limit, so
+# a document is first scanned event by event (libyaml's parser does not
+# recurse; 0.5 s for 2 MiB) and refused beyond MAX_YAML_DEPTH levels (a
+# 100,000-deep one would crash it) or MAX_YAML_NODES values, which bound
+# what the construction costs (about 5 s, 300 MB).
+_SAFE_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+MAX_YAML_DEPTH = 64
+MAX_YAML_NODES = 300_000
+
+
+class UniqueKeyLoader(_SAFE_LOADER):
     """``yaml.SafeLoader`` that refuses a mapping with a key given twice.
 
     PyYAML keeps the last value silently, so a DH row with ``d`` twice
@@ -186,6 +198,7 @@ def read_yaml(path, limit, what):
     """
     text = read_text(path, limit, what)
     try:
+        _check_shape(path, text, what)
         return yaml.load(text, Loader=UniqueKeyLoader)
     except _DuplicateKey as error:
         raise InputError(one_line(f"{path}: {error.problem}")) from None
@@ -198,8 +211,25 @@ def read_yaml(path, limit, what):
         line = f" at line {where.line + 1}" if where is not None else ""
         problem = getattr(error, "problem", None) or "invalid YAML"
         raise InputError(one_line(f"{path}: YAML error{line}: {problem}")) from None
-    except RecursionError:
-        raise InputError(f"{path}: YAML error: nested too deeply") from None
+
+
+def _check_shape(path, text, what):
+    """``InputError`` if the YAML ``text`` nests deeper than MAX_YAML_DEPTH or
+    holds more than MAX_YAML_NODES values (scalars, lists, mappings)."""
+    depth = nodes = 0
+    for event in yaml.parse(text, Loader=UniqueKeyLoader):
+        if isinstance(event, yaml.NodeEvent):
+            nodes += 1
+            if nodes > MAX_YAML_NODES:
+                raise InputError(f"{path}: too large: over {MAX_YAML_NODES:,} "
+                                 f"values, the most a {what} may hold")
+        if isinstance(event, yaml.CollectionStartEvent):
+            depth += 1
+            if depth > MAX_YAML_DEPTH:
+                raise InputError(f"{path}: YAML error: nested too deeply (over "
+                                 f"{MAX_YAML_DEPTH} levels)")
+        elif isinstance(event, yaml.CollectionEndEvent):
+            depth -= 1
 
 
 

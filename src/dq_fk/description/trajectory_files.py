@@ -62,7 +62,7 @@ import re
 
 import numpy as np
 
-from ..algebra.errors import InputError, shown
+from ..algebra.errors import InputError, listed, shown
 from ..algebra.quaternion import quat_from_rpy
 from ..kinematics import file_readers, task_space
 from ..kinematics.kinematic_tree import KinematicTree
@@ -145,7 +145,7 @@ def _header(reader, content, joints):
              for i, n in enumerate(raw_names)]
     repeated = sorted({n for n in names if names.count(n) > 1})
     if repeated:   # (a program's move would give the later value to the first)
-        reader.fail("joint_names", f"repeated: {', '.join(repeated)}")
+        reader.fail("joint_names", f"repeated: {listed(repeated)}")
     columns = _robot_joints(reader, names, joints, "joint_names")
     units = reader.mapping(content["units"], "units", {"angle", "length"},
                            required=("angle", "length"))
@@ -249,7 +249,7 @@ def _robot_joints(reader, names, joints, field):
     robot = {joint.name: joint for joint in joints}
     unknown = [n for n in names if n not in robot]
     if unknown:
-        reader.fail(field, f"unknown joint(s) {', '.join(unknown)}; the "
+        reader.fail(field, f"unknown joint(s) {listed(unknown)}; the "
                            f"robot's joints are {', '.join(robot)}")
     for name in names:
         if robot[name].type not in _UNITS_BY_JOINT_TYPE:

@@ -31,7 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..algebra.dual_quaternion import position
+from ..algebra.dual_quaternion import dq_from_rotation_translation, position
 from ..algebra.errors import InputError, one_line
 from ..algebra.quaternion import quat_conjugate, quat_multiply
 from .jacobians import smallest_singular_value
@@ -120,6 +120,7 @@ def sample_program(joints, start, segments, interpolation, source, model=None,
                              f"trajectory's ({', '.join(names)})")
     sampler = _Sampler(joints, tool, interpolation, source, rate)
     q = np.array([start.get(j.name, held_value(j)) for j in joints], dtype=float)
+    sampler.plan(segments, q)
     sampler.begin(q)
     for segment in segments:
         sampler.segment(segment)
@@ -137,9 +138,44 @@ class _Sampler:
         self.times, self.positions, self.arrivals, self.departures = [], [], [], []
         self.labels = []
 
-    def _budget(self, segment, t0, count):
-        """``InputError`` if ``count`` more knots pass ``MAX_KNOTS``."""
-        if not len(self.times) + count <= MAX_KNOTS:
+    def plan(self, segments, q):
+        """Refuse a program whose knots pass ``MAX_KNOTS`` before any inverse
+        kinematics: each segment's duration from where the segments before
+        take the tool (a joint move's target by forward kinematics, a task
+        move's own), so a long program costs no more to refuse than to read."""
+        t, knots, start = 0.0, 1, None
+        for segment in segments:
+            if isinstance(segment, MoveJoint):
+                q = np.array([segment.positions.get(n, v) for n, v in zip(self.names, q)])
+                start = None
+            path = None
+            if isinstance(segment, TASK_MOVES):
+                if start is None:
+                    start = self.tool.pose(q[self.order])
+                path = self._path(segment, start, t)
+                start = dq_from_rotation_translation(start[:4], segment.position)
+            duration = self._duration(segment, path, t)
+            knots += self._knots(segment, duration)
+            self._budget(segment, t, knots, have=0)
+            t += duration
+
+    def _duration(self, segment, path, t0):
+        if segment.duration is not None:
+            return segment.duration
+        if path.length < 1e-12:
+            raise self._error(segment, t0, "the tool does not move: give a "
+                                           "duration instead of a speed")
+        return path.length / segment.speed
+
+    def _knots(self, segment, duration):
+        # (a wait is one interval: standing still interpolates exactly)
+        return 1 if isinstance(segment, Wait) else duration * self.rate
+
+    def _budget(self, segment, t0, count, have=None):
+        """``InputError`` if ``count`` more knots (than ``have``, default
+        those made so far) pass ``MAX_KNOTS``."""
+        have = len(self.times) if have is None else have
+        if not have + count <= MAX_KNOTS:
             raise self._error(segment, t0, f"the program needs more than {MAX_KNOTS} "
                               f"knots (about {MAX_KNOTS / RATE:g} s of motion at "
                               f"{RATE:g} per second): make it shorter, or write "
@@ -160,18 +196,11 @@ class _Sampler:
 
     def segment(self, segment):
         t0, q0 = self.times[-1], self.positions[-1]
+        path = None
         if isinstance(segment, TASK_MOVES):
-            path = self._path(segment, q0, t0)
-            duration = segment.duration
-            if duration is None:
-                if path.length < 1e-12:
-                    raise self._error(segment, t0, "the tool does not move: give a "
-                                                   "duration instead of a speed")
-                duration = path.length / segment.speed
-        else:
-            duration = segment.duration
-        # (a wait is one interval: standing still interpolates exactly)
-        count = 1 if isinstance(segment, Wait) else duration * self.rate
+            path = self._path(segment, self.tool.pose(q0[self.order]), t0)
+        duration = self._duration(segment, path, t0)
+        count = self._knots(segment, duration)
         self._budget(segment, t0, count)   # (before ceil, which fails on inf)
         count = max(1, math.ceil(count - 1e-9))
         s0, ds0 = time_law(np.zeros(1), self.interpolation)
@@ -196,7 +225,8 @@ class _Sampler:
         self.departures[-1] = np.zeros_like(q0)
         self.labels.append((segment.label, t0, t0 + duration))
 
-    def _path(self, segment, q0, t0):
+    def _path(self, segment, start, t0):
+        """The path of a task move from the tool pose ``start``."""
         points = [("position", segment.position)]
         if isinstance(segment, MoveCircular):
             points.append(("via position", segment.via))
@@ -207,7 +237,6 @@ class _Sampler:
                                   f"{distance:.4g} m from the base, and no pose of "
                                   f"the tool is farther than {self.tool.reach:.4g} m "
                                   f"(a length in another unit?)")
-        start = self.tool.pose(q0[self.order])
         end_rotation = start[:4] if segment.rotation is None else segment.rotation
         try:
             if isinstance(segment, MoveLinear):
