@@ -195,3 +195,21 @@ def test_bad_targets_and_options_are_refused_by_name():
     # a quaternion given to 7 digits (of 0.4 rad about z) is taken, normalised
     position = planar_target(0.1, 0.3)[0]
     assert chain.ik((position, [0.9800666, 0, 0, 0.1986693])).rotation_error < 1e-6
+
+
+def test_unreachable_rests_on_as_many_seeds_as_the_search_had():
+    """Issue 21, point 9: "unreachable" ("not even without limits") came
+    from 5 seeds drawn within the limits against the search's 200 (or
+    ``seeds``): with LIRL15's limits narrowed to +-0.6 rad, targets of
+    joint values within its real limits (so reachable without the narrow
+    ones, by construction) came back unreachable."""
+    chain = DHChain.from_yaml(os.path.join(CONFIG, "lirl15_dh.yaml"))
+    narrow = DHChain([DHJoint(j.name, j.type, j.theta_offset, j.d, j.a, j.alpha, -0.6, 0.6)
+                      for j in chain.joints])
+    q = np.random.default_rng(0).uniform(chain.lower_limits, chain.upper_limits,
+                                         (300, 6))[[39, 84, 96, 139, 186, 258, 297]]
+    targets = np.array([dq_of_matrix(chain_matrices(LIRL15_ROWS, row)[-1]) for row in q])
+    assert np.all(np.abs(q).max(axis=1) > 0.6)   # each needs a joint beyond +-0.6
+    result = narrow.ik(targets, seeds=20)
+    assert list(result.status) == ["limited"] * len(q)
+    assert np.all(narrow.ik(targets, respect_limits=False, seeds=20).success)

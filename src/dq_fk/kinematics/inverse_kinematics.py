@@ -27,7 +27,8 @@ Each target ends with an honest status, measured at the ``q`` returned:
 * ``converged``: within both tolerances and the limits;
 * ``limited``: no seed got there within the limits, but without limits one
   does: the target needs a joint beyond its limits;
-* ``unreachable``: not even without limits (outside the workspace).
+* ``unreachable``: not even without limits (outside the workspace), by a
+  search without limits from as many seeds as the one within them had.
 
 For the last two ``q`` is the closest pose found within the limits, and
 ``position_error`` and ``rotation_error`` say how far it is. A batch of
@@ -199,7 +200,7 @@ def solve(problem, target, q0=None, position_tolerance=POSITION_TOLERANCE,
                                                 np.isfinite(problem.upper)):
         status[open_[_reachable_without_limits(problem, goal[open_], best.q[open_],
                                                tolerances, max_iterations, rng,
-                                               backend)]] = LIMITED
+                                               backend, seeds)]] = LIMITED
     # the pose reached: x = goal delta^*
     reached = dq_multiply(goal, dq_quaternion_conjugate(best.delta))
     if single:
@@ -232,17 +233,27 @@ def _random_seeds(rng, lower, upper, count):
 
 
 def _reachable_without_limits(problem, goal, q, tolerances, max_iterations, rng,
-                              backend, seeds=5):
-    """Which of the targets some seed reaches with the limits ignored."""
+                              backend, seeds):
+    """Which of the targets some seed reaches with the limits ignored.
+
+    As many seeds as the search within the limits had, the first the
+    closest pose that search found, the others over every revolute joint's
+    whole turn (a solution beyond the limits is rarely near a seed within
+    them): "unreachable" rests on as much evidence as "not within the
+    limits" (with five seeds drawn within the limits, 7 of 300 LIRL15
+    targets that needed joints beyond narrowed limits were called
+    unreachable)."""
     free = np.full(len(problem.joint_names), np.inf)
     solver = _Solver(problem, goal, -free, free, tolerances, max_iterations, backend)
+    turn = np.where(problem.revolute, math.pi, np.nan)
+    low = np.where(problem.revolute, -turn, problem.lower)
+    high = np.where(problem.revolute, turn, problem.upper)
     reached = solver.run(np.arange(len(goal)), q.copy()).converged
     for _ in range(seeds - 1):
         open_ = np.flatnonzero(~reached)
         if not open_.size:
             break
-        trial = solver.run(open_, _random_seeds(rng, problem.lower, problem.upper,
-                                                open_.size))
+        trial = solver.run(open_, _random_seeds(rng, low, high, open_.size))
         reached[open_] = trial.converged
     return reached
 
