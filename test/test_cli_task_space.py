@@ -151,3 +151,62 @@ def test_bad_arguments_exit_2_with_one_line(args, message):
     assert result.stdout == ""
     assert result.stderr.startswith("dq-fk: error: ") and message in result.stderr
     assert result.stderr.count("\n") == 1
+
+
+def strict_json(text):
+    """JSON as the standard has it: Infinity and NaN are not JSON."""
+    def refuse(constant):
+        raise AssertionError(f"not JSON: {constant}")
+    return json.loads(text, parse_constant=refuse)
+
+
+# Issue 21, points 3, 4 and 5: far targets printed nan, a pose that was not
+# the FK of q, and Infinity in --json, with numpy's RuntimeWarnings on
+# stderr; a joint value of 1e308 printed as +inf degrees, exit 0; the norm
+# of a quaternion that is not unit was misreported (1 + |norm - 1|).
+@pytest.mark.parametrize("args, message", [
+    (["ik", "--dh", LIRL15, "--pose", 1e16, 0, 0, "--rpy", 180, 0, 0, "--deg"],
+     "--pose: target position: 1e+16 m from the base, beyond 1e+09 m (a wrong unit?)"),
+    (["ik", "--dh", LIRL15, "--pose", -1e308, 0, 0, "--rpy", 180, 0, 0, "--json"],
+     "--pose: target position: 1e+308 m from the base, beyond 1e+09 m"),
+    (["ik", "--urdf", LIRL15_URDF, "--pose", 0, 3e9, 0, 1, 0, 0, 0],
+     "--pose: target position: 3e+09 m from the base"),
+    (["jacobian", "--dh", LIRL15, "--q", 1e308, 0, 0, 0, 0, 0],
+     "--q: joint_1 at 1e+308 rad is beyond 1e+09 rad or m (a wrong unit?)"),
+    (["jacobian", "--dh", LIRL15, "--q", 0, 1e300, 0, 0, 0, 0, "--deg"],
+     "--q: joint_2 at 1e+300 deg is beyond"),
+    (["ik", "--dh", LIRL15, "--pose", 1, 0, 0, 1, 0, 0, 0, "--seed", 1e308, 0, 0, 0, 0, 0],
+     "--seed: joint_1 at 1e+308 rad is beyond"),
+    (["ik", "--dh", LIRL15, "--pose", 1, 0, 1, 0, 0, 0, 0],
+     "--pose: target quaternion: not a unit quaternion (norm 0)"),
+    (["ik", "--dh", LIRL15, "--pose", 1, 0, 1, 0, 0.7071, 0, 0.7071],
+     "--pose: target quaternion: not a unit quaternion (norm 0.99999041)"),
+])
+def test_far_targets_huge_joint_values_and_bad_norms_exit_2_with_one_line(args, message):
+    result = dq_fk(*args)
+    assert (result.returncode, result.stdout) == (2, "")
+    assert result.stderr == f"dq-fk: error: {message}\n" or \
+        result.stderr.startswith(f"dq-fk: error: {message}"), result.stderr
+    assert result.stderr.count("\n") == 1   # no RuntimeWarning either
+
+
+def test_a_large_but_finite_joint_value_prints_finite():
+    result = dq_fk("jacobian", "--dh", LIRL15, "--q", 1e6, 0, 0, 0, 0.5, 0, "--json")
+    assert result.returncode == 0, result.stderr
+    data = strict_json(result.stdout)
+    assert data["q"][0] == 1e6
+    text = dq_fk("jacobian", "--dh", LIRL15, "--q", 1e6, 0, 0, 0, 0.5, 0)
+    assert "inf" not in text.stdout and "nan" not in text.stdout
+    assert "+57295779.5131" in text.stdout   # 1e6 rad in degrees
+
+
+def test_ik_json_of_a_far_unreachable_target_is_json_and_the_fk_of_q():
+    result = dq_fk("ik", "--dh", LIRL15, "--pose", 5e8, 0, 0, 1, 0, 0, 0, "--json")
+    assert result.returncode == 1, result.stderr
+    assert result.stderr == ""
+    data = strict_json(result.stdout)
+    assert data["status"] == "unreachable"
+    reached = tool(np.array(data["q"]))
+    np.testing.assert_allclose(data["reached"]["position"], reached[:3, 3], atol=1e-9)
+    assert math.isclose(data["position_error"], np.linalg.norm(reached[:3, 3] - [5e8, 0, 0]),
+                        rel_tol=1e-12)

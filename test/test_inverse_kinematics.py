@@ -190,7 +190,7 @@ def test_bad_targets_and_options_are_refused_by_name():
         chain.ik([1, 0, 0])
     with pytest.raises(InputError, match=r"q0: expected shape \(\.\.\., 2\)"):
         chain.ik(([0.5, 0, 0], [1, 0, 0, 0]), q0=[0, 0, 0])
-    with pytest.raises(InputError, match="seeds and max_iterations"):
+    with pytest.raises(InputError, match="seeds: expected a whole number, at least 1, got 0"):
         chain.ik(([0.5, 0, 0], [1, 0, 0, 0]), seeds=0)
     # a quaternion given to 7 digits (of 0.4 rad about z) is taken, normalised
     position = planar_target(0.1, 0.3)[0]
@@ -213,3 +213,42 @@ def test_unreachable_rests_on_as_many_seeds_as_the_search_had():
     result = narrow.ik(targets, seeds=20)
     assert list(result.status) == ["limited"] * len(q)
     assert np.all(narrow.ik(targets, respect_limits=False, seeds=20).success)
+
+
+def test_the_pose_reached_is_the_fk_of_q_however_far_the_target():
+    """Issue 21, point 3: the pose reached was ``goal delta^*``, which loses
+    digits with the goal's distance (3.5e-8 m at 9.9e8 m; at 1e16 m it was
+    another pose); it is the FK of the q returned."""
+    chain = DHChain.from_yaml(os.path.join(CONFIG, "lirl15_dh.yaml"))
+    for distance in (1e3, 5e8, 9.9e8):
+        result = chain.ik(((distance, 0, 0), (1, 0, 0, 0)), seeds=2)
+        assert result.status == "unreachable"
+        reached = chain_matrices(LIRL15_ROWS, result.q)[-1]
+        oracle = dq_of_matrix(reached)
+        np.testing.assert_allclose(result.pose * np.sign(np.dot(result.pose, oracle)),
+                                   oracle, atol=1e-12)
+        assert math.isclose(result.position_error,
+                            np.linalg.norm(reached[:3, 3] - [distance, 0, 0]), rel_tol=1e-12)
+
+
+@pytest.mark.parametrize("call, message", [
+    (lambda c: c.ik(([0.5, 0, 0], [1, 0, 0, 0]), position_tolerance=math.nan),
+     "position_tolerance: expected a positive number, got nan"),
+    (lambda c: c.ik(([0.5, 0, 0], [1, 0, 0, 0]), rotation_tolerance=math.inf),
+     "rotation_tolerance: expected a positive number, got inf"),
+    (lambda c: c.ik(([0.5, 0, 0], [1, 0, 0, 0]), seeds=2.5),
+     "seeds: expected a whole number, at least 1, got 2.5"),
+    (lambda c: c.ik(([0.5, 0, 0], [1, 0, 0, 0]), max_iterations=True),
+     "max_iterations: expected a whole number, at least 1, got True"),
+    (lambda c: c.ik((np.zeros((2, 3)), np.tile([1.0, 0, 0, 0], (3, 1)))),
+     r"target: \(2,\) position\(s\) and \(3,\) quaternion\(s\) do not pair up"),
+    (lambda c: c.ik(([1e10, 0, 0], [1, 0, 0, 0])),
+     r"target position: 1e\+10 m from the base, beyond 1e\+09 m"),
+    (lambda c: c.ik([1, 0, 0, 0, 0, 1e10, 0, 0]),
+     r"target: 2e\+10 m from the base, beyond 1e\+09 m"),
+])
+def test_bad_options_are_input_errors_by_name(call, message):
+    """Issue 21, point 8: a NaN tolerance was taken (and a reachable target
+    then called unreachable); these raised TypeError or ValueError."""
+    with pytest.raises(InputError, match=message):
+        call(planar_arm(-1, 1))

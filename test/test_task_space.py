@@ -399,3 +399,19 @@ def test_a_via_orientation_is_passed_through_smoothly(chain, tmp_path, via_rpy):
 
     assert abs(angular_speed(2.0 - 1e-3) - angular_speed(2.0 + 1e-3)) < 1e-2 * max(
         angular_speed(1.0), 1e-3)
+
+
+@pytest.mark.parametrize("joints, model, message", [
+    (None, "chain", "joints: expected the robot's joints (such as chain.joints), got None"),
+    ([1, 2], "chain", "joints: expected the robot's joints"),
+    ("chain", "lirl15", "model: expected the robot's kinematics (a DHChain or "
+                        "KinematicTree), got 'lirl15'"),
+])
+def test_from_file_refuses_what_is_not_a_robot_by_name(chain, joints, model, message):
+    """Issue 21, point 8: these raised TypeError and AttributeError."""
+    path = os.path.join(TRAJECTORIES, "pick_and_place_program.yaml")
+    with pytest.raises(InputError) as caught:
+        JointTrajectory.from_file(path, chain.joints if joints == "chain" else joints,
+                                  model=chain if model == "chain" else model)
+    assert str(caught.value) == f"{path}: {message}" or \
+        str(caught.value).startswith(f"{path}: {message}")

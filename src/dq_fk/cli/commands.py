@@ -62,7 +62,7 @@ def command_fk(args):
         print(json.dumps({"robot": chain.name, "dh": args.dh,
                           "convention": chain.convention,
                           "joints": chain.joint_names, "q": q.tolist(),
-                          "poses": records}, indent=2))
+                          "poses": records}, indent=2, allow_nan=False))
         return 0
     values = "  ".join(f"{v:+.4f}" for v in q)
     print(f"{chain.name} ({chain.convention} DH, {args.dh})"
@@ -174,5 +174,6 @@ def command_task_space(args):
         report.jacobian_report(model, args.q, args.frame, args.deg))
     for warning in warnings:
         print(f"dq-fk: warning: {warning}", file=sys.stderr)
-    print(json.dumps(record, indent=2) if args.json else text)
+    # (allow_nan=False: never Infinity or NaN, which are not JSON)
+    print(json.dumps(record, indent=2, allow_nan=False) if args.json else text)
     return status

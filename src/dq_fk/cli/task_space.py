@@ -21,6 +21,9 @@ from ..description.dh_yaml import load_dh_table
 from .pose_report import DECIMALS, format_pose, limit_warnings, pose_record, row
 
 JACOBIAN_ROWS = ("vx", "vy", "vz", "wx", "wy", "wz")
+# A joint value beyond this (rad or m) is a wrong unit or junk; 1e308 rad
+# was printed as +inf degrees.
+MAX_JOINT_VALUE = 1e9
 
 
 class Model:
@@ -49,7 +52,14 @@ class Model:
                              f"({', '.join(self.names)}), got {len(given)} values")
         rotating = np.array([j.type in ROTATING_TYPES for j in self.joints])
         q = np.array(given, dtype=float)
-        return np.where(rotating, np.radians(q), q) if degrees else q
+        q = np.where(rotating, np.radians(q), q) if degrees else q
+        for joint, value, given_value in zip(self.joints, q, given):
+            if not abs(value) <= MAX_JOINT_VALUE:
+                unit = "m" if joint.type not in ROTATING_TYPES else \
+                    ("deg" if degrees else "rad")
+                raise InputError(f"{option}: {joint.name} at {given_value:g} {unit} is "
+                                 f"beyond {MAX_JOINT_VALUE:g} rad or m (a wrong unit?)")
+        return q
 
     def head(self):
         return {"robot": self.model.name, "model": self.source, "link": self.link,

@@ -36,15 +36,16 @@ targets is solved together, every array call over all targets still open.
 """
 
 import math
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..algebra.checks import as_array, require_finite
-from ..algebra.dual_quaternion import (dq_from_rotation_translation, dq_log,
-                                       dq_multiply, dq_normalize,
+from ..algebra.dual_quaternion import (IDENTITY, dq_from_rotation_translation,
+                                       dq_log, dq_normalize,
                                        dq_quaternion_conjugate, position)
-from ..algebra.errors import InputError
+from ..algebra.errors import InputError, shown
 
 CONVERGED, LIMITED, UNREACHABLE = "converged", "limited", "unreachable"
 POSITION_TOLERANCE = 1e-9   # m
@@ -65,6 +66,9 @@ STALLED_STEP = 1e-13
 UNIT_SLACK = 1e-6
 # Seeds of joints without limits (continuous joints) lie within +-pi.
 FREE_RANGE = math.pi
+# No robot reaches this far (m): a target farther is a wrong unit or junk,
+# and at 1e308 m its arithmetic overflows (NaN errors, numpy warnings).
+MAX_TARGET_DISTANCE = 1e9
 
 
 @dataclass
@@ -132,10 +136,18 @@ def target_poses(target, field="target"):
                                      f"{field} position")
         quaternion = require_finite(as_array(target[1], 4, f"{field} quaternion"),
                                     f"{field} quaternion")
+        try:
+            np.broadcast_shapes(translation.shape[:-1], quaternion.shape[:-1])
+        except ValueError:
+            raise InputError(f"{field}: {translation.shape[:-1]} position(s) and "
+                             f"{quaternion.shape[:-1]} quaternion(s) do not pair "
+                             f"up") from None
         norm = np.linalg.norm(quaternion, axis=-1, keepdims=True)
-        if np.any(np.abs(norm - 1.0) > UNIT_SLACK):
+        off = np.abs(norm - 1.0)
+        if np.any(off > UNIT_SLACK):
             raise InputError(f"{field} quaternion: not a unit quaternion "
-                             f"(norm {float(np.max(np.abs(norm - 1))) + 1:.9g})")
+                             f"(norm {float(norm.flat[np.argmax(off)]):.9g})")
+        _check_distance(translation, f"{field} position")
         return dq_from_rotation_translation(quaternion / norm, translation)
     dq = require_finite(as_array(target, 8, field), field)
     real, dual = dq[..., :4], dq[..., 4:]
@@ -143,7 +155,20 @@ def target_poses(target, field="target"):
             np.any(np.abs(np.sum(real * dual, axis=-1)) > UNIT_SLACK):
         raise InputError(f"{field}: not a unit dual quaternion (expected a "
                          f"unit real part orthogonal to the dual part)")
+    # |t| = 2 |dual| for a unit dual quaternion
+    _check_distance(2.0 * dual, field)
     return dq_normalize(dq)
+
+
+def _check_distance(translation, field):
+    # (each coordinate first: the norm of 1e308 m would overflow)
+    largest = np.max(np.abs(translation), axis=-1)
+    distance = np.where(largest <= MAX_TARGET_DISTANCE,
+                        np.linalg.norm(np.minimum(np.abs(translation), MAX_TARGET_DISTANCE),
+                                       axis=-1), largest)
+    if np.any(distance > MAX_TARGET_DISTANCE):
+        raise InputError(f"{field}: {float(np.max(distance)):.3g} m from the base, "
+                         f"beyond {MAX_TARGET_DISTANCE:g} m (a wrong unit?)")
 
 
 def pose_errors(delta):
@@ -176,10 +201,16 @@ def solve(problem, target, q0=None, position_tolerance=POSITION_TOLERANCE,
     count, dof = goal.shape[0], len(problem.joint_names)
     lower, upper = (problem.lower, problem.upper) if respect_limits else \
         (np.full(dof, -np.inf), np.full(dof, np.inf))
-    if not (seeds >= 1 and max_iterations >= 1):
-        raise InputError("seeds and max_iterations: at least 1 each")
-    if min(position_tolerance, rotation_tolerance) <= 0:
-        raise InputError("position_tolerance, rotation_tolerance: must be positive")
+    for name, value in (("seeds", seeds), ("max_iterations", max_iterations)):
+        if not isinstance(value, numbers.Integral) or isinstance(value, bool) or \
+                value < 1:
+            raise InputError(f"{name}: expected a whole number, at least 1, got "
+                             f"{shown(value)}")
+    for name, value in (("position_tolerance", position_tolerance),
+                        ("rotation_tolerance", rotation_tolerance)):
+        if not isinstance(value, numbers.Real) or isinstance(value, bool) or \
+                not 0 < value < math.inf:
+            raise InputError(f"{name}: expected a positive number, got {shown(value)}")
     start = np.broadcast_to(_first_seed(problem, q0, lower, upper, targets.shape[:-1]),
                             (count, dof))
     tolerances = (position_tolerance, rotation_tolerance)
@@ -201,8 +232,11 @@ def solve(problem, target, q0=None, position_tolerance=POSITION_TOLERANCE,
         status[open_[_reachable_without_limits(problem, goal[open_], best.q[open_],
                                                tolerances, max_iterations, rng,
                                                backend, seeds)]] = LIMITED
-    # the pose reached: x = goal delta^*
-    reached = dq_multiply(goal, dq_quaternion_conjugate(best.delta))
+    # the pose reached, x: the step's x^* goal with the identity for a goal
+    # (goal delta^* loses digits when the goal is far)
+    identity = np.broadcast_to(IDENTITY, goal.shape)
+    reached = dq_quaternion_conjugate(problem.step(
+        np.concatenate([best.q, identity], axis=1), backend)[:, :8])
     if single:
         return IKResult(best.q[0].copy(), str(status[0]), reached[0],
                         float(best.position_error[0]), float(best.rotation_error[0]),

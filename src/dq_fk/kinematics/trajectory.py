@@ -110,6 +110,17 @@ class JointTrajectory:
         with those joints), and becomes a ``SampledTrajectory``. Read by
         ``dq_fk.description.trajectory_files``.
         """
+        try:
+            joints = list(joints)
+        except TypeError:
+            joints = None
+        if not joints or not all(hasattr(j, field) for j in joints
+                                 for field in ("name", "type", "lower", "upper")):
+            raise InputError(f"{path}: joints: expected the robot's joints (such as "
+                             f"chain.joints), got {shown(joints)}")
+        if model is not None and not (hasattr(model, "ik") and hasattr(model, "fk")):
+            raise InputError(f"{path}: model: expected the robot's kinematics (a "
+                             f"DHChain or KinematicTree), got {shown(model)}")
         return file_readers.read("trajectory", path, joints, interpolation, model)
 
     @property
