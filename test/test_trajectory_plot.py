@@ -188,3 +188,34 @@ def test_dq_fk_plot_unwritable_output_is_one_line_and_exit_2(tmp_path):
                    os.path.join(TRAJECTORIES, "circle.yaml"), "-o", str(blocker / "x.png"))
     assert result.returncode == 2
     assert len(result.stderr.splitlines()) == 1 and "cannot write" in result.stderr
+
+
+@pytest.mark.parametrize("samples, message", [
+    ("1", "argument --samples: must be at least 2: '1'"),
+    ("100000000", "argument --samples: must be at most 100,000: '100000000'"),
+    ("1000001", "argument --samples: must be at most 100,000"),
+])
+def test_dq_fk_plot_samples_are_bounded_by_the_parser(tmp_path, samples, message):
+    """Issue 21, point 6: --samples 1 passed the parser ("at least 1") and
+    was then refused; 1e6 took 58 s and 1.27 GB, 1e8 a MemoryError."""
+    result = dq_fk("plot", "--dh", DH, "--trajectory", os.path.join(TRAJECTORIES, "wave.csv"),
+                   "--samples", samples, "-o", str(tmp_path / "x.png"))
+    assert result.returncode == 2 and result.stdout == ""
+    assert len(result.stderr.splitlines()) == 1 and message in result.stderr, result.stderr
+    assert not os.path.exists(tmp_path / "x.png")
+
+
+def test_dq_fk_plot_keeps_an_existing_picture_unless_force(tmp_path):
+    """Issue 21, point 25: plot overwrote files without --force, unlike render."""
+    output = tmp_path / "plot.png"
+    output.write_bytes(b"mine")
+    arguments = ("plot", "--dh", DH, "--trajectory", os.path.join(TRAJECTORIES, "wave.csv"),
+                 "--samples", "20", "-o", str(output))
+    result = dq_fk(*arguments)
+    assert result.returncode == 2
+    assert result.stderr == (f"dq-fk: error: {output}: already there; give --force to "
+                             f"overwrite, or another --output\n")
+    assert output.read_bytes() == b"mine"
+    result = dq_fk(*arguments, "--force")
+    assert result.returncode == 0, result.stderr
+    assert output.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

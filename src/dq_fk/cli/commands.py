@@ -151,10 +151,13 @@ def command_render(args):
 
 def command_plot(args):
     from ..render.plot import plot_trajectory
-    chain = load_dh_table(args.dh)
-    trajectory = JointTrajectory.from_file(args.trajectory, chain.joints, model=chain)
     output = args.output or (os.path.splitext(os.path.basename(args.trajectory))[0]
                              + "_plot.png")
+    if os.path.lexists(output) and not args.force:   # as dq-fk render
+        raise InputError(f"{output}: already there; give --force to overwrite, or "
+                         f"another --output")
+    chain = load_dh_table(args.dh)
+    trajectory = JointTrajectory.from_file(args.trajectory, chain.joints, model=chain)
     summary = plot_trajectory(chain, trajectory, output, samples=args.samples)
     low, high = summary["lower"], summary["upper"]
     print(f"wrote {output}: {summary['samples']} samples over "

@@ -8,6 +8,7 @@ import math
 import re
 
 from ..description.urdf_from_dh import USABLE_TOLERANCE
+from ..render.plot import DEFAULT_SAMPLES, MAX_SAMPLES
 
 EXIT_USAGE = 2
 # A negative number on the command line, exponent included: a value, not an option.
@@ -169,21 +170,30 @@ def build_parser():
                       help="joint-space trajectory, YAML or CSV")
     plot.add_argument("--output", "-o", metavar="FILE",
                       help="PNG to write (default: <trajectory name>_plot.png)")
-    plot.add_argument("--samples", type=_count, default=500,
-                      help="sample times from start to end (default 500)")
+    plot.add_argument("--samples", type=_samples, default=DEFAULT_SAMPLES,
+                      help=f"sample times from start to end, 2 to {MAX_SAMPLES:,} "
+                           f"(default {DEFAULT_SAMPLES})")
+    plot.add_argument("--force", action="store_true",
+                      help="overwrite the output PNG if it is there already")
     from .task_space import add_parsers
     add_parsers(commands, _number)
     return parser
 
 
-def _count(text):
+def _count(text, least=1, most=None):
     try:
         value = int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"not a whole number: {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be at least 1: {text!r}")
+    if value < least:
+        raise argparse.ArgumentTypeError(f"must be at least {least}: {text!r}")
+    if most is not None and value > most:
+        raise argparse.ArgumentTypeError(f"must be at most {most:,}: {text!r}")
     return value
+
+
+def _samples(text):
+    return _count(text, 2, MAX_SAMPLES)
 
 
 def _number(text):

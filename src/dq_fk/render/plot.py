@@ -33,6 +33,9 @@ from ..algebra.quaternion import PRINTED_MARGIN, canonical_signs, rpy_from_quat,
 from ..description.files import atomic_output
 
 DEFAULT_SAMPLES = 500
+# More samples than this add nothing a 1200-pixel-wide picture shows, and
+# cost: 100,000 take about 7 s and 190 MB, 1e6 took 58 s and 1.27 GB.
+MAX_SAMPLES = 100_000
 FIGURE_SIZE = (12.0, 8.0)     # inches
 DPI = 100
 # Roll and yaw are undefined this close (rad) to pitch +-90 degrees.
@@ -46,8 +49,8 @@ def sample_tool_poses(chain, trajectory, samples=DEFAULT_SAMPLES):
     (one time for a one-waypoint trajectory); the poses are the tool in the
     base frame, from one batch ``chain.fk`` call.
     """
-    if samples < 2:
-        raise InputError(f"samples: expected at least 2, got {samples}")
+    if not 2 <= samples <= MAX_SAMPLES:
+        raise InputError(f"samples: expected 2 to {MAX_SAMPLES:,}, got {samples}")
     duration = trajectory.duration
     times = np.linspace(0.0, duration, samples) if duration > 0 else np.zeros(1)
     q, _ = trajectory.sample_joints(chain.joints, times)
