@@ -283,3 +283,35 @@ def test_dq_fk_check_with_a_table_warns_about_meshes_unless_they_are_required(tm
     status, out, err = check(capsys, "--dh", table, "--urdf", str(path), "--require-meshes")
     assert status == 2 and out == [] and len(err) == 1
     assert err[0].endswith("; and 11 more (14 in all)")
+
+
+def refusal_of(text):
+    with pytest.raises(InputError) as caught:
+        KinematicTree.from_urdf_string(text, source="r.urdf")
+    return str(caught.value)
+
+
+def test_a_floating_joint_inside_the_robot_is_not_told_to_remove_the_robot():
+    """Issue 21, point 13: a floating joint below the arm was told to
+    "remove the joint and the links above it", which is the whole arm."""
+    arm = ('<robot name="r"><link name="base"/><link name="hand"/><link name="part"/>'
+           '<joint name="wrist" type="revolute"><parent link="base"/><child link="hand"/>'
+           '<axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>'
+           '<joint name="grasp" type="floating"><parent link="hand"/><child link="part"/>'
+           '</joint></robot>')
+    message = refusal_of(arm)
+    assert message.startswith("r.urdf: joint 'grasp': type 'floating' is not supported: ")
+    assert "the links above it" not in message
+    assert ("describe the links from 'part' down as a robot of their own (without the "
+            "joint) and publish 'hand' -> 'part' from the node that knows that pose") in message
+    # at the root, the parent link is all that is above it
+    assert "remove the joint and the links above it and publish 'world' -> 'base_link'" in \
+        refusal_of(open(path_of("floating_joint")).read())
+
+
+def test_a_mimic_of_a_missing_joint_says_what_to_do():
+    """Issue 21, point 13: the missing-mimic refusal gave no "what to do"."""
+    message = refusal_of(open(path_of("mimic_missing_target")).read())
+    assert message.endswith("which is not a joint of this URDF; name the joint it follows "
+                            "in <mimic joint=...>, add that joint, or remove the <mimic> "
+                            "element (then 'right_finger_joint' is a joint of its own)")

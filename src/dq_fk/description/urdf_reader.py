@@ -55,14 +55,22 @@ SUPPORTED_TYPES = (FIXED,) + MOVABLE_TYPES
 # floating joint, and a planar one fixed at its origin).
 UNSUPPORTED_TYPES = {
     "floating": "joint states cannot move a floating joint, and "
-                "robot_state_publisher publishes no transform for it; remove "
-                "the joint and the links above it and publish {parent!r} -> "
-                "{child!r} from the node that knows that pose (localisation, a "
-                "simulator, static_transform_publisher), or make it fixed",
+                "robot_state_publisher publishes no transform for it; {cut} "
+                "and publish {parent!r} -> {child!r} from the node that knows "
+                "that pose (localisation, a simulator, a tracker, "
+                "static_transform_publisher), or make it fixed",
     "planar": "joint states cannot move a planar joint (robot_state_publisher "
               "publishes it fixed at its origin); model it as two prismatic "
               "joints and a revolute joint through two extra links, or make "
               "it fixed",
+}
+# Where a floating joint cuts the URDF: above it only its parent link (a
+# world frame) at the root, or the rest of the robot (an arm carrying an
+# object or a tool changer) below it.
+FLOATING_CUTS = {
+    True: "remove the joint and the links above it",
+    False: "describe the links from {child!r} down as a robot of their own "
+           "(without the joint)",
 }
 # The optional elements of a joint urdfdom checks: (attributes it needs,
 # attributes that must be numbers if given).
@@ -188,13 +196,18 @@ def _document(root, source, folder):
         links.append(link)
     if not links:
         raise InputError(f"{source}: no <link> (a URDF needs at least one)")
-    joints = [_joint(element, source) for element in root.findall("joint")]
+    elements = root.findall("joint")
+    children = {child.get("link") for child in (e.find("child") for e in elements)
+                if child is not None}
+    joints = [_joint(element, source, children) for element in elements]
     names = {joint.name for joint in joints}
     for joint in joints:
         if joint.mimic and joint.mimic[0] not in names:
             raise InputError(f"{source}: joint {joint.name!r} mimics "
                              f"{joint.mimic[0]!r}, which is not a joint of this "
-                             f"URDF")
+                             f"URDF; name the joint it follows in <mimic "
+                             f"joint=...>, add that joint, or remove the <mimic> "
+                             f"element (then {joint.name!r} is a joint of its own)")
     tree = KinematicTree(name, links, joints, source)
     tree.urdf_warnings = urdf_other_elements.warnings(root, source)
     return URDFDocument(tree, tuple(urdf_other_elements.meshes(root)), folder)
@@ -206,7 +219,8 @@ def _check_name(name, kind, source, allow_empty=False):
                          f"without control characters or line breaks")
 
 
-def _joint(element, source):
+def _joint(element, source, children):
+    """The ``TreeJoint`` of a ``<joint>``; ``children``: every joint's child link."""
     name = element.get("name")
     if name is None:
         raise InputError(f"{source}: a <joint> has no name")
@@ -218,7 +232,8 @@ def _joint(element, source):
     if kind is None:
         raise InputError(f"{where}: no type")
     if kind in UNSUPPORTED_TYPES:
-        advice = UNSUPPORTED_TYPES[kind].format(parent=parent, child=child)
+        cut = FLOATING_CUTS[parent not in children].format(child=child)
+        advice = UNSUPPORTED_TYPES[kind].format(parent=parent, child=child, cut=cut)
         raise InputError(f"{where}: type {kind!r} is not supported: {advice}")
     if kind not in SUPPORTED_TYPES:
         raise InputError(f"{where}: type {shown(kind)} is not a URDF joint "
