@@ -213,3 +213,44 @@ def test_the_mode_is_chosen_from_the_command_line(ros, tmp_path, launch_file, mo
         children.stop(process)
     for name, text in logs.items():
         assert other not in text, name
+
+
+@pytest.mark.parametrize("given, kind, expected", [
+    ("1e3", float, 1000.0), ("1.0e3", float, 1000.0), ("2.5E-1", float, 0.25),
+    ("1e1", int, 10), (30, float, 30.0),
+])
+def test_a_number_with_an_exponent_is_a_number(monkeypatch, given, kind, expected):
+    """Issue 21, point 14: ``_rate:=1e3`` comes from ROS as the string '1e3'
+    (YAML 1.1), and was refused: "must be a number > 0, got '1e3'"."""
+    import rospy
+    from dq_fk.ros.parameters import read_parameter
+    monkeypatch.setattr(rospy, "get_param", lambda name, default: given)
+    monkeypatch.setattr(rospy, "resolve_name", lambda name: "/node/rate")
+    value = read_parameter("~rate", 30.0, kind, above=0)
+    assert value == expected and type(value) is kind
+
+
+@pytest.mark.parametrize("given, message", [
+    ("1e400", "parameter /node/rate must be a number > 0, got '1e400'"),
+    ("-1e3", "parameter /node/rate must be a number > 0, got -1000.0"),
+    ("1e3x", "parameter /node/rate must be a number > 0, got '1e3x'"),
+])
+def test_a_bad_number_with_an_exponent_is_still_refused(monkeypatch, given, message):
+    import rospy
+    from dq_fk import InputError
+    from dq_fk.ros.parameters import read_parameter
+    monkeypatch.setattr(rospy, "get_param", lambda name, default: given)
+    monkeypatch.setattr(rospy, "resolve_name", lambda name: "/node/rate")
+    with pytest.raises(InputError) as caught:
+        read_parameter("~rate", 30.0, float, above=0)
+    assert str(caught.value) == message
+
+
+def test_the_player_takes_a_rate_of_1e3(ros):
+    env, _ = ros
+    subprocess.run(["rosparam", "set", "-t", URDF, "/rate_1e3/robot_description"],
+                   env=env, check=True, capture_output=True, timeout=DEADLINE)
+    output = started_with(ros, "rate_1e3", ["rosrun", "lirl15", "trajectory_player",
+                                            f"_trajectory:={WAVE}", "_rate:=1e3",
+                                            "__ns:=/rate_1e3"], "waypoints")
+    assert "1000 Hz" in output and "[FATAL]" not in output, output

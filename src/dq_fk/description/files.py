@@ -18,7 +18,9 @@ import yaml
 
 from ..algebra.errors import InputError, has_control, listed, one_line, shown
 
-_EXPONENT_FLOAT = re.compile(r"^[+-]?(\d+\.?\d*|\.\d+)[eE][+-]?\d+$")
+# A number with an exponent and no dot (1e3, 1e-3), which YAML 1.1 (PyYAML,
+# rosparam, roslaunch's _name:=value) reads as a string.
+EXPONENT_FLOAT = re.compile(r"^[+-]?(\d+\.?\d*|\.\d+)[eE][+-]?\d+$")
 _PI_MULTIPLE = re.compile(
     r"^\s*([+-])?\s*(\d+(?:\.\d*)?|\.\d+)?\s*\*?\s*pi\s*(?:/\s*(\d+(?:\.\d*)?))?\s*$")
 
@@ -82,7 +84,7 @@ class FieldReader:
             result = float(value) if abs(value) < 2 ** 1024 else math.inf
         elif isinstance(value, float):
             result = value
-        elif isinstance(value, str) and _EXPONENT_FLOAT.match(value):
+        elif isinstance(value, str) and EXPONENT_FLOAT.match(value):
             # YAML 1.1 reads 1e-3 (no dot) as a string; it is a number.
             result = float(value)
         elif allow_pi and isinstance(value, str) and _PI_MULTIPLE.match(value):

@@ -19,6 +19,7 @@ import os
 import rospy
 
 from ..algebra.errors import InputError, shown
+from ..description.files import EXPONENT_FLOAT
 from ..description.resources import resolve_resource
 
 # Relative file parameters are looked for in this package too.
@@ -31,12 +32,16 @@ def read_parameter(name, default, kind, minimum=None, above=None, choices=None):
     """The value of parameter ``name`` (``~x`` private), or ``default``.
 
     ``kind`` is float, int, bool or str. An int is a float; a bool is
-    neither a number nor an integer (YAML's ``true`` would be 1). ``minimum``
-    and ``above`` bound a number (``>=`` and ``>``); ``choices`` lists the
+    neither a number nor an integer (YAML's ``true`` would be 1); a number
+    may come as a string with an exponent (``1e3``, which YAML 1.1 reads as
+    a string). ``minimum`` and ``above`` bound a number (``>=`` and ``>``); ``choices`` lists the
     strings allowed. Raises ``InputError`` naming the parameter.
     """
     value = rospy.get_param(name, default)
     where = rospy.resolve_name(name)
+    if kind in (float, int) and isinstance(value, str) and EXPONENT_FLOAT.match(value) \
+            and math.isfinite(float(value)):
+        value = float(value)   # _rate:=1e3 comes as the string '1e3' (YAML 1.1)
     if kind is float and isinstance(value, int) and not isinstance(value, bool):
         value = float(value)
     elif kind is int and isinstance(value, float) and value.is_integer():
