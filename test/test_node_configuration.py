@@ -77,6 +77,11 @@ def one_error(result):
     ("trajectory_player", [f"_trajectory:={WAVE}", "_subscribers:=1.5"],
      "subscribers must be an integer >= 0, got 1.5"),
     ("trajectory_player", ["_trajectory:=7"], "trajectory must be a string, got 7"),
+    # issue 21, point 16: unbounded, and one target stopped /joint_states
+    ("tool_teleop", ["_seeds:=1000000000"],
+     "seeds must be an integer >= 1 and <= 200, got 1000000000"),
+    ("tool_teleop", ["_initial_positions:=[0, 0, 0, 0, 90, 0]"],
+     "initial positions: joint_5 at 90 rad is outside its limits"),
 ])
 def test_a_parameter_of_the_wrong_type_is_one_line_naming_it(ros, node, params, expected):
     env, _ = ros

@@ -105,9 +105,19 @@ class ToolTeleopTest(unittest.TestCase):
         for _ in range(10):
             np.testing.assert_allclose(self.tool_on_tf(), target, rtol=0, atol=TOLERANCE)
             time.sleep(0.1)
-        # a target in another frame is ignored
+        # a target in another frame, or with a NaN, is refused, and the
+        # status says why (issue 21, point 15: it stayed at the reason before)
+        self.targets.publish(pose_stamped(target))
+        wait_for(lambda: self.status and self.status[-1] == "ok", "status ok", DEADLINE)
         self.targets.publish(pose_stamped(tool(INITIAL), frame="tool0"))
-        time.sleep(0.5)
+        wait_for(lambda: self.status and self.status[-1].startswith(
+            "target in frame 'tool0' ignored"), "status: another frame", DEADLINE)
+        bad = pose_stamped(target)
+        bad.pose.position.x = float("nan")
+        self.targets.publish(bad)
+        wait_for(lambda: self.status and self.status[-1].startswith(
+            "target refused: target position: contains NaN"), "status: NaN", DEADLINE)
+        time.sleep(0.2)
         np.testing.assert_allclose(self.tool_on_tf(), target, rtol=0, atol=TOLERANCE)
 
         # a drag: 1 cm steps at 20 Hz; the sphere is yellow again
@@ -121,6 +131,31 @@ class ToolTeleopTest(unittest.TestCase):
         wait_for(lambda: self.colours and self.colours[-1] != RED, "the marker not red",
                  DEADLINE)
         self.check_twists()
+
+    def test_joint_states_go_on_while_a_slow_target_is_solved(self):
+        """Issue 21, point 16: with many ~seeds one unreachable target
+        stopped /joint_states while it was solved (the loop solved, then
+        published). The teleop in /slow tries 200 seeds, for seconds."""
+        arrivals, status = [], []
+        rospy.Subscriber("/slow/joint_states", JointState,
+                         lambda m: arrivals.append(time.monotonic()))
+        rospy.Subscriber("/slow/tool_teleop/status", String,
+                         lambda m: status.append((time.monotonic(), m.data)))
+        targets = rospy.Publisher("/slow/tool_teleop/target_pose", PoseStamped,
+                                  queue_size=1)
+        wait_for(lambda: targets.get_num_connections() > 0 and arrivals and status,
+                 "the slow teleop", DEADLINE)
+        far = tool(INITIAL)
+        far[:3, 3] = [3.0, 0.0, 0.5]
+        sent = time.monotonic()
+        targets.publish(pose_stamped(far))
+        wait_for(lambda: status[-1][1].startswith("unreachable"), "status unreachable",
+                 DEADLINE * 4)
+        answered = status[-1][0]
+        during = [t for t in arrivals if sent < t < answered]
+        self.assertGreater(answered - sent, 0.5, "a solve of 200 seeds this fast?")
+        self.assertGreaterEqual(len(during), 5, f"joint states while solving for "
+                                f"{answered - sent:.1f} s")
 
     def check_twists(self):
         """Each twist is the oracle's for its joint state's velocities."""

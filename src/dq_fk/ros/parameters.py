@@ -28,14 +28,16 @@ PACKAGE = "lirl15"
 _EXPECTED = {float: "a number", int: "an integer", bool: "true or false", str: "a string"}
 
 
-def read_parameter(name, default, kind, minimum=None, above=None, choices=None):
+def read_parameter(name, default, kind, minimum=None, above=None, choices=None,
+                   maximum=None):
     """The value of parameter ``name`` (``~x`` private), or ``default``.
 
     ``kind`` is float, int, bool or str. An int is a float; a bool is
     neither a number nor an integer (YAML's ``true`` would be 1); a number
     may come as a string with an exponent (``1e3``, which YAML 1.1 reads as
-    a string). ``minimum`` and ``above`` bound a number (``>=`` and ``>``); ``choices`` lists the
-    strings allowed. Raises ``InputError`` naming the parameter.
+    a string). ``minimum`` and ``above`` bound a number from below (``>=`` and
+    ``>``), ``maximum`` from above (``<=``); ``choices`` lists the strings
+    allowed. Raises ``InputError`` naming the parameter.
     """
     value = rospy.get_param(name, default)
     where = rospy.resolve_name(name)
@@ -47,25 +49,24 @@ def read_parameter(name, default, kind, minimum=None, above=None, choices=None):
     elif kind is int and isinstance(value, float) and value.is_integer():
         value = int(value)
     wrong_type = not isinstance(value, kind) or (kind is not bool and isinstance(value, bool))
+    bounds = _bounds(minimum, above, maximum)
     if wrong_type or (kind is float and not math.isfinite(value)):
-        bounds = _bounds(minimum, above)
         raise InputError(f"parameter {where} must be {_EXPECTED[kind]}{bounds}, "
                          f"got {shown(value)}")
-    if (minimum is not None and value < minimum) or (above is not None and value <= above):
-        raise InputError(f"parameter {where} must be {_EXPECTED[kind]}"
-                         f"{_bounds(minimum, above)}, got {shown(value)}")
+    if (minimum is not None and value < minimum) or (above is not None and value <= above) \
+            or (maximum is not None and value > maximum):
+        raise InputError(f"parameter {where} must be {_EXPECTED[kind]}{bounds}, "
+                         f"got {shown(value)}")
     if choices is not None and value not in choices:
         allowed = ", ".join(repr(c) for c in choices)
         raise InputError(f"parameter {where} must be one of {allowed}, got {shown(value)}")
     return value
 
 
-def _bounds(minimum, above):
-    if minimum is not None:
-        return f" >= {minimum:g}"
-    if above is not None:
-        return f" > {above:g}"
-    return ""
+def _bounds(minimum, above, maximum=None):
+    low = f" >= {minimum:g}" if minimum is not None else \
+        f" > {above:g}" if above is not None else ""
+    return low + (f"{' and' if low else ''} <= {maximum:g}" if maximum is not None else "")
 
 
 def file_parameter(name, path):

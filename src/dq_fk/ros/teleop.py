@@ -8,8 +8,9 @@ and the tool's twist ``J qdot``. When inverse kinematics fails it keeps the
 last good solution.
 
 ``ToolTeleopNode`` puts it on ROS. It publishes ``joint_states`` (the
-robot's joints from ``robot_description``, at ``~rate`` Hz, each tick after
-solving the latest target) and an interactive marker at the tool (server ``<node name>``, so
+robot's joints from ``robot_description``, at ``~rate`` Hz on a timer of
+its own, while a loop solves the latest target) and an interactive marker
+at the tool (server ``<node name>``, so
 RViz's InteractiveMarkers display takes ``<node name>/update``): dragging
 or turning it moves the target; the marker's sphere turns red while the
 target cannot be reached and the marker goes back to the tool when it is let
@@ -24,7 +25,9 @@ Private parameters: ``~tool_frame`` (the link dragged; default the tree's
 one leaf), ``~initial_positions`` (joint values, rad or m, in the order of
 the robot's joints; default zero or the nearest limit), ``~rate`` (30 Hz),
 ``~seeds`` (1: inverse kinematics starts from the current joint values
-only), ``~marker_scale`` (0.25 m).
+only; at most ``inverse_kinematics.SEEDS``, 200), ``~marker_scale`` (0.25
+m). Initial positions outside the limits are refused (in degrees by
+mistake, joint_5's 90 was clipped to its 2.182 rad without a word).
 """
 
 import threading
@@ -39,6 +42,8 @@ from std_msgs.msg import String
 from visualization_msgs.msg import InteractiveMarkerFeedback
 
 from ..algebra.errors import InputError, shown
+from ..description.trajectory_files import LIMIT_SLACK
+from ..kinematics.inverse_kinematics import SEEDS as MAX_SEEDS
 from ..kinematics.task_space import SINGULAR_BELOW
 from ..kinematics.trajectory import held_value
 from .messages import (joint_state, pose_message, pose_of_message,
@@ -55,7 +60,12 @@ UNREACHABLE_RGBA = (1.0, 0.0, 0.0, 0.9)
 
 
 class ToolTeleop:
-    """Joint values that follow target poses of ``link``, without ROS."""
+    """Joint values that follow target poses of ``link``, without ROS.
+
+    ``move_to`` (the node's solving loop) and ``state`` (its publishing
+    timer) may run in two threads: the joint values and the last move are
+    replaced together, under a lock, so a reader sees one move or the next.
+    """
 
     def __init__(self, tree, link=None, initial=None, seeds=1):
         self.tree = tree
@@ -67,39 +77,60 @@ class ToolTeleop:
         q = tree.check_configuration(initial)
         if q.shape != (len(self.joints),):
             raise InputError(f"initial positions: expected {len(self.joints)} values")
+        for joint, value in zip(self.joints, q):
+            if not joint.lower - LIMIT_SLACK <= value <= joint.upper + LIMIT_SLACK:
+                unit = "m" if joint.type == "prismatic" else "rad"
+                raise InputError(f"initial positions: {joint.name} at {value:.6g} {unit} "
+                                 f"is outside its limits [{joint.lower:.6g}, "
+                                 f"{joint.upper:.6g}] {unit} (degrees given for "
+                                 f"radians?)")
         self.q = np.clip(q, tree.lower_limits, tree.upper_limits)
         self.seeds = seeds
         self.failure = None          # why the last target failed, or None
         self._step = np.zeros_like(self.q)
         self._moved_at = self._before = None
+        self._lock = threading.Lock()
 
     def pose(self):
         """The tool link's pose in the root at the current joint values."""
         return self.tree.fk(self.q)[self._index]
 
-    def move_to(self, target, now):
-        """Solve for ``target`` (a dual quaternion, or position and quaternion)
-        from the current joint values; True if the arm moved there."""
-        result = self.tree.ik(target, q0=self.q, link=self.link, seeds=self.seeds)
+    def move_to(self, target, now, frame=None):
+        """Solve for ``target`` (a dual quaternion, or position and quaternion,
+        in ``frame``: the root when None) from the current joint values;
+        True if the arm moved there, else ``failure`` says why."""
+        if frame and frame.lstrip("/") != self.tree.root:
+            self.failure = (f"target in frame {shown(frame)} ignored: give it in "
+                            f"{self.tree.root}")
+            return False
+        try:
+            result = self.tree.ik(target, q0=self.q, link=self.link, seeds=self.seeds)
+        except InputError as error:   # NaN, a quaternion that is not unit, ...
+            self.failure = f"target refused: {error}"
+            return False
         if not result.success:
             self.failure = result.describe()
             return False
-        self._step = result.q - self.q
-        self.q = result.q
-        self._before, self._moved_at = self._moved_at, now
+        with self._lock:
+            self._step = result.q - self.q
+            self.q = result.q
+            self._before, self._moved_at = self._moved_at, now
         self.failure = None
         return True
 
-    def velocity(self, now):
-        """The joint velocities: the last move over the time since the one
-        before it, while moves keep coming; else zero."""
-        if self._before is None or now - self._moved_at > VELOCITY_WINDOW:
-            return np.zeros_like(self.q)
-        return self._step / max(self._moved_at - self._before, 1e-3)
+    def state(self, now):
+        """``(joint values, joint velocities)`` at ``now``: the velocities are
+        the last move over the time since the one before it, while moves
+        keep coming; else zero."""
+        with self._lock:
+            q, step, before, moved_at = self.q, self._step, self._before, self._moved_at
+        if before is None or now - moved_at > VELOCITY_WINDOW:
+            return q, np.zeros_like(q)
+        return q, step / max(moved_at - before, 1e-3)
 
-    def twist(self, velocity):
-        """The tool's twist ``J qdot`` (linear, then angular) in the root."""
-        return self.tree.jacobian(self.q, link=self.link) @ velocity
+    def twist(self, q, velocity):
+        """The tool's twist ``J qdot`` (linear, then angular) in the root at ``q``."""
+        return self.tree.jacobian(q, link=self.link) @ velocity
 
 
 class ToolTeleopNode:
@@ -109,7 +140,7 @@ class ToolTeleopNode:
         try:
             rate = read_parameter("~rate", 30.0, float, above=0)
             link = read_parameter("~tool_frame", "", str) or None
-            seeds = read_parameter("~seeds", 1, int, minimum=1)
+            seeds = read_parameter("~seeds", 1, int, minimum=1, maximum=MAX_SEEDS)
             self.scale = read_parameter("~marker_scale", 0.25, float, above=0)
             initial = rospy.get_param("~initial_positions", None)
             description_key, tree = robot_model("tool_teleop")
@@ -170,22 +201,15 @@ class ToolTeleopNode:
 
     def _move(self, target, frame, source):
         """Solve for a target from ``source``, keep the marker's colour and
-        the status up to date."""
-        if frame and frame.lstrip("/") != self.root:
-            self.warnings(("frame", source), f"tool_teleop: {source}: target in frame "
-                          f"{shown(frame)} ignored: give it in {self.root}")
-            return
-        try:
-            moved = self.core.move_to(target, time.monotonic())
-        except InputError as error:
-            self.warnings(("target", source), f"tool_teleop: {source}: {error}")
-            return
+        the status up to date: ``ok``, or why the target failed (out of
+        reach, a NaN, a quaternion that is not unit, another frame)."""
+        moved = self.core.move_to(target, time.monotonic(), frame)
         if moved != self.reachable:
             self.reachable = moved
             self._show_marker()
         self.status_publisher.publish(String(data="ok" if moved else self.core.failure))
         if not moved:
-            self.warnings(("unreachable", source), f"tool_teleop: {source}: target "
+            self.warnings(("failed", source), f"tool_teleop: {source}: "
                           f"{self.core.failure}; holding the arm")
             return
         sigma = float(self.core.tree.smallest_singular_value(self.core.q, self.core.link))
@@ -194,15 +218,22 @@ class ToolTeleopNode:
                           f"Jacobian's smallest singular value is {sigma:.2g}): small "
                           f"moves of the tool turn joints fast")
 
-    def _publish(self):
+    def _publish(self, _event=None):
         """The joint state and the tool twist of now."""
-        stamp = rospy.Time.now()
-        velocity = self.core.velocity(time.monotonic())
-        self.joint_publisher.publish(joint_state(self.names, self.core.q, velocity, stamp))
-        self.twist_publisher.publish(twist_stamped(self.root, stamp,
-                                                   self.core.twist(velocity)))
+        try:
+            stamp = rospy.Time.now()
+            q, velocity = self.core.state(time.monotonic())
+            self.joint_publisher.publish(joint_state(self.names, q, velocity, stamp))
+            self.twist_publisher.publish(twist_stamped(self.root, stamp,
+                                                       self.core.twist(q, velocity)))
+        except Exception as error:  # a bug: never stop the timer for it
+            self.warnings.exception(("publish", type(error).__name__),
+                                    f"tool_teleop: publishing: {error!r}")
 
     def spin(self):
+        # Joint states go out on a timer of their own, so that a slow solve
+        # (many ~seeds for an unreachable target) never stops them.
+        rospy.Timer(rospy.Duration(self.period), self._publish, reset=True)
         rate = rospy.Rate(1.0 / self.period, reset=True)
         while not rospy.is_shutdown():
             with self.lock:
@@ -213,5 +244,4 @@ class ToolTeleopNode:
             if snap:
                 self.server.setPose(MARKER_NAME, pose_message(self.core.pose()))
                 self.server.applyChanges()
-            self._publish()
             rate.sleep()
