@@ -2,7 +2,8 @@
 
 ``transform_publisher`` is what the node publishes, without ROS (tested
 without a master); ``messages`` is the one place that builds and reads ROS
-messages; ``nodes`` holds the nodes, which read their parameters through
+messages; ``nodes`` holds the transform publisher's node and what every
+node shares, ``player`` the trajectory player; the nodes read their parameters through
 ``parameters`` (typed; file paths found relative to the package too);
 ``respawn`` starts the transform publisher again after a crash, never after
 a configuration error; ``sliders`` is joint_state_publisher_gui with its

@@ -1,4 +1,4 @@
-"""The ROS nodes of the transform publisher and the trajectory player.
+"""The transform publisher's node, and what every node here shares.
 
 ``TransformPublisherNode`` is the dual quaternion transform publisher, a
 drop-in for robot_state_publisher with the same topics and private
@@ -6,10 +6,11 @@ parameters (``publish_frequency``, ``ignore_timestamp``, ``use_tf_static``,
 ``tf_prefix``) plus ``~mode`` and ``~dh_file`` (DH or URDF mode),
 ``~print_rate`` and ``~print_frame`` (the pose printed live), and
 ``~marker_rate`` (an arrow from that pose along its z axis on
-``~end_effector_marker``).
-``TrajectoryPlayerNode`` publishes joint states along a trajectory file.
+``~end_effector_marker``). The nodes of ``player`` (the trajectory player)
+and ``teleop`` (the tool teleop) share its ``robot_model``,
+``fail_configuration``, ``RateLimitedWarnings`` and ``run``.
 
-Both read their parameters through ``parameters`` (typed, files found
+The nodes read their parameters through ``parameters`` (typed, files found
 relative to the package too), and stop on a configuration error with one
 line and exit status ``respawn.CONFIGURATION_ERROR``. Their timers and
 rates go on when the ROS clock jumps backwards (a bag played with
@@ -31,9 +32,8 @@ from ..algebra.errors import InputError
 from ..algebra.quaternion import SignMemory
 from ..description.dh_yaml import load_dh_table
 from ..kinematics.kinematic_tree import KinematicTree
-from ..kinematics.trajectory import JointTrajectory
 from .master_watchdog import watch_master
-from .messages import arrow_marker, joint_state, transform_stamped
+from .messages import arrow_marker, transform_stamped
 from .parameters import file_parameter, read_parameter
 from .respawn import CONFIGURATION_ERROR
 from .transform_publisher import TransformPublisher, pose_header, pose_line, stale_note
@@ -256,85 +256,6 @@ class TransformPublisherNode:
                          self.core.pose_of(self.print_frame, positions), self._signs)
         age = time.monotonic() - fresh_at
         print(line + stale_note(age) if age > STALE_AFTER else line, flush=True)
-
-
-class TrajectoryPlayerNode:
-    """Publishes ``joint_states`` along a trajectory file, once or looping.
-
-    Private parameters: ``~trajectory`` (file), ``~rate`` (Hz, 100),
-    ``~loop`` (false), ``~interpolation`` (the file's, else quintic),
-    ``~subscribers`` (1): playback starts when that many subscribe to
-    ``joint_states``, so the first waypoint is not lost. The robot's joints
-    come from ``robot_description``; joints the file does not name are held
-    at zero (or the nearest limit), so every frame is published. When the
-    clock jumps back, the trajectory starts again.
-    """
-
-    def __init__(self):
-        try:
-            path = read_parameter("~trajectory", "", str)
-            rate = read_parameter("~rate", 100.0, float, above=0)
-            self.loop = read_parameter("~loop", False, bool)
-            interpolation = read_parameter("~interpolation", "", str) or None
-            self.subscribers = read_parameter("~subscribers", 1, int, minimum=0)
-            if not path:
-                raise InputError("parameter ~trajectory (a trajectory file) is not set")
-            description_key, tree = robot_model("trajectory_player")
-            joints = tree.commanded_joints
-            self.trajectory = JointTrajectory.from_file(
-                file_parameter("~trajectory", path), joints, interpolation, model=tree)
-        except InputError as error:
-            fail_configuration(f"trajectory_player: {error}")
-        self.joints = joints
-        self.names = [j.name for j in joints]
-        self.period = 1.0 / rate
-        self.shared_params = [description_key]   # for the master watchdog
-        # 100 ms of messages: a subscriber stalled for less loses none.
-        self.publisher = rospy.Publisher("joint_states", JointState,
-                                         queue_size=max(10, int(rate // 10)),
-                                         tcp_nodelay=True)
-        rospy.loginfo(f"trajectory_player: {path}: {len(self.trajectory.times)} "
-                      f"waypoints, {self.trajectory.duration:.3f} s, "
-                      f"{self.trajectory.interpolation}, "
-                      f"{'looping' if self.loop else 'once'}, {rate:g} Hz")
-
-    def _wait(self, condition):
-        """Until ``condition()`` or shutdown, on the wall clock (a simulated
-        clock may not run yet); False on shutdown."""
-        while not condition():
-            if rospy.is_shutdown():
-                return False
-            time.sleep(0.02)
-        return True
-
-    def spin(self):
-        rospy.loginfo(f"trajectory_player: waiting for {self.subscribers} "
-                      f"subscriber(s) on {self.publisher.resolved_name}")
-        if not self._wait(lambda: self.publisher.get_num_connections() >= self.subscribers) \
-                or not self._wait(lambda: not rospy.Time.now().is_zero()):   # /clock
-            return
-        rate = rospy.Rate(1.0 / self.period, reset=True)   # (goes on after a jump back)
-        start = last = None
-        while not rospy.is_shutdown():
-            now = rospy.Time.now()
-            # The first message is time 0 of the trajectory, so a listener
-            # knows where the trajectory starts from its stamp alone.
-            if start is None or now < last:
-                if start is not None:
-                    rospy.loginfo("trajectory_player: the clock jumped back "
-                                  f"({last.to_sec():.3f} s -> {now.to_sec():.3f} s): "
-                                  "starting the trajectory again")
-                start = now
-            last = now
-            elapsed = (now - start).to_sec()
-            positions, velocities = self.trajectory.sample_joints(
-                self.joints, elapsed, loop=self.loop)
-            self.publisher.publish(joint_state(
-                self.names, positions, velocities, now))
-            if not self.loop and elapsed >= self.trajectory.duration:
-                rospy.loginfo("trajectory_player: trajectory done")
-                return
-            rate.sleep()
 
 
 def run(node_class, name):

@@ -1,0 +1,97 @@
+"""The trajectory player node: joint states along a trajectory file.
+
+Reads its parameters through ``parameters`` and the robot through
+``nodes.robot_model``, and stops on a configuration error with one line
+(``nodes.fail_configuration``). Its rate goes on when the ROS clock jumps
+backwards, and the trajectory starts again.
+"""
+
+import time
+
+import rospy
+from sensor_msgs.msg import JointState
+
+from ..algebra.errors import InputError
+from ..kinematics.trajectory import JointTrajectory
+from .messages import joint_state
+from .nodes import fail_configuration, robot_model
+from .parameters import file_parameter, read_parameter
+
+
+class TrajectoryPlayerNode:
+    """Publishes ``joint_states`` along a trajectory file, once or looping.
+
+    Private parameters: ``~trajectory`` (file), ``~rate`` (Hz, 100),
+    ``~loop`` (false), ``~interpolation`` (the file's, else quintic),
+    ``~subscribers`` (1): playback starts when that many subscribe to
+    ``joint_states``, so the first waypoint is not lost. The robot's joints
+    come from ``robot_description``; joints the file does not name are held
+    at zero (or the nearest limit), so every frame is published. When the
+    clock jumps back, the trajectory starts again.
+    """
+
+    def __init__(self):
+        try:
+            path = read_parameter("~trajectory", "", str)
+            rate = read_parameter("~rate", 100.0, float, above=0)
+            self.loop = read_parameter("~loop", False, bool)
+            interpolation = read_parameter("~interpolation", "", str) or None
+            self.subscribers = read_parameter("~subscribers", 1, int, minimum=0)
+            if not path:
+                raise InputError("parameter ~trajectory (a trajectory file) is not set")
+            description_key, tree = robot_model("trajectory_player")
+            joints = tree.commanded_joints
+            self.trajectory = JointTrajectory.from_file(
+                file_parameter("~trajectory", path), joints, interpolation, model=tree)
+        except InputError as error:
+            fail_configuration(f"trajectory_player: {error}")
+        self.joints = joints
+        self.names = [j.name for j in joints]
+        self.period = 1.0 / rate
+        self.shared_params = [description_key]   # for the master watchdog
+        # 100 ms of messages: a subscriber stalled for less loses none.
+        self.publisher = rospy.Publisher("joint_states", JointState,
+                                         queue_size=max(10, int(rate // 10)),
+                                         tcp_nodelay=True)
+        rospy.loginfo(f"trajectory_player: {path}: {len(self.trajectory.times)} "
+                      f"waypoints, {self.trajectory.duration:.3f} s, "
+                      f"{self.trajectory.interpolation}, "
+                      f"{'looping' if self.loop else 'once'}, {rate:g} Hz")
+
+    def _wait(self, condition):
+        """Until ``condition()`` or shutdown, on the wall clock (a simulated
+        clock may not run yet); False on shutdown."""
+        while not condition():
+            if rospy.is_shutdown():
+                return False
+            time.sleep(0.02)
+        return True
+
+    def spin(self):
+        rospy.loginfo(f"trajectory_player: waiting for {self.subscribers} "
+                      f"subscriber(s) on {self.publisher.resolved_name}")
+        if not self._wait(lambda: self.publisher.get_num_connections() >= self.subscribers) \
+                or not self._wait(lambda: not rospy.Time.now().is_zero()):   # /clock
+            return
+        rate = rospy.Rate(1.0 / self.period, reset=True)   # (goes on after a jump back)
+        start = last = None
+        while not rospy.is_shutdown():
+            now = rospy.Time.now()
+            # The first message is time 0 of the trajectory, so a listener
+            # knows where the trajectory starts from its stamp alone.
+            if start is None or now < last:
+                if start is not None:
+                    rospy.loginfo("trajectory_player: the clock jumped back "
+                                  f"({last.to_sec():.3f} s -> {now.to_sec():.3f} s): "
+                                  "starting the trajectory again")
+                start = now
+            last = now
+            elapsed = (now - start).to_sec()
+            positions, velocities = self.trajectory.sample_joints(
+                self.joints, elapsed, loop=self.loop)
+            self.publisher.publish(joint_state(
+                self.names, positions, velocities, now))
+            if not self.loop and elapsed >= self.trajectory.duration:
+                rospy.loginfo("trajectory_player: trajectory done")
+                return
+            rate.sleep()
