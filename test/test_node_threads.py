@@ -16,6 +16,7 @@ rospy is imported, but no node is started.
 """
 
 import os
+import threading
 
 import numpy as np
 import pytest
@@ -80,6 +81,7 @@ def bare_node(core):
     node.core = core
     node.clock = Clock()
     node.warn = nodes.RateLimitedWarnings(clock=node.clock)
+    node._core_lock = threading.Lock()     # (the trailing edge's)
     return node
 
 

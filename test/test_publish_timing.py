@@ -139,3 +139,83 @@ def test_messages_just_over_the_interval_at_epoch_stamps():
             assert joints == set(), gap
         elif joints:          # within a microsecond below: either way
             last = stamp
+
+
+# -- the trailing edge (issue 21, point 18) ------------------------------------
+#
+# The throttle dropped a joint state within the interval of the last one
+# published, and never published it later: played once, the circle's last
+# state (joint_1 = 0) never reached /tf, which ended at -0.00146 rad. Now
+# the newest state held back is kept and ``flush`` publishes it, with its
+# own stamp, ``trailing_in`` seconds after it came: one interval after it
+# falls due, so that a later state, when one comes, is published instead.
+
+def joints_of(update):
+    joints = {j.child: j.name for j in TREE.movable_joints}
+    return {joints[child] for _, child, _ in update.transforms}
+
+
+def test_the_newest_state_held_back_is_published_by_flush():
+    publisher = TransformPublisher(TREE, publish_frequency=50.0)    # 20 ms
+    now = to_sec(EPOCH_NS) + 3600.0
+    first = publisher.update(NAMES, [0.1] * 6, to_sec(EPOCH_NS), now)
+    assert joints_of(first) == set(NAMES) and first.trailing_in is None
+    held = [publisher.update(NAMES, [0.1 + 0.01 * k] * 6, to_sec(EPOCH_NS + k * 4 * MS),
+                             now + 0.004 * k) for k in (1, 2, 3)]
+    assert all(not u.transforms for u in held)
+    # due at 20 ms, 8 ms after the last one came, then an interval more
+    assert held[-1].trailing_in == pytest.approx(0.008 + 0.020, abs=1e-6)
+    [update] = publisher.flush()
+    assert joints_of(update) == set(NAMES)
+    assert update.stamp == to_sec(EPOCH_NS + 12 * MS)
+    expected = TREE.joint_transforms([0.13] * 6)
+    for (_, child, dq), joint in zip(update.transforms, TREE.movable_joints):
+        assert child == joint.child
+        np.testing.assert_allclose(dq, expected[TREE.movable_joint_names.index(joint.name)],
+                                   atol=1e-15)
+    assert publisher.latest_positions["joint_1"] == 0.13
+    assert publisher.flush() == []            # nothing held any more
+    # the throttle now counts from the state flushed
+    later = publisher.update(NAMES, [0.2] * 6, to_sec(EPOCH_NS + 30 * MS), now + 0.04)
+    assert not later.transforms and later.trailing_in is not None
+    due = publisher.update(NAMES, [0.2] * 6, to_sec(EPOCH_NS + 32 * MS), now + 0.05)
+    assert joints_of(due) == set(NAMES) and due.trailing_in is None
+    assert publisher.flush() == []            # 30 ms: superseded by 32 ms
+
+
+def test_a_stream_faster_than_the_throttle_leaves_only_its_last_state_to_flush():
+    """At twice the publish frequency every other state is published as it
+    comes, as before; the states between are superseded, never flushed."""
+    feed = Feed(publish_frequency=50.0)
+    got = feed.send([k * 10 * MS for k in range(201)])
+    assert [bool(joints) for joints in got] == [k % 2 == 0 for k in range(201)]
+    assert feed.publisher.flush() == []       # the last, 2000 ms, was published
+    feed.send([2005 * MS])
+    [update] = feed.publisher.flush()
+    assert update.stamp == to_sec(EPOCH_NS + 2005 * MS)
+
+
+def test_flush_publishes_mimic_joints_and_each_joint_with_its_own_stamp():
+    tree = KinematicTree.from_file(os.path.join(ROOT, "test", "urdf", "branchy.urdf"))
+    publisher = TransformPublisher(tree, publish_frequency=50.0)
+    names = tree.joint_names
+    now = 100.0
+    publisher.update(names, [0.01] * len(names), 10.0, now)
+    publisher.update(names[:2], [0.02] * 2, 10.005, now + 0.005)
+    publisher.update(names[2:], [0.03] * (len(names) - 2), 10.010, now + 0.010)
+    updates = publisher.flush()
+    assert [u.stamp for u in updates] == [10.005, 10.010]
+    children = {j.child: j.name for j in tree.movable_joints}
+    flushed = [{children[c] for _, c, _ in u.transforms} for u in updates]
+    mimics = {j.name for j in tree.movable_joints if j.mimic}
+    assert flushed[0] == set(names[:2]) | {m for m in mimics if
+                                           tree.joints_by_name[m].mimic[0] in names[:2]}
+    assert set(names[2:]) <= flushed[1]
+    assert mimics <= flushed[0] | flushed[1]
+
+
+def test_the_clock_going_back_forgets_what_was_held():
+    feed = Feed(publish_frequency=50.0)
+    feed.send([0, 5 * MS])
+    feed.publisher.update(NAMES, [0.2] * 6, to_sec(EPOCH_NS), feed.now - 100.0)
+    assert feed.publisher.flush() == []

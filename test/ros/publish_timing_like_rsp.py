@@ -8,9 +8,13 @@ time (robot_state_publisher subscribes with a queue of one), with stamps a
 chosen number of nanoseconds after a base stamp, and records which stamps
 each publisher put on /tf.
 
-* ``throttle`` (50 Hz, 20 ms): a stamp inside 20 ms of the last published
-  one is dropped, one 20 ms or more after it is published, by both alike;
-  a stream exactly 20 ms apart is published whole by both.
+* ``throttle`` (50 Hz, 20 ms): a stamp 20 ms or more after the last
+  published one is published at once, by both alike; one inside 20 ms is
+  dropped by robot_state_publisher for good, while ours holds the newest
+  such state back and publishes it at the trailing edge, an interval after
+  it falls due, when nothing later came (issue 21, point 18): sent one at a
+  time with pauses, as here, every one of them; sent in a burst, only the
+  last. A stream exactly 20 ms apart is published whole by both.
   (Ours takes stamps within half a microsecond of the interval as on it:
   the node reads stamps as float seconds, which hold them to 0.24 us.)
 * ``ignore_timestamp``: every later stamp is published by both; a repeated
@@ -40,9 +44,11 @@ US = 1_000
 # case -> [(offsets in ns after a base stamp, published by rsp, published by ours)]
 CASES = {
     "throttle": [       # publish_frequency 50 Hz: 20 ms
+        # (ours: each dropped one at the trailing edge, as the newest held
+        # back, 20 ms after it falls due: within the pause after it)
         ([0, 1 * MS, 10 * MS, 20 * MS - US, 20 * MS, 39 * MS, 40 * MS + 1, 60 * MS + 1],
          [True, False, False, False, True, False, True, True],
-         [True, False, False, False, True, False, True, True]),
+         [True, True, True, True, True, True, True, True]),
         ([k * 20 * MS for k in range(25)], [True] * 25, [True] * 25),
     ],
     "ignore_timestamp": [
@@ -127,11 +133,27 @@ class PublishTimingLikeRobotStatePublisher(unittest.TestCase):
             got_ours.append(self.ours.total() > before[1])
         return got_rsp, got_ours
 
+    def burst(self):
+        """Ours alone (robot_state_publisher's queue of one may drop any of a
+        burst): 0, 1, 10 and 19.999 ms back to back; 0 at once, 19.999 ms at
+        the trailing edge, 1 and 10 ms never."""
+        self.base += rospy.Duration(60)
+        offsets = [0, 1 * MS, 10 * MS, 20 * MS - US]
+        for offset in offsets:
+            self.send(self.base + rospy.Duration(0, offset))
+        wait_for(lambda: self.ours.count[(self.base + rospy.Duration(0, offsets[-1])).to_nsec()],
+                 "the newest of the burst on our /tf", DEADLINE)
+        time.sleep(QUIET)
+        got = [self.ours.count[(self.base + rospy.Duration(0, o)).to_nsec()] for o in offsets]
+        self.assertEqual(got, [1, 0, 0, 1], offsets)
+
     def test_which_joint_states_reach_tf(self):
         for offsets, expected_rsp, expected_ours in CASES[self.case]:
             rsp, ours = self.play(offsets, expected_rsp, expected_ours)
             self.assertEqual(rsp, expected_rsp, f"robot_state_publisher, {self.case}: {offsets}")
             self.assertEqual(ours, expected_ours, f"ours, {self.case}: {offsets}")
+        if self.case == "throttle":
+            self.burst()
 
 
 if __name__ == "__main__":

@@ -19,6 +19,7 @@ rates go on when the ROS clock jumps backwards (a bag played with
 
 import os
 import sys
+import threading
 import time
 import traceback
 
@@ -119,6 +120,16 @@ class TransformPublisherNode:
         self.broadcaster = tf2_ros.TransformBroadcaster()
         self._publish_fixed(settings["publish_frequency"])
         self._fresh_at = time.monotonic()   # the last joint state that moved frames
+        # The trailing edge of the throttle (TransformPublisher.flush): the
+        # core is updated by the subscriber's thread and flushed by this one,
+        # under one lock; a held-back state sets the time to flush
+        # (monotonic), and wakes the thread only when it was idle.
+        self._core_lock = threading.Lock()
+        self._flush_at, self._flush_armed = 0.0, False
+        self._held_stamp = (None, None)   # (float, rospy.Time) of the newest held back
+        self._flush_wake = threading.Event()
+        threading.Thread(target=self._trailing_edge, name="trailing edge",
+                         daemon=True).start()
         self.subscriber = rospy.Subscriber("joint_states", JointState,
                                            self.on_joint_state, queue_size=100,
                                            tcp_nodelay=True)
@@ -214,20 +225,55 @@ class TransformPublisherNode:
         try:
             now = rospy.Time.now()
             stamp = message.header.stamp
-            update = self.core.update(message.name, message.position,
-                                      stamp.to_sec(), now.to_sec())
+            with self._core_lock:
+                update = self.core.update(message.name, message.position,
+                                          stamp.to_sec(), now.to_sec())
+                if update.trailing_in is not None:
+                    # the message's own stamp, which float seconds only approximate
+                    self._held_stamp = (update.stamp, stamp)
+                    self._flush_at = time.monotonic() + update.trailing_in
+                    if not self._flush_armed:
+                        self._flush_armed = True
+                        self._flush_wake.set()
             for key, text in update.warnings:
                 self.warn(key, f"dq_transform_publisher: {text}")
-            if update.transforms:
-                if update.stamp != stamp.to_sec():   # a zero stamp: now
-                    stamp = now
-                self.broadcaster.sendTransform(
-                    [transform_stamped(p, c, dq, stamp)
-                     for p, c, dq in update.transforms])
-                self._fresh_at = time.monotonic()
+            if update.stamp != stamp.to_sec():   # a zero stamp: now
+                stamp = now
+            self._send(update, stamp)
         except Exception as error:  # a bad message must never stop the node
             self.warn.exception(("exception", type(error).__name__),
                                 f"dq_transform_publisher: dropped a JointState: {error!r}")
+
+    def _send(self, update, stamp):
+        if update.transforms:
+            self.broadcaster.sendTransform(
+                [transform_stamped(p, c, dq, stamp) for p, c, dq in update.transforms])
+            self._fresh_at = time.monotonic()
+
+    def _trailing_edge(self):
+        """Publish the joint states the throttle held back when they fall
+        due and no later one has come (the thread of ``__init__``)."""
+        while not rospy.is_shutdown():
+            if not self._flush_wake.wait(1.0):
+                continue
+            self._flush_wake.clear()
+            try:
+                while True:
+                    with self._core_lock:
+                        wait = self._flush_at - time.monotonic()
+                        if wait <= 0:   # (a newer state may have moved it on)
+                            self._flush_armed = False
+                            updates, newest = self.core.flush(), self._held_stamp
+                            break
+                    time.sleep(wait)
+                for update in updates:
+                    for key, text in update.warnings:
+                        self.warn(key, f"dq_transform_publisher: {text}")
+                    self._send(update, newest[1] if update.stamp == newest[0]
+                               else rospy.Time.from_sec(update.stamp))
+            except Exception as error:  # a bug: never stop the thread for it
+                self.warn.exception(("exception", "trailing edge", type(error).__name__),
+                                    f"dq_transform_publisher: trailing edge: {error!r}")
 
     def _publish_marker(self):
         """An arrow from where the dual-quaternion FK puts the printed frame,

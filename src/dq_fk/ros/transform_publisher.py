@@ -12,6 +12,13 @@ refuses what would put invalid data on ``/tf``:
   ``ignore_timestamp``, at least ``1 / publish_frequency`` later; a mimic
   joint follows its master under the same rule (masters first, whatever the
   URDF's order), and not when its value overflows;
+* a joint state held back by that interval is not lost: the newest is kept,
+  and ``flush`` publishes it, with its own stamp, when the node calls it
+  ``Update.trailing_in`` seconds later (the trailing edge of the throttle:
+  the last state of a motion reaches /tf). That is one interval after it
+  falls due, so that while states keep coming the next one is published
+  instead, as before, and /tf never carries more than one state per
+  interval;
 * a zero stamp is replaced by the current time; when the clock jumps
   backwards (a bag or simulation restarted) the stamps are forgotten;
 * a value outside the joint's limits is published (the robot is where it
@@ -56,6 +63,8 @@ class Update:
     stamp: float = 0.0
     transforms: list = field(default_factory=list)   # (parent, child, dq)
     warnings: list = field(default_factory=list)     # (key, message)
+    # s after which ``flush`` should publish the joints held back, or None
+    trailing_in: float = None
 
 
 class TransformPublisher:
@@ -78,6 +87,7 @@ class TransformPublisher:
         self._frames = [(self.frame(j.parent), self.frame(j.child))
                         for j in tree.movable_joints]
         self._last_stamp = {}
+        self._held = {}        # joint -> (value, stamp) held back by the interval
         self._last_now = -math.inf
         if chain is not None:
             self._dh_screws = self._dh_mode_screws(chain, tree)
@@ -122,6 +132,7 @@ class TransformPublisher:
             warn(("clock", "the clock moved backwards: forgetting the stamps "
                   "published so far"))
             self._last_stamp.clear()
+            self._held.clear()
         self._last_now = now
         if not math.isfinite(stamp):
             warn(("stamp", f"ignored a JointState stamped {stamp}"))
@@ -131,11 +142,47 @@ class TransformPublisher:
             stamp = result.stamp = now
 
         values = self._valid_values(names, positions, warn)
-        due = {name: v for name, v in values.items()
-               if self._due(name, stamp)}
+        due, held, interval = {}, self._held, self.interval
+        last_stamps = self._last_stamp
+        for name, value in values.items():
+            last = last_stamps.get(name)
+            if last is None or (stamp > last and
+                                stamp - last >= interval - STAMP_RESOLUTION):
+                due[name] = value
+            elif stamp > last:   # the newest held back: for ``flush``
+                held[name] = (value, stamp)
+                wait = last + 2.0 * interval - stamp   # due, plus an interval
+                if result.trailing_in is None or wait > result.trailing_in:
+                    result.trailing_in = wait
+        if held:
+            for name in due:
+                held.pop(name, None)
+        self._publish(due, values, stamp, interval, warn, result)
+        return result
+
+    def flush(self):
+        """``Update``s publishing the joint states held back (see the
+        module's docstring), one per stamp, oldest first."""
+        held, self._held = self._held, {}
+        by_stamp = {}
+        for name, (value, stamp) in held.items():
+            by_stamp.setdefault(stamp, {})[name] = value
+        updates = []
+        for stamp in sorted(by_stamp):
+            result = Update(stamp=stamp)
+            values = by_stamp[stamp]
+            self._publish(dict(values), values, stamp, 0.0, result.warnings.append,
+                          result)
+            updates.append(result)
+        return updates
+
+    def _publish(self, due, values, stamp, interval, warn, result):
+        """The transforms of the joints ``due`` (of ``values``, this state's)
+        and of the mimics that follow them, into ``result``; their stamps and
+        the positions remembered. ``interval``: the mimics' throttle."""
         for mimic, (master, multiplier, offset) in self._mimics.items():
             if mimic not in values and master in due and \
-                    self._due(mimic, stamp):
+                    self._due(mimic, stamp, interval):
                 value = multiplier * due[master] + offset
                 if math.isfinite(value):   # (a huge master can overflow it)
                     due[mimic] = value
@@ -143,12 +190,11 @@ class TransformPublisher:
                     warn((f"nan {mimic}", f"ignored mimic joint {mimic!r}: "
                           f"its position {value} is not finite"))
         if not due:
-            return result
+            return
         result.transforms = self._transforms(due, warn)
         for name in due:
             self._last_stamp[name] = stamp
         self.latest_positions = MappingProxyType({**self.latest_positions, **due})
-        return result
 
     def _valid_values(self, names, positions, warn):
         counts = Counter(names)
@@ -185,10 +231,10 @@ class TransformPublisher:
                   f"{counts[name]} times in one JointState"))
         return values
 
-    def _due(self, name, stamp):
+    def _due(self, name, stamp, interval):
         last = self._last_stamp.get(name)
         return last is None or (stamp > last and
-                                stamp - last >= self.interval - STAMP_RESOLUTION)
+                                stamp - last >= interval - STAMP_RESOLUTION)
 
     def _transforms(self, due, warn):
         """``(parent, child, dq)`` of the joints in ``due`` (name -> value).
