@@ -24,6 +24,12 @@
        doc="drag the tool in RViz (scripts/tool_teleop: an interactive marker at tool0, inverse kinematics publishes joint_states) instead of the player or the sliders"/>
   <arg name="teleop_start" default="[0, 0, 0, 0, 1.5707963, 0]"
        doc="joint values (rad, m) the teleop starts from: LIRL15's home, tool down"/>
+  <arg name="player" default="true"
+       doc="start the trajectory player (unless gui or teleop); false: the joint states come from elsewhere, such as rosbag play"/>
+  <arg name="use_sim_time" default="false"
+       doc="every node on the ROS clock of /clock (rosbag play --clock, a simulator): sets /use_sim_time"/>
+
+  <param if="$(arg use_sim_time)" name="/use_sim_time" value="true"/>
 
   <include file="$(find lirl15)/launch/transform_publisher.launch">
     <arg name="model" value="$(arg model)"/>
@@ -35,7 +41,7 @@
 
   <node if="$(eval gui and not teleop)" name="joint_state_publisher_gui" pkg="lirl15"
         type="joint_state_sliders"/>
-  <node if="$(eval not gui and not teleop)" name="trajectory_player" pkg="lirl15"
+  <node if="$(eval player and not gui and not teleop)" name="trajectory_player" pkg="lirl15"
         type="trajectory_player" output="screen">
     <param name="trajectory" value="$(arg trajectory)"/>
     <param name="loop" value="$(arg loop)"/>

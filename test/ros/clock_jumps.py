@@ -18,7 +18,12 @@ forward to 3000 s (C); then the player is stopped while the clock runs on
   there is the one it started with).
 
 In D the printed lines say the pose is stale, with an age within
-``AGE_TOLERANCE`` of the wall time since the last joint state. The node
+``AGE_TOLERANCE`` of the wall time since the last joint state. Then /clock
+stops too (E: a bag ended): the node goes on printing, stale, every line
+at the same t (issue 21, point 20: a ROS timer stopped with the clock, and
+printing stopped without a word). The t column counts from the first line
+(it printed the clock's 1000 s, a bag's epoch seconds), and the first line
+is not printed twice. The node
 keeps one pid throughout (it never crashed and was started again) and
 logs no error (rospy's log of the node). Every wait has a deadline.
 """
@@ -66,8 +71,10 @@ class DrivenClock:
         self.now = start
         threading.Thread(target=self._run, daemon=True).start()
 
+    stopped = False
+
     def _run(self):
-        while not rospy.is_shutdown():
+        while not rospy.is_shutdown() and not self.stopped:
             with self.lock:
                 self.now += 0.01
                 now = self.now
@@ -77,6 +84,9 @@ class DrivenClock:
     def jump(self, to):
         with self.lock:
             self.now = to
+
+    def stop(self):
+        self.stopped = True
 
 
 class Seen:
@@ -194,6 +204,9 @@ class ClockJumps(unittest.TestCase):
         cls.stopped = time.monotonic()
         time.sleep(PHASE)
         cls.end = time.monotonic()
+        cls.clock.stop()          # E: the clock stops too
+        time.sleep(PHASE)
+        cls.clock_end = time.monotonic()
         cls.pid_after = node_pid(NODE)
 
     def window(self, name):
@@ -276,6 +289,21 @@ class ClockJumps(unittest.TestCase):
         late = [line for when, line in lines
                 if when > self.last_joint_state + 1.0 + AGE_TOLERANCE and POSE_LINE.match(line)]
         self.assertTrue(late and all(STALE.search(line) for line in late), late)
+
+    def test_the_pose_is_printed_stale_when_the_clock_stops_too(self):
+        lines = [line for _, line in self.seen.between(self.seen.lines, self.end + SETTLE,
+                                                       self.clock_end)
+                 if POSE_LINE.match(line)]
+        self.assertGreaterEqual(len(lines), 10, lines)   # 5 Hz for 3.5 s
+        self.assertTrue(all(STALE.search(line) for line in lines), lines)
+        self.assertEqual(len({line.split("|")[0] for line in lines}), 1, lines)
+
+    def test_t_counts_from_the_first_line_which_is_printed_once(self):
+        with self.seen.lock:
+            lines = [line for _, line in self.seen.lines if POSE_LINE.match(line)]
+        times = [float(line.split("|")[0]) for line in lines[:10]]
+        self.assertLess(times[0], 1.0, lines[:2])   # not the clock's 1000 s
+        self.assertEqual(len(set(times)), len(times), lines[:10])
 
     def test_the_node_never_restarted_and_logged_no_error(self):
         self.assertEqual(self.pid_before, self.pid_after)

@@ -139,10 +139,9 @@ class TransformPublisherNode:
                       f"{len(tree.joints) - len(tree.movable_joints)} fixed joints")
         self._printed = 0
         self._signs = SignMemory()   # the printed quaternion's sign, line to line
-        self._started = rospy.get_time()
+        self._started = None   # ROS time of the first line printed
         if settings["print_rate"] > 0:
-            self._print_timer = self._every(settings["print_rate"], self._print_pose,
-                                            "printing the pose")
+            self._every_wall(settings["print_rate"], self._print_pose, "printing the pose")
         if settings["marker_rate"] > 0:
             self.marker_publisher = rospy.Publisher(
                 "~end_effector_marker", Marker, queue_size=1, latch=True)
@@ -194,6 +193,25 @@ class TransformPublisherNode:
         """
         return rospy.Timer(rospy.Duration(1.0 / rate), self._guarded(callback, what),
                            reset=True)
+
+    def _every_wall(self, rate, callback, what):
+        """Call ``callback()`` ``rate`` times a second of wall time, in a
+        thread of its own: the printed pose goes on, stale, when a simulated
+        clock stops (a bag ended), where a ROS timer stopped with it (and,
+        started before the first /clock, fired twice when it came)."""
+        tick = self._guarded(callback, what)
+
+        def run():
+            due = time.monotonic()
+            while not rospy.is_shutdown():
+                due += 1.0 / rate
+                delay = due - time.monotonic()
+                if delay > 0:
+                    time.sleep(delay)
+                else:   # behind (a stalled machine): go on from now, no burst
+                    due = time.monotonic()
+                tick(None)
+        threading.Thread(target=run, name=what, daemon=True).start()
 
     def _guarded(self, callback, what):
         """A timer callback that logs an exception of ``callback`` (its
@@ -292,8 +310,8 @@ class TransformPublisherNode:
         if not positions:
             return
         now = rospy.get_time()
-        if now < self._started:   # the clock jumped back: t counts from there
-            self._started = now
+        if self._started is None or now < self._started:
+            self._started = now   # (the clock jumped back: t counts from there)
         if self._printed % HEADER_EVERY == 0:
             print(pose_header(self.print_frame, self.core.frame(self.core.tree.root)),
                   flush=True)
