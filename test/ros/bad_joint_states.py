@@ -44,6 +44,18 @@ class BadJointStates(unittest.TestCase):
         # what the node sends before these connections are up would be lost
         cls.wait_for(lambda: tf.get_num_connections() > 0 and rosout.get_num_connections() > 0,
                      "the node's /tf and /rosout connections")
+        # and a subscriber counts its connection a moment before the node's
+        # publisher does: until a state (stamped before the test's) is seen
+        end, stamp = time.monotonic() + DEADLINE, 90.0
+        while not cls.seen:
+            assert time.monotonic() < end, "no /tf from the node"
+            message = JointState(name=JOINTS, position=[0.0] * 6)
+            message.header.stamp = rospy.Time.from_sec(stamp)
+            cls.publisher.publish(message)
+            stamp += 0.1
+            time.sleep(0.1)
+        time.sleep(QUIET)
+        del cls.seen[:]
 
     @classmethod
     def set_clock(cls, seconds):
