@@ -41,10 +41,14 @@
 
   <node if="$(eval gui and not teleop)" name="joint_state_publisher_gui" pkg="lirl15"
         type="joint_state_sliders"/>
+  <!-- required, as the transform publisher: a configuration error (a wrong
+       trajectory:= path) ends the launch; after a crash the script starts
+       it again; played once, it stays until the launch ends -->
   <node if="$(eval player and not gui and not teleop)" name="trajectory_player" pkg="lirl15"
-        type="trajectory_player" output="screen">
+        type="trajectory_player" args="--respawn" output="screen" required="true">
     <param name="trajectory" value="$(arg trajectory)"/>
     <param name="loop" value="$(arg loop)"/>
+    <param name="exit_when_done" value="false"/>
   </node>
   <node if="$(arg teleop)" name="tool_teleop" pkg="lirl15" type="tool_teleop" output="screen">
     <rosparam param="initial_positions" subst_value="true">$(arg teleop_start)</rosparam>

@@ -21,6 +21,7 @@ import glob
 import os
 import re
 import subprocess
+import time
 
 import pytest
 
@@ -150,6 +151,8 @@ def launch(ros, name, *args, log_dir=None):
     ("dh:={shifted}", "disagree at frame link_3"),
     ("print_rate:=abc", "print_rate must be a number >= 0, got 'abc'"),
     ("mode:=foo", "mode must be one of"),
+    # issue 21, point 21: the player printed FATAL and the launch went on
+    ("trajectory:=/no/such/trajectory.yaml", "/no/such/trajectory.yaml: cannot read"),
 ])
 def test_a_configuration_error_ends_the_launch_with_one_message(ros, tmp_path, arg, expected):
     shifted = tmp_path / "shifted.yaml"
@@ -166,7 +169,8 @@ def test_a_configuration_error_ends_the_launch_with_one_message(ros, tmp_path, a
     assert len(fatal) == 1 and expected in fatal[0], output
     assert "Traceback" not in output and "starting it again" not in output
     assert "restarting process" not in output
-    assert output.count("REQUIRED process [dq_transform_publisher") == 1
+    node = "trajectory_player" if arg.startswith("trajectory") else "dq_transform_publisher"
+    assert output.count(f"REQUIRED process [{node}") == 1
 
 
 def test_a_crash_at_run_time_is_survived(ros):
@@ -186,6 +190,33 @@ def test_a_crash_at_run_time_is_survived(ros):
         children.stop(process)
     assert "dq_transform_publisher: died (SIGKILL); starting it again" in \
         log_text(process.log_path)
+
+
+def test_the_player_is_required_but_a_trajectory_played_once_or_a_crash_does_not_end_it(
+        ros, tmp_path):
+    """Issue 21, point 21: the player is required now (a wrong path ends
+    the launch), so played once it stays, and a crash starts it again."""
+    env, children = ros
+    short = tmp_path / "short.yaml"
+    short.write_text("joint_names: [joint_1]\nunits: {angle: deg, length: m}\nwaypoints:\n"
+                     "  - {time_from_start: 0, positions: [0]}\n"
+                     "  - {time_from_start: 0.5, positions: [5]}\n")
+    process = launch(ros, "once", "display.launch", "rviz:=false", "print_rate:=0",
+                     "loop:=false", f"trajectory:={short}")
+    try:
+        wait_until(lambda: "trajectory done" in log_text(process.log_path), "the end")
+        before = wait_until(lambda: node_pid(env, "/trajectory_player"), "the player")
+        time.sleep(2.0)
+        assert process.poll() is None, log_text(process.log_path)
+        os.kill(before, 9)
+        wait_until(lambda: (node_pid(env, "/trajectory_player") or before) != before,
+                   "the player started again")
+        assert process.poll() is None
+    finally:
+        children.stop(process)
+    output = log_text(process.log_path)
+    assert "trajectory_player: died (SIGKILL); starting it again" in output
+    assert "REQUIRED process" not in output
 
 
 @pytest.mark.parametrize("launch_file, mode, nodes", [

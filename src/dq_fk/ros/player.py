@@ -24,10 +24,14 @@ class TrajectoryPlayerNode:
     Private parameters: ``~trajectory`` (file), ``~rate`` (Hz, 100),
     ``~loop`` (false), ``~interpolation`` (the file's, else quintic),
     ``~subscribers`` (1): playback starts when that many subscribe to
-    ``joint_states``, so the first waypoint is not lost. The robot's joints
-    come from ``robot_description``; joints the file does not name are held
-    at zero (or the nearest limit), so every frame is published. When the
-    clock jumps back, the trajectory starts again.
+    ``joint_states``, so the first waypoint is not lost; ``~exit_when_done``
+    (true): false keeps the node, silent, after a trajectory played once,
+    until it is shut down, so that a launch in which it is ``required``
+    ends on a configuration error (a wrong ``trajectory:=``) but not when
+    the trajectory ends. The robot's joints come from ``robot_description``;
+    joints the file does not name are held at zero (or the nearest limit),
+    so every frame is published. When the clock jumps back, the trajectory
+    starts again.
     """
 
     def __init__(self):
@@ -37,6 +41,7 @@ class TrajectoryPlayerNode:
             self.loop = read_parameter("~loop", False, bool)
             interpolation = read_parameter("~interpolation", "", str) or None
             self.subscribers = read_parameter("~subscribers", 1, int, minimum=0)
+            self.exit_when_done = read_parameter("~exit_when_done", True, bool)
             if not path:
                 raise InputError("parameter ~trajectory (a trajectory file) is not set")
             description_key, tree = robot_model("trajectory_player")
@@ -93,5 +98,7 @@ class TrajectoryPlayerNode:
                 self.names, positions, velocities, now))
             if not self.loop and elapsed >= self.trajectory.duration:
                 rospy.loginfo("trajectory_player: trajectory done")
+                if not self.exit_when_done:
+                    rospy.spin()
                 return
             rate.sleep()

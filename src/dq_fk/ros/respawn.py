@@ -4,8 +4,9 @@ roslaunch's ``respawn="true"`` starts a node again whatever ended it, so a
 node that stops on a configuration error (a wrong ``dh:=`` path, a DH table
 that disagrees with the URDF, ``print_rate:=abc``) came back once a second,
 for ever, each time with the same error. So the launch files start the
-transform publisher with ``required="true"`` and ``--respawn``, with which
-its script runs the node under ``respawning``: the node runs in a child
+transform publisher (and display.launch the trajectory player) with
+``required="true"`` and ``--respawn``, with which its script runs the node
+under ``respawning`` (``script``): the node runs in a child
 process (a fork, before rospy is imported), and when the child
 
 * exits with ``CONFIGURATION_ERROR`` (2: the node said why, in one line) or
@@ -32,6 +33,16 @@ FIRST_DELAY = 0.5      # s before the first restart
 MAX_DELAY = 30.0       # s, at most, between restarts of a node that keeps dying
 STEADY = 10.0          # s: a child that ran this long resets the delay
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+
+
+def script(main, name):
+    """What a node's script runs: ``main()``, under ``respawning`` when the
+    script was given ``--respawn`` (as the launch files give it)."""
+    if "--respawn" in sys.argv:
+        sys.argv.remove("--respawn")
+        respawning(main, name)
+    else:
+        main()
 
 
 def respawning(main, name):
