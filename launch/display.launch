@@ -39,8 +39,9 @@
     <arg name="marker_rate" value="$(arg marker_rate)"/>
   </include>
 
+  <!-- required: without a display the sliders say so and end the launch -->
   <node if="$(eval gui and not teleop)" name="joint_state_publisher_gui" pkg="lirl15"
-        type="joint_state_sliders"/>
+        type="joint_state_sliders" output="screen" required="true"/>
   <!-- required, as the transform publisher: a configuration error (a wrong
        trajectory:= path) ends the launch; after a crash the script starts
        it again; played once, it stays until the launch ends -->

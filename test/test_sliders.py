@@ -7,8 +7,9 @@ parameter (set beforehand), which goes through every slider's
 ``setValue`` with a float, the call that kills Debian's
 joint_state_publisher_gui 1.15.1. Then:
 
-* the slider node publishes joint states for the six joints, at those
-  values within one slider step ((upper - lower) / 10000);
+* the slider node publishes joint states for the six joints, at exactly
+  those values (issue 21, point 23: a slider has 10,000 steps and they
+  came out up to one step off: zeros of 0 started joint_2 at -0.000155);
 * the transform publisher turns them into /tf: base_link -> link_6 at the
   stamp of a slider joint state, through /tf_static and /tf, is DH frame 6
   of that joint state's values (test/oracle.py, 4x4 matrices), 1e-9;
@@ -38,7 +39,6 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 URDF = os.path.join(ROOT, "urdf", "lirl15.urdf")
 ZEROS = {"joint_1": 0.3, "joint_2": -0.4, "joint_3": 0.25, "joint_4": 1.0,
          "joint_5": -0.5, "joint_6": 2.0}
-SLIDER_STEPS = 10000      # joint_state_publisher_gui's RANGE
 TOLERANCE = 1e-9
 SLIDERS = "/joint_state_publisher_gui"
 NODE = "/dq_transform_publisher"
@@ -93,8 +93,8 @@ def test_the_sliders_publish_joint_states_at_their_values(sliders):
         assert sorted(state["name"]) == sorted(ZEROS)
         for name, value in zip(state["name"], state["position"]):
             limit = robot.joint_map[name].limit
-            step = (limit.upper - limit.lower) / SLIDER_STEPS
-            assert abs(value - ZEROS[name]) <= step, (name, value)
+            assert limit.lower < value < limit.upper
+            assert value == ZEROS[name], (name, value)
 
 
 def test_the_slider_values_reach_tf_through_the_node(sliders):
@@ -155,3 +155,19 @@ def observe(out):
 
 if __name__ == "__main__" and sys.argv[1:2] == ["observe"]:
     observe(sys.argv[2])
+
+
+def test_without_a_display_the_sliders_say_so_and_end_the_launch(tmp_path):
+    """Issue 21, point 22: ``./run demo gui:=true`` without a display: Qt
+    aborted and the launch hung with nothing printed."""
+    with ros_master(tmp_path) as (env, children):
+        env = {k: v for k, v in env.items()
+               if k not in ("DISPLAY", "WAYLAND_DISPLAY", "QT_QPA_PLATFORM")}
+        launch = children.start("nodisplay", ["roslaunch", "lirl15", "display.launch",
+                                              "gui:=true", "rviz:=false", "print_rate:=0"],
+                                env=env)
+        wait_until(lambda: launch.poll() is not None, "the launch to end by itself")
+        output = log_text(launch.log_path)
+    assert "joint_state_sliders: no display (DISPLAY is not set): the sliders are a window" \
+        in output, output
+    assert "REQUIRED process [joint_state_publisher_gui" in output
