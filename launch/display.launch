@@ -37,6 +37,10 @@
     <arg name="dh" value="$(arg dh)"/>
     <arg name="print_rate" value="$(arg print_rate)"/>
     <arg name="marker_rate" value="$(arg marker_rate)"/>
+    <!-- the DH frames' names, readable where they share a point (the
+         wrist), and the tool's trail (RViz's began at the base's origin) -->
+    <arg name="label_frames" value="[base_link, link_1, link_2, link_3, link_4, link_5, link_6]"/>
+    <arg name="trail_length" value="2.0"/>
   </include>
 
   <!-- required: without a display the sliders say so and end the launch -->

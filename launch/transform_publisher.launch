@@ -21,6 +21,10 @@
        doc="Hz at which the end-effector pose is printed; 0 turns printing off"/>
   <arg name="marker_rate" default="10"
        doc="Hz of the end-effector marker (a magenta arrow from the FK pose along its z axis, in the root link); 0: none"/>
+  <arg name="label_frames" default="[]"
+       doc="links labelled in RViz (~frame_markers, with the marker), frames on one point under one label: [base_link, link_1, ...]"/>
+  <arg name="trail_length" default="0"
+       doc="metres of the tool's trail drawn in RViz (~frame_markers, with the marker); 0: none"/>
   <arg name="output" default="screen"
        doc="screen: the node's output (the printed pose) on this terminal; log: in its log file"/>
 
@@ -34,5 +38,7 @@
     <param name="publish_frequency" value="$(arg publish_frequency)"/>
     <param name="print_rate" value="$(arg print_rate)"/>
     <param name="marker_rate" value="$(arg marker_rate)"/>
+    <rosparam param="label_frames" subst_value="true">$(arg label_frames)</rosparam>
+    <param name="trail_length" value="$(arg trail_length)"/>
   </node>
 </launch>

@@ -78,6 +78,9 @@ def one_error(result):
     ("trajectory_player", [f"_trajectory:={WAVE}", "_subscribers:=1.5"],
      "subscribers must be an integer >= 0, got 1.5"),
     ("trajectory_player", ["_trajectory:=7"], "trajectory must be a string, got 7"),
+    ("dq_transform_publisher", ["_label_frames:=[base_link, nowhere]"],
+     "label_frames: /{ns}/robot_description: no link 'nowhere'"),
+    ("dq_transform_publisher", ["_label_frames:=base_link"], "label_frames must be a list"),
     # issue 21, point 16: unbounded, and one target stopped /joint_states
     ("tool_teleop", ["_seeds:=1000000000"],
      "seeds must be an integer >= 1 and <= 200, got 1000000000"),

@@ -44,12 +44,12 @@ SLIDERS = "/joint_state_publisher_gui"
 NODE = "/dq_transform_publisher"
 
 
-def start_display(children, log_dir):
-    """Xvfb on the first free display number; ``:N``."""
+def start_display(children, log_dir, size="800x600"):
+    """Xvfb on the first free display number, a screen of ``size``; ``:N``."""
     read_end, write_end = os.pipe()
     try:
         children.start("xvfb", ["Xvfb", "-displayfd", str(write_end), "-nolisten", "tcp",
-                                "-screen", "0", "800x600x24"], pass_fds=(write_end,))
+                                "-screen", "0", f"{size}x24"], pass_fds=(write_end,))
     finally:
         os.close(write_end)
     answer, end = b"", time.monotonic() + DEADLINE

@@ -8,7 +8,8 @@ interactive marker, its twist and the target poses it reads are here too.
 
 from geometry_msgs.msg import Point, Pose, TransformStamped, TwistStamped
 from sensor_msgs.msg import JointState
-from visualization_msgs.msg import InteractiveMarker, InteractiveMarkerControl, Marker
+from visualization_msgs.msg import (InteractiveMarker, InteractiveMarkerControl, Marker,
+                                    MarkerArray)
 
 from ..algebra.dual_quaternion import orientation, position
 from ..algebra.quaternion import hamilton, rotate_vectors
@@ -68,6 +69,34 @@ def arrow_marker(frame, dq_frame_tool, stamp, length, shaft_diameter, rgba):
     c = message.color
     c.r, c.g, c.b, c.a = rgba
     return message
+
+
+def frame_markers(frame, labels, trail, text_height=0.045, trail_width=0.01):
+    """A ``MarkerArray`` in ``frame``: a text facing the camera for each
+    ``(text, (x, y, z))`` of ``labels``, white, and the line through the
+    points of ``trail``, cyan (none with fewer than two)."""
+    array = MarkerArray()
+    for index, (text, point) in enumerate(labels):
+        label = Marker()
+        label.header.frame_id = frame
+        label.ns, label.id = "frame_labels", index
+        label.type, label.action = Marker.TEXT_VIEW_FACING, Marker.ADD
+        label.text = text
+        label.pose.position = Point(*point)
+        label.pose.orientation.w = 1.0
+        label.scale.z = text_height
+        label.color.r = label.color.g = label.color.b = label.color.a = 1.0
+        array.markers.append(label)
+    if len(trail) >= 2:
+        line = Marker()
+        line.header.frame_id = frame
+        line.ns, line.type, line.action = "tool_trail", Marker.LINE_STRIP, Marker.ADD
+        line.points = [Point(*point) for point in trail]
+        line.pose.orientation.w = 1.0
+        line.scale.x = trail_width
+        line.color.g, line.color.b, line.color.a = 0.8, 0.8, 1.0
+        array.markers.append(line)
+    return array
 
 
 def pose_message(dq):

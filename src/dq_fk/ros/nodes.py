@@ -6,7 +6,9 @@ parameters (``publish_frequency``, ``ignore_timestamp``, ``use_tf_static``,
 ``tf_prefix``) plus ``~mode`` and ``~dh_file`` (DH or URDF mode),
 ``~print_rate`` and ``~print_frame`` (the pose printed live), and
 ``~marker_rate`` (an arrow from that pose along its z axis on
-``~end_effector_marker``). The nodes of ``player`` (the trajectory player)
+``~end_effector_marker``; with ``~label_frames``, a list of links, their
+labels, and with ``~trail_length`` (m) the tool's trail, on
+``~frame_markers``: ``rviz_aids``). The nodes of ``player`` (the trajectory player)
 and ``teleop`` (the tool teleop) share its ``robot_model``,
 ``fail_configuration``, ``RateLimitedWarnings`` and ``run``.
 
@@ -26,16 +28,18 @@ import traceback
 import rospy
 import tf2_ros
 from sensor_msgs.msg import JointState
-from visualization_msgs.msg import Marker
+from visualization_msgs.msg import Marker, MarkerArray
 
 from ..algebra.backend import BACKEND_ENV, choose
+from ..algebra.dual_quaternion import position
 from ..algebra.errors import InputError
 from ..algebra.quaternion import SignMemory
 from ..description.dh_yaml import load_dh_table
 from ..kinematics.kinematic_tree import KinematicTree
 from .master_watchdog import watch_master
-from .messages import arrow_marker, transform_stamped
+from .messages import arrow_marker, frame_markers, transform_stamped
 from .parameters import file_parameter, read_parameter
+from .rviz_aids import Trail, frame_labels
 from .respawn import CONFIGURATION_ERROR
 from .transform_publisher import TransformPublisher, pose_header, pose_line, stale_note
 
@@ -142,9 +146,13 @@ class TransformPublisherNode:
         self._started = None   # ROS time of the first line printed
         if settings["print_rate"] > 0:
             self._every_wall(settings["print_rate"], self._print_pose, "printing the pose")
+        self.frame_marker_publisher = None
         if settings["marker_rate"] > 0:
             self.marker_publisher = rospy.Publisher(
                 "~end_effector_marker", Marker, queue_size=1, latch=True)
+            if self.label_frames or self.trail:
+                self.frame_marker_publisher = rospy.Publisher(
+                    "~frame_markers", MarkerArray, queue_size=1, latch=True)
             self._marker_timer = self._every(settings["marker_rate"], self._publish_marker,
                                              "the end-effector marker")
 
@@ -161,6 +169,9 @@ class TransformPublisherNode:
         mode = read_parameter("~mode", "", str, choices=("dh", "urdf", ""))
         dh_file = read_parameter("~dh_file", "", str)
         print_frame = read_parameter("~print_frame", "", str)
+        self.label_frames = read_parameter("~label_frames", [], list)
+        trail_length = read_parameter("~trail_length", 0.0, float, minimum=0)
+        self.trail = Trail(trail_length) if trail_length else None
         if mode == "dh" and not dh_file:
             raise InputError(f"parameter {rospy.resolve_name('~mode')} is dh, but "
                              f"{rospy.resolve_name('~dh_file')} (the DH table) is not set")
@@ -174,10 +185,14 @@ class TransformPublisherNode:
         self.core = TransformPublisher(tree, chain, settings["publish_frequency"],
                                        ignore_timestamp, tf_prefix)
         self.print_frame = print_frame or self.core.default_print_frame()
-        try:
-            tree.link_index(self.print_frame)
-        except InputError as error:
-            raise InputError(f"parameter {rospy.resolve_name('~print_frame')}: {error}") from None
+        for key, links in (("~print_frame", [self.print_frame]),
+                           ("~label_frames", self.label_frames)):
+            for link in links:
+                try:
+                    tree.link_index(link)
+                except (InputError, TypeError) as error:
+                    raise InputError(f"parameter {rospy.resolve_name(key)}: "
+                                     f"{error}") from None
         self.shared_params = [description_key, prefix_key]   # for the master watchdog
         return settings
 
@@ -298,11 +313,19 @@ class TransformPublisherNode:
         along its z axis, expressed in the root link, so it does not depend
         on that frame's TF."""
         positions = self.core.latest_positions   # one snapshot, read once
-        if positions:
-            self.marker_publisher.publish(arrow_marker(
-                self.core.frame(self.core.tree.root),
-                self.core.pose_of(self.print_frame, positions), rospy.Time(0),
-                MARKER_LENGTH, MARKER_SHAFT_DIAMETER, MARKER_RGBA))
+        if not positions:
+            return
+        root = self.core.frame(self.core.tree.root)
+        tool = self.core.pose_of(self.print_frame, positions)
+        self.marker_publisher.publish(arrow_marker(
+            root, tool, rospy.Time(0), MARKER_LENGTH, MARKER_SHAFT_DIAMETER, MARKER_RGBA))
+        if self.frame_marker_publisher is not None:
+            if self.trail is not None:
+                self.trail.add(position(tool))
+            labels = frame_labels([(link, position(self.core.pose_of(link, positions)))
+                                   for link in self.label_frames])
+            self.frame_marker_publisher.publish(frame_markers(
+                root, labels, self.trail.points if self.trail else []))
 
     def _print_pose(self):
         fresh_at = self._fresh_at

@@ -25,14 +25,15 @@ from ..description.resources import resolve_resource
 # Relative file parameters are looked for in this package too.
 PACKAGE = "lirl15"
 
-_EXPECTED = {float: "a number", int: "an integer", bool: "true or false", str: "a string"}
+_EXPECTED = {float: "a number", int: "an integer", bool: "true or false", str: "a string",
+             list: "a list"}
 
 
 def read_parameter(name, default, kind, minimum=None, above=None, choices=None,
                    maximum=None):
     """The value of parameter ``name`` (``~x`` private), or ``default``.
 
-    ``kind`` is float, int, bool or str. An int is a float; a bool is
+    ``kind`` is float, int, bool, str or list. An int is a float; a bool is
     neither a number nor an integer (YAML's ``true`` would be 1); a number
     may come as a string with an exponent (``1e3``, which YAML 1.1 reads as
     a string). ``minimum`` and ``above`` bound a number from below (``>=`` and

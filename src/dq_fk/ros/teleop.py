@@ -25,8 +25,9 @@ Private parameters: ``~tool_frame`` (the link dragged; default the tree's
 one leaf), ``~initial_positions`` (joint values, rad or m, in the order of
 the robot's joints; default zero or the nearest limit), ``~rate`` (30 Hz),
 ``~seeds`` (1: inverse kinematics starts from the current joint values
-only; at most ``inverse_kinematics.SEEDS``, 200), ``~marker_scale`` (0.25
-m). Initial positions outside the limits are refused (in degrees by
+only; at most ``inverse_kinematics.SEEDS``, 200), ``~marker_scale`` (0.4
+m: its sphere, 0.12 m across, is in front of the TF axes at the tool, so a
+drag there grabs it; at 0.25 m they covered it and the camera turned). Initial positions outside the limits are refused (in degrees by
 mistake, joint_5's 90 was clipped to its 2.182 rad without a word).
 """
 
@@ -141,7 +142,7 @@ class ToolTeleopNode:
             rate = read_parameter("~rate", 30.0, float, above=0)
             link = read_parameter("~tool_frame", "", str) or None
             seeds = read_parameter("~seeds", 1, int, minimum=1, maximum=MAX_SEEDS)
-            self.scale = read_parameter("~marker_scale", 0.25, float, above=0)
+            self.scale = read_parameter("~marker_scale", 0.4, float, above=0)
             initial = rospy.get_param("~initial_positions", None)
             description_key, tree = robot_model("tool_teleop")
             try:
