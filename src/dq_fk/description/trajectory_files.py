@@ -72,8 +72,10 @@ from .files import (ANGLE_UNITS, LENGTH_UNITS, MIB, FieldReader, read_text,
                     read_yaml)
 
 # The largest trajectory files read, which bounds the time a read takes:
-# PyYAML reads about 0.25 MB/s of waypoints (2 MiB: ~20,000 waypoints,
-# ~8 s), CSV about 2.5 MB/s (32 MiB: ~1,000,000 waypoints, ~13 s).
+# libyaml, within files.MAX_YAML_NODES, about 0.45 MB/s of waypoints
+# (2 MiB: ~26,000 waypoints, ~4.6 s; smaller segments hit the node cap
+# first and are refused in ~1.3 s), CSV about 2.5 MB/s (32 MiB: ~1,000,000
+# waypoints, ~13 s).
 MAX_YAML_BYTES = 2 * MIB
 MAX_CSV_BYTES = 32 * MIB
 
