@@ -26,6 +26,12 @@
        doc="joint values (rad, m) the teleop starts from: LIRL15's home, tool down"/>
   <arg name="controller" default="none"
        doc="sim: the player sends the trajectory to a simulated controller (scripts/trajectory_controller_sim, serving the FollowJointTrajectory action /arm_controller/follow_joint_trajectory), which moves the joints and publishes joint_states; none: the player publishes joint_states itself"/>
+  <arg name="player" default="true"
+       doc="start the trajectory player (unless gui or teleop); false: the joint states come from elsewhere, such as rosbag play"/>
+  <arg name="use_sim_time" default="false"
+       doc="every node on the ROS clock of /clock (rosbag play --clock, a simulator): sets /use_sim_time"/>
+
+  <param if="$(arg use_sim_time)" name="/use_sim_time" value="true"/>
 
   <include file="$(find lirl15)/launch/transform_publisher.launch">
     <arg name="model" value="$(arg model)"/>
@@ -33,17 +39,26 @@
     <arg name="dh" value="$(arg dh)"/>
     <arg name="print_rate" value="$(arg print_rate)"/>
     <arg name="marker_rate" value="$(arg marker_rate)"/>
+    <!-- the DH frames' names, readable where they share a point (the
+         wrist), and the tool's trail (RViz's began at the base's origin) -->
+    <arg name="label_frames" value="[base_link, link_1, link_2, link_3, link_4, link_5, link_6]"/>
+    <arg name="trail_length" value="2.0"/>
   </include>
 
+  <!-- required: without a display the sliders say so and end the launch -->
   <node if="$(eval gui and not teleop)" name="joint_state_publisher_gui" pkg="lirl15"
-        type="joint_state_sliders"/>
-  <node if="$(eval not gui and not teleop)" name="trajectory_player" pkg="lirl15"
-        type="trajectory_player" output="screen">
+        type="joint_state_sliders" output="screen" required="true"/>
+  <!-- required, as the transform publisher: a configuration error (a wrong
+       trajectory:= path) ends the launch; after a crash the script starts
+       it again; played once, it stays until the launch ends -->
+  <node if="$(eval player and not gui and not teleop)" name="trajectory_player" pkg="lirl15"
+        type="trajectory_player" args="--respawn" output="screen" required="true">
     <param name="trajectory" value="$(arg trajectory)"/>
     <param name="loop" value="$(arg loop)"/>
     <param if="$(eval controller == 'sim')" name="execute" value="action"/>
     <param if="$(eval controller == 'sim')" name="action_ns"
            value="/arm_controller/follow_joint_trajectory"/>
+    <param name="exit_when_done" value="false"/>
   </node>
   <node if="$(eval controller == 'sim' and not gui and not teleop)" name="arm_controller"
         pkg="lirl15" type="trajectory_controller_sim" output="screen"/>

@@ -21,6 +21,7 @@ import glob
 import os
 import re
 import subprocess
+import time
 
 import pytest
 
@@ -87,6 +88,14 @@ def one_error(result):
      "initial_positions: "),
     ("trajectory_controller_sim", ["_constraints/joint_2/goal:=tight"],
      "constraints/joint_2/goal must be a number >= 0, got 'tight'"),
+    ("dq_transform_publisher", ["_label_frames:=[base_link, nowhere]"],
+     "label_frames: /{ns}/robot_description: no link 'nowhere'"),
+    ("dq_transform_publisher", ["_label_frames:=base_link"], "label_frames must be a list"),
+    # issue 21, point 16: unbounded, and one target stopped /joint_states
+    ("tool_teleop", ["_seeds:=1000000000"],
+     "seeds must be an integer >= 1 and <= 200, got 1000000000"),
+    ("tool_teleop", ["_initial_positions:=[0, 0, 0, 0, 90, 0]"],
+     "initial positions: joint_5 at 90 rad is outside its limits"),
 ])
 def test_a_parameter_of_the_wrong_type_is_one_line_naming_it(ros, node, params, expected):
     env, _ = ros
@@ -155,6 +164,8 @@ def launch(ros, name, *args, log_dir=None):
     ("dh:={shifted}", "disagree at frame link_3"),
     ("print_rate:=abc", "print_rate must be a number >= 0, got 'abc'"),
     ("mode:=foo", "mode must be one of"),
+    # issue 21, point 21: the player printed FATAL and the launch went on
+    ("trajectory:=/no/such/trajectory.yaml", "/no/such/trajectory.yaml: cannot read"),
 ])
 def test_a_configuration_error_ends_the_launch_with_one_message(ros, tmp_path, arg, expected):
     shifted = tmp_path / "shifted.yaml"
@@ -171,7 +182,8 @@ def test_a_configuration_error_ends_the_launch_with_one_message(ros, tmp_path, a
     assert len(fatal) == 1 and expected in fatal[0], output
     assert "Traceback" not in output and "starting it again" not in output
     assert "restarting process" not in output
-    assert output.count("REQUIRED process [dq_transform_publisher") == 1
+    node = "trajectory_player" if arg.startswith("trajectory") else "dq_transform_publisher"
+    assert output.count(f"REQUIRED process [{node}") == 1
 
 
 def test_a_crash_at_run_time_is_survived(ros):
@@ -191,6 +203,33 @@ def test_a_crash_at_run_time_is_survived(ros):
         children.stop(process)
     assert "dq_transform_publisher: died (SIGKILL); starting it again" in \
         log_text(process.log_path)
+
+
+def test_the_player_is_required_but_a_trajectory_played_once_or_a_crash_does_not_end_it(
+        ros, tmp_path):
+    """Issue 21, point 21: the player is required now (a wrong path ends
+    the launch), so played once it stays, and a crash starts it again."""
+    env, children = ros
+    short = tmp_path / "short.yaml"
+    short.write_text("joint_names: [joint_1]\nunits: {angle: deg, length: m}\nwaypoints:\n"
+                     "  - {time_from_start: 0, positions: [0]}\n"
+                     "  - {time_from_start: 0.5, positions: [5]}\n")
+    process = launch(ros, "once", "display.launch", "rviz:=false", "print_rate:=0",
+                     "loop:=false", f"trajectory:={short}")
+    try:
+        wait_until(lambda: "trajectory done" in log_text(process.log_path), "the end")
+        before = wait_until(lambda: node_pid(env, "/trajectory_player"), "the player")
+        time.sleep(2.0)
+        assert process.poll() is None, log_text(process.log_path)
+        os.kill(before, 9)
+        wait_until(lambda: (node_pid(env, "/trajectory_player") or before) != before,
+                   "the player started again")
+        assert process.poll() is None
+    finally:
+        children.stop(process)
+    output = log_text(process.log_path)
+    assert "trajectory_player: died (SIGKILL); starting it again" in output
+    assert "REQUIRED process" not in output
 
 
 @pytest.mark.parametrize("launch_file, mode, nodes", [
@@ -223,3 +262,44 @@ def test_the_mode_is_chosen_from_the_command_line(ros, tmp_path, launch_file, mo
         children.stop(process)
     for name, text in logs.items():
         assert other not in text, name
+
+
+@pytest.mark.parametrize("given, kind, expected", [
+    ("1e3", float, 1000.0), ("1.0e3", float, 1000.0), ("2.5E-1", float, 0.25),
+    ("1e1", int, 10), (30, float, 30.0),
+])
+def test_a_number_with_an_exponent_is_a_number(monkeypatch, given, kind, expected):
+    """Issue 21, point 14: ``_rate:=1e3`` comes from ROS as the string '1e3'
+    (YAML 1.1), and was refused: "must be a number > 0, got '1e3'"."""
+    import rospy
+    from dq_fk.ros.parameters import read_parameter
+    monkeypatch.setattr(rospy, "get_param", lambda name, default: given)
+    monkeypatch.setattr(rospy, "resolve_name", lambda name: "/node/rate")
+    value = read_parameter("~rate", 30.0, kind, above=0)
+    assert value == expected and type(value) is kind
+
+
+@pytest.mark.parametrize("given, message", [
+    ("1e400", "parameter /node/rate must be a number > 0, got '1e400'"),
+    ("-1e3", "parameter /node/rate must be a number > 0, got -1000.0"),
+    ("1e3x", "parameter /node/rate must be a number > 0, got '1e3x'"),
+])
+def test_a_bad_number_with_an_exponent_is_still_refused(monkeypatch, given, message):
+    import rospy
+    from dq_fk import InputError
+    from dq_fk.ros.parameters import read_parameter
+    monkeypatch.setattr(rospy, "get_param", lambda name, default: given)
+    monkeypatch.setattr(rospy, "resolve_name", lambda name: "/node/rate")
+    with pytest.raises(InputError) as caught:
+        read_parameter("~rate", 30.0, float, above=0)
+    assert str(caught.value) == message
+
+
+def test_the_player_takes_a_rate_of_1e3(ros):
+    env, _ = ros
+    subprocess.run(["rosparam", "set", "-t", URDF, "/rate_1e3/robot_description"],
+                   env=env, check=True, capture_output=True, timeout=DEADLINE)
+    output = started_with(ros, "rate_1e3", ["rosrun", "lirl15", "trajectory_player",
+                                            f"_trajectory:={WAVE}", "_rate:=1e3",
+                                            "__ns:=/rate_1e3"], "waypoints")
+    assert "1000 Hz" in output and "[FATAL]" not in output, output

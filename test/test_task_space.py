@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from dq_fk import DHChain, InputError, JointTrajectory, KinematicTree
-from oracle import LIRL15_ROWS, chain_matrices
+from oracle import LIRL15_ROWS, chain_matrices, rot_x, rot_y, rot_z
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
@@ -154,7 +154,7 @@ def segment_time(message):
 def test_segments_that_leave_the_workspace_a_limit_or_cross_a_singularity_are_refused(
         chain, tmp_path):
     out_of_reach = refused(chain, program(tmp_path, HOME, """\
-        - move_linear: {position: [2.5, 0, 0.5], duration: 2}
+        - move_linear: {position: [1.8, 0, 0.5], duration: 2}
         """))
     assert "segments[1] (move_linear) at t = " in out_of_reach
     assert "the pose is out of reach" in out_of_reach
@@ -212,9 +212,9 @@ def test_segments_that_leave_the_workspace_a_limit_or_cross_a_singularity_are_re
      "segments[1].move_joint.positions (joint_5): 200 deg is above the upper limit"),
     ((HOME, "- wait: {}\n"),
      "segments[1].wait.duration: missing"),
-    ((HOME, "- move_joint: {positions: [10, 0, 0, 0, 90, 0], duration: 1e6}\n"),
+    ((HOME, "- move_joint: {positions: [10, 0, 0, 0, 90, 0], duration: 1e4}\n"),
      "segments[1] (move_joint) at t = 0.000 s: the program needs more than 30000 knots"),
-    ((HOME, "- move_linear: {position: [0.9, 0, 0.5], speed: 1e-300}\n"),
+    ((HOME, "- move_linear: {position: [0.9, 0, 0.5], speed: 1e-5}\n"),
      "segments[1] (move_linear) at t = 0.000 s: the program needs more than 30000 knots"),
 ])
 def test_bad_programs_are_refused_naming_the_segment_and_field(chain, tmp_path, body,
@@ -247,3 +247,171 @@ def test_task_moves_need_the_kinematics_and_a_known_tool_frame(chain, tmp_path):
     # half-way through the quintic joint move, half-way in joint space
     np.testing.assert_allclose(trajectory.sample(2.0)[0], np.radians([5, 0, 0, 0, 90, 0]),
                                atol=1e-9)
+
+
+# Issue 21, points 1 and 10: durations and speeds outside sane bounds were an
+# OverflowError traceback (1e308 s, 1e-320 m/s), were taken (a wait of 1e308
+# s, 10 deg in 1e-300 s at 1.75e299 rad/s), or were refused naming
+# ``waypoints[k]``, which programs do not have.
+LINE = "- move_linear: {position: [0.9, -0.3, 0.35], rpy: [180, 0, 0], %s}\n"
+ARC = ("- move_circular: {via: {position: [0.85, 0.2, 0.35]}, "
+       "position: [0.65, 0.0, 0.35], %s}\n")
+JOINT = "- move_joint: {positions: [10, 20, 0, 0, 90, 0], %s}\n"
+
+
+@pytest.mark.parametrize("segment, expected", [
+    (JOINT % "duration: 1.0e308",
+     "segments[1].move_joint.duration: 1e+308 s is above the range of a duration, "
+     "0.001 to 86400 s"),
+    (JOINT % "duration: 1.8e306", "segments[1].move_joint.duration: 1.8e+306 s is above"),
+    (ARC % "duration: 1.0e308", "segments[1].move_circular.duration: 1e+308 s is above"),
+    (LINE % "speed: 1.0e-320", "segments[1].move_linear.speed: 9.99989e-321 m/s is below "
+                               "the range of a speed, 1e-06 to 10 m/s"),
+    ("- wait: {duration: 1.0e308}\n", "segments[1].wait.duration: 1e+308 s is above"),
+    (JOINT % "duration: 1.0e-300", "segments[1].move_joint.duration: 1e-300 s is below"),
+    (JOINT % "duration: 5.0e-324", "segments[1].move_joint.duration: 4.94066e-324 s is below"),
+    (LINE % "duration: 1.0e-300", "segments[1].move_linear.duration: 1e-300 s is below"),
+    (LINE % "duration: 1.0e-9", "segments[1].move_linear.duration: 1e-09 s is below"),
+    (LINE % "speed: 1.0e308", "segments[1].move_linear.speed: 1e+308 m/s is above"),
+    (ARC % "speed: 1.0e300", "segments[1].move_circular.speed: 1e+300 m/s is above"),
+])
+@pytest.mark.parametrize("interpolation", ["quintic", "linear"])
+def test_durations_and_speeds_out_of_bounds_are_refused_naming_the_field(
+        chain, tmp_path, segment, expected, interpolation):
+    path = tmp_path / "program.yaml"
+    path.write_text(HEADER + f"interpolation: {interpolation}\nsegments:\n  " + HOME
+                    + "  " + segment)
+    message = refused(chain, str(path))
+    assert message == f"{path}: {expected}" or message.startswith(f"{path}: {expected}"), \
+        message
+    assert "waypoints" not in message
+
+
+def test_speeds_in_millimetres_are_bounded_in_millimetres(chain, tmp_path):
+    path = tmp_path / "program.yaml"
+    path.write_text(HEADER.replace("length: m", "length: mm") + "segments:\n  " + HOME +
+                    "  - move_linear: {position: [900, -300, 350], speed: 20000}\n")
+    assert refused(chain, str(path)).endswith(
+        "segments[1].move_linear.speed: 20000 mm/s is above the range of a speed, "
+        "0.001 to 10000 mm/s (a wrong unit?)")
+
+
+def test_durations_and_speeds_at_the_bounds_load(chain, tmp_path):
+    path = program(tmp_path, HOME,
+                   "- move_linear: {position: [0.81, 0.0, 1.069999], speed: 10}\n",
+                   "- move_linear: {position: [0.81, 0.0, 1.07], speed: 1.0e-6}\n",
+                   JOINT % "duration: 0.001", "- wait: {duration: 86400}\n")
+    trajectory = JointTrajectory.from_file(path, chain.joints, model=chain)
+    assert math.isclose(trajectory.duration, 1e-7 + 1.0 + 0.001 + 86400, rel_tol=1e-9)
+
+
+def test_a_joint_named_twice_in_a_program_is_refused(chain, tmp_path):
+    """Issue 21, point 2: joint_1 took joint_2's 20 deg, joint_2 stayed at 0."""
+    path = tmp_path / "program.yaml"
+    path.write_text(HEADER.replace("joint_2", "joint_1") + "segments:\n  " + HOME +
+                    "  " + JOINT % "duration: 2")
+    assert refused(chain, str(path)) == f"{path}: joint_names: repeated: joint_1"
+
+
+def test_a_tool_frame_a_dh_table_has_not_is_refused(chain, tmp_path):
+    """Issue 21, point 12: ``tool_frame: nosuch`` with a DH table was ignored
+    (the player, on the URDF, refused it); ``tool0`` is the table's tool."""
+    move = "  - move_linear: {position: [0.9, 0, 0.5], duration: 2}\n"
+    framed = tmp_path / "framed.yaml"
+    framed.write_text(HEADER + "tool_frame: nosuch\nsegments:\n  " + HOME + move)
+    assert refused(chain, str(framed)) == (
+        f"{framed}: tool_frame: 'nosuch': with a DH table the poses are of its tool, "
+        f"tool0 (or leave tool_frame out); another link needs the URDF")
+    framed.write_text(HEADER + "tool_frame: tool0\nsegments:\n  " + HOME + move)
+    plain = program(tmp_path, HOME, move, name="plain.yaml")
+    times = np.linspace(0, 2, 21)
+    np.testing.assert_array_equal(
+        JointTrajectory.from_file(str(framed), chain.joints, model=chain).sample(times)[0],
+        JointTrajectory.from_file(plain, chain.joints, model=chain).sample(times)[0])
+
+
+# Issue 21, point 11: these said "joint_5 would jump ... through a
+# singularity or into another configuration" (or "reaches its lower limit"
+# for a position 1,000 m away), where the move is too fast or out of reach.
+@pytest.mark.parametrize("units, segment, expected", [
+    ("length: m", "- move_linear: {position: [900, -300, 350], rpy: [180, 0, 0], "
+                  "duration: 2.5}\n",
+     "segments[1] (move_linear) at t = 0.000 s: the position is out of reach: 1011 m "
+     "from the base, and no pose of the tool is farther than 1.954 m (a length in "
+     "another unit?)"),
+    ("length: m", "- move_circular: {via: {position: [850, 200, 350]}, "
+                  "position: [0.65, 0.0, 0.35], duration: 4}\n",
+     "segments[1] (move_circular) at t = 0.000 s: the via position is out of reach: "
+     "940.7 m from the base"),
+    ("length: m", "- move_linear: {position: [0.9, -0.3, 0.35], rpy: [180, 0, 0], "
+                  "duration: 0.05}\n",
+     "segments[1] (move_linear) at t = 0.050 s: too fast: joint_"),
+    ("length: mm", "- move_linear: {position: [900, -300, 350], rpy: [180, 0, 0], "
+                   "speed: 9000}\n",
+     "too fast"),
+])
+@pytest.mark.parametrize("interpolation", ["quintic", "linear"])
+def test_a_move_too_fast_or_out_of_reach_says_so(chain, tmp_path, units, segment,
+                                                 expected, interpolation):
+    path = tmp_path / "program.yaml"
+    path.write_text(HEADER.replace("length: m", units) +
+                    f"interpolation: {interpolation}\nsegments:\n  " + HOME + "  " + segment)
+    message = refused(chain, str(path))
+    assert expected in message, message
+    assert "singularity" not in message and "jump" not in message
+
+
+def rpy_matrix(roll, pitch, yaw):
+    """``Rz(yaw) Ry(pitch) Rx(roll)``, degrees, written out again."""
+    return (rot_z(math.radians(yaw)) @ rot_y(math.radians(pitch)) @
+            rot_x(math.radians(roll)))[:3, :3]
+
+
+@pytest.mark.parametrize("via_rpy", [(180, 0, 1), (180, 0, 10), (170, 10, 30)])
+def test_a_via_orientation_is_passed_through_smoothly(chain, tmp_path, via_rpy):
+    """Issue 21, point 19: two ScLERPs meeting at the via point turned the
+    tool abruptly there, and the program was refused ("the tool leaves its
+    path by 2.7e-06 between knots 800 per second") whatever the via."""
+    text = open(os.path.join(TRAJECTORIES, "circle_program.yaml")).read().replace(
+        "via: {position: [0.85, 0.2, 0.35]}, position: [0.65, 0.0, 0.35],",
+        f"via: {{position: [0.85, 0.2, 0.35], rpy: {list(via_rpy)}}}, "
+        f"position: [0.65, 0.0, 0.35], rpy: [180, 0, 0],")
+    path = tmp_path / "via.yaml"
+    path.write_text(text)
+    trajectory = JointTrajectory.from_file(str(path), chain.joints, model=chain)
+    # at the via (a quarter turn of 8 s at constant speed: t = 2) and the end
+    for t, rpy in ((2.0, via_rpy), (4.0, (180, 0, 0))):
+        m = oracle_tool(trajectory.sample(t)[0])
+        assert rotation_distance(m[:3, :3], rpy_matrix(*rpy)) <= LINE_TOLERANCE, t
+    # still on the circle
+    for t in np.random.default_rng(4).uniform(0, 4, 500):
+        angle = 2 * math.pi * t / 8.0
+        on_circle = np.array([0.85 + 0.2 * math.cos(angle), 0.2 * math.sin(angle), 0.35])
+        m = oracle_tool(trajectory.sample(t)[0])
+        assert np.linalg.norm(m[:3, 3] - on_circle) <= LINE_TOLERANCE, t
+    # the angular velocity (finite differences of the oracle's rotations)
+    # does not jump at the via: just before it as just after it
+    h = 1e-4
+
+    def angular_speed(t):
+        a, b = (oracle_tool(trajectory.sample(t + d)[0])[:3, :3] for d in (-h, h))
+        return rotation_distance(a, b) / (2 * h)
+
+    assert abs(angular_speed(2.0 - 1e-3) - angular_speed(2.0 + 1e-3)) < 1e-2 * max(
+        angular_speed(1.0), 1e-3)
+
+
+@pytest.mark.parametrize("joints, model, message", [
+    (None, "chain", "joints: expected the robot's joints (such as chain.joints), got None"),
+    ([1, 2], "chain", "joints: expected the robot's joints"),
+    ("chain", "lirl15", "model: expected the robot's kinematics (a DHChain or "
+                        "KinematicTree), got 'lirl15'"),
+])
+def test_from_file_refuses_what_is_not_a_robot_by_name(chain, joints, model, message):
+    """Issue 21, point 8: these raised TypeError and AttributeError."""
+    path = os.path.join(TRAJECTORIES, "pick_and_place_program.yaml")
+    with pytest.raises(InputError) as caught:
+        JointTrajectory.from_file(path, chain.joints if joints == "chain" else joints,
+                                  model=chain if model == "chain" else model)
+    assert str(caught.value) == f"{path}: {message}" or \
+        str(caught.value).startswith(f"{path}: {message}")

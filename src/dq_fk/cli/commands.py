@@ -63,7 +63,7 @@ def command_fk(args):
         print(json.dumps({"robot": chain.name, "dh": args.dh,
                           "convention": chain.convention,
                           "joints": chain.joint_names, "q": q.tolist(),
-                          "poses": records}, indent=2))
+                          "poses": records}, indent=2, allow_nan=False))
         return 0
     values = "  ".join(f"{v:+.4f}" for v in q)
     print(f"{chain.name} ({chain.convention} DH, {args.dh})"
@@ -152,12 +152,15 @@ def command_render(args):
 
 def command_plot(args):
     from ..render.plot import plot_trajectory
+    source, kind = (args.bag, "_tracking.png") if args.bag else (args.trajectory, "_plot.png")
+    output = args.output or os.path.splitext(os.path.basename(source))[0] + kind
+    if os.path.lexists(output) and not args.force:   # as dq-fk render
+        raise InputError(f"{output}: already there; give --force to overwrite, or "
+                         f"another --output")
     chain = load_dh_table(args.dh)
     if args.bag:
-        return _plot_tracking(args, chain)
+        return _plot_tracking(args, chain, output)
     trajectory = JointTrajectory.from_file(args.trajectory, chain.joints, model=chain)
-    output = args.output or (os.path.splitext(os.path.basename(args.trajectory))[0]
-                             + "_plot.png")
     summary = plot_trajectory(chain, trajectory, output, samples=args.samples)
     low, high = summary["lower"], summary["upper"]
     print(f"wrote {output}: {summary['samples']} samples over "
@@ -167,10 +170,8 @@ def command_plot(args):
     return 0
 
 
-def _plot_tracking(args, chain):
+def _plot_tracking(args, chain, output):
     from ..render.tracking_plot import plot_tracking
-    output = args.output or (os.path.splitext(os.path.basename(args.bag))[0]
-                             + "_tracking.png")
     s = plot_tracking(chain, args.bag, output, args.goal)
     print(f"wrote {output}: trajectory {s['goal']} of {s['goals']}, {s['points']} points "
           f"over {s['duration']:g} s, {s['states']} joint states; largest joint error "
@@ -190,5 +191,6 @@ def command_task_space(args):
         report.jacobian_report(model, args.q, args.frame, args.deg))
     for warning in warnings:
         print(f"dq-fk: warning: {warning}", file=sys.stderr)
-    print(json.dumps(record, indent=2) if args.json else text)
+    # (allow_nan=False: never Infinity or NaN, which are not JSON)
+    print(json.dumps(record, indent=2, allow_nan=False) if args.json else text)
     return status

@@ -27,6 +27,7 @@ task-space moves, like a robot program (``kinematics.task_space``)::
     units: {angle: deg, length: m}
     interpolation: quintic        # each segment's time law
     tool_frame: tool0             # optional: the URDF link the poses are of
+                                  # (a DH table's is its tool, tool0)
     segments:
       - move_joint: {positions: [0, 0, 0, 0, 90, 0]}      # the start
       - move_linear: {position: [0.9, -0.3, 0.35], rpy: [180, 0, 0], duration: 2.5}
@@ -36,9 +37,9 @@ task-space moves, like a robot program (``kinematics.task_space``)::
                         position: [0.65, 0.0, 0.35], duration: 4}
 
 The first segment is a ``move_joint`` without a duration: where the program
-starts. Every other segment takes a ``duration`` (s), or for ``move_linear``
-and ``move_circular`` a ``speed`` (the file's length unit per second, along
-the path, on average). Poses are of the tool (a DH table's tool, or
+starts. Every other segment takes a ``duration`` (s, from a millisecond to a
+day), or for ``move_linear`` and ``move_circular`` a ``speed`` (the file's
+length unit per second, along the path, on average; 1 um/s to 10 m/s). Poses are of the tool (a DH table's tool, or
 ``tool_frame``) in the robot's base frame: ``position`` in the file's length
 unit, the orientation as ``rpy`` (roll, pitch, yaw about the fixed x, y, z
 axes, in the angle unit) or ``quaternion_wxyz``; without either the tool
@@ -61,16 +62,20 @@ import re
 
 import numpy as np
 
-from ..algebra.errors import InputError, shown
+from ..algebra.errors import InputError, listed, shown
 from ..algebra.quaternion import quat_from_rpy
 from ..kinematics import file_readers, task_space
+from ..kinematics.kinematic_tree import KinematicTree
 from ..kinematics.trajectory import INTERPOLATIONS, JointTrajectory
+from .dh_urdf_names import TOOL_LINK
 from .files import (ANGLE_UNITS, LENGTH_UNITS, MIB, FieldReader, read_text,
                     read_yaml)
 
 # The largest trajectory files read, which bounds the time a read takes:
-# PyYAML reads about 0.25 MB/s of waypoints (2 MiB: ~20,000 waypoints,
-# ~8 s), CSV about 2.5 MB/s (32 MiB: ~1,000,000 waypoints, ~13 s).
+# libyaml, within files.MAX_YAML_NODES, about 0.45 MB/s of waypoints
+# (2 MiB: ~26,000 waypoints, ~4.6 s; smaller segments hit the node cap
+# first and are refused in ~1.3 s), CSV about 2.5 MB/s (32 MiB: ~1,000,000
+# waypoints, ~13 s).
 MAX_YAML_BYTES = 2 * MIB
 MAX_CSV_BYTES = 32 * MIB
 
@@ -92,6 +97,8 @@ _SEGMENT_FIELDS = {"move_joint": {"positions", "duration"},
 # A quaternion written to four decimals is 1e-4 from unit; it is normalised.
 UNIT_QUATERNION_SLACK = 1e-3
 _WAYPOINT_FIELDS = {"time_from_start", "positions"}
+DURATIONS = (task_space.MIN_DURATION, task_space.MAX_DURATION)    # s
+SPEEDS = (task_space.MIN_SPEED, task_space.MAX_SPEED)             # m/s
 _HEADER_CELL = re.compile(r"^\s*([^\s\[\]]+)\s*\[\s*([^\s\[\]]+)\s*\]\s*$")
 
 
@@ -138,6 +145,9 @@ def _header(reader, content, joints):
                                    f"{shown(raw_names)}")
     names = [reader.text(n, f"joint_names[{i}]")
              for i, n in enumerate(raw_names)]
+    repeated = sorted({n for n in names if names.count(n) > 1})
+    if repeated:   # (a program's move would give the later value to the first)
+        reader.fail("joint_names", f"repeated: {listed(repeated)}")
     columns = _robot_joints(reader, names, joints, "joint_names")
     units = reader.mapping(content["units"], "units", {"angle", "length"},
                            required=("angle", "length"))
@@ -241,7 +251,7 @@ def _robot_joints(reader, names, joints, field):
     robot = {joint.name: joint for joint in joints}
     unknown = [n for n in names if n not in robot]
     if unknown:
-        reader.fail(field, f"unknown joint(s) {', '.join(unknown)}; the "
+        reader.fail(field, f"unknown joint(s) {listed(unknown)}; the "
                            f"robot's joints are {', '.join(robot)}")
     for name in names:
         if robot[name].type not in _UNITS_BY_JOINT_TYPE:
@@ -271,6 +281,12 @@ def _read_program(reader, document, joints, interpolation, model):
     names, columns, column_units, units = _header(reader, content, joints)
     link = (reader.text(content["tool_frame"], "tool_frame")
             if "tool_frame" in content else None)
+    if link is not None and model is not None and not isinstance(model, KinematicTree):
+        if link != TOOL_LINK:
+            reader.fail("tool_frame", f"{shown(link)}: with a DH table the poses are "
+                                      f"of its tool, {TOOL_LINK} (or leave tool_frame "
+                                      f"out); another link needs the URDF")
+        link = None
     raw = content["segments"]
     if not isinstance(raw, list) or not raw:
         reader.fail("segments", f"expected a non-empty list, got {shown(raw)}")
@@ -302,7 +318,7 @@ def _segment(reader, raw, k, columns, column_units, scales, units):
         reader.fail(field, f"{shown(kind)} is not one of {', '.join(_SEGMENT_FIELDS)}")
     where, label = f"{field}.{kind}", f"{field} ({kind})"
     body = reader.mapping(body, where, _SEGMENT_FIELDS[kind])
-    duration = _positive(reader, body, "duration", where)
+    duration = _bounded(reader, body, "duration", where, DURATIONS, "s")
     if kind == "move_joint":
         row = reader.numbers(body.get("positions"), f"{where}.positions", len(columns))
         _check_limits(reader, columns, column_units, scales, [row], [where])
@@ -312,7 +328,8 @@ def _segment(reader, raw, k, columns, column_units, scales, units):
         if duration is None:
             reader.fail(f"{where}.duration", "missing")
         return task_space.Wait(label, duration)
-    speed = _positive(reader, body, "speed", where, LENGTH_UNITS[units[1]])
+    speed = _bounded(reader, body, "speed", where, SPEEDS, f"{units[1]}/s",
+                     LENGTH_UNITS[units[1]])
     if (duration is None) == (speed is None):
         reader.fail(where, "give a duration (s) or a speed, one of them")
     position, rotation = _pose(reader, body, where, units, required=True)
@@ -325,12 +342,21 @@ def _segment(reader, raw, k, columns, column_units, scales, units):
                                    rotation, duration, speed)
 
 
-def _positive(reader, body, key, where, scale=1.0):
+def _bounded(reader, body, key, where, bounds, unit, scale=1.0):
+    """``body[key]`` (None if absent) times ``scale``, within ``bounds``
+    (lowest, highest: after scaling); ``unit`` is the file's."""
     if key not in body:
         return None
-    value = reader.number(body[key], f"{where}.{key}")
+    field = f"{where}.{key}"
+    value = reader.number(body[key], field)
     if not value > 0:
-        reader.fail(f"{where}.{key}", f"{value:g} is not positive")
+        reader.fail(field, f"{value:g} is not positive")
+    low, high = bounds
+    if not low <= value * scale <= high:
+        side = "below" if value * scale < low else "above"
+        reader.fail(field, f"{value:g} {unit} is {side} the range of a {key}, "
+                           f"{low / scale:g} to {high / scale:g} {unit} (a wrong "
+                           f"unit?)")
     return value * scale
 
 

@@ -1,4 +1,4 @@
-"""The ROS nodes of the transform publisher and the trajectory player.
+"""The transform publisher's node, and what every node here shares.
 
 ``TransformPublisherNode`` is the dual quaternion transform publisher, a
 drop-in for robot_state_publisher with the same topics and private
@@ -6,10 +6,13 @@ parameters (``publish_frequency``, ``ignore_timestamp``, ``use_tf_static``,
 ``tf_prefix``) plus ``~mode`` and ``~dh_file`` (DH or URDF mode),
 ``~print_rate`` and ``~print_frame`` (the pose printed live), and
 ``~marker_rate`` (an arrow from that pose along its z axis on
-``~end_effector_marker``).
-``TrajectoryPlayerNode`` publishes joint states along a trajectory file.
+``~end_effector_marker``; with ``~label_frames``, a list of links, their
+labels, and with ``~trail_length`` (m) the tool's trail, on
+``~frame_markers``: ``rviz_aids``). The nodes of ``player`` (the trajectory player)
+and ``teleop`` (the tool teleop) share its ``robot_model``,
+``fail_configuration``, ``RateLimitedWarnings`` and ``run``.
 
-Both read their parameters through ``parameters`` (typed, files found
+The nodes read their parameters through ``parameters`` (typed, files found
 relative to the package too), and stop on a configuration error with one
 line and exit status ``respawn.CONFIGURATION_ERROR``. Their timers and
 rates go on when the ROS clock jumps backwards (a bag played with
@@ -18,26 +21,27 @@ rates go on when the ROS clock jumps backwards (a bag played with
 
 import os
 import sys
+import threading
 import time
 import traceback
 
 import rospy
 import tf2_ros
 from sensor_msgs.msg import JointState
-from visualization_msgs.msg import Marker
+from visualization_msgs.msg import Marker, MarkerArray
 
 from ..algebra.backend import BACKEND_ENV, choose
+from ..algebra.dual_quaternion import position
 from ..algebra.errors import InputError
 from ..algebra.quaternion import SignMemory
 from ..description.dh_yaml import load_dh_table
 from ..kinematics.kinematic_tree import KinematicTree
-from ..kinematics.trajectory import JointTrajectory
 from .master_watchdog import watch_master
-from .messages import arrow_marker, joint_state, transform_stamped
+from .messages import arrow_marker, frame_markers, transform_stamped
 from .parameters import file_parameter, read_parameter
+from .rviz_aids import Trail, frame_labels
 from .respawn import CONFIGURATION_ERROR
-from .stopping import Publishing, handle_stop_signals
-from .trajectory_execution import EXECUTE_MODES, TrajectoryExecution
+from .stopping import handle_stop_signals
 from .transform_publisher import TransformPublisher, pose_header, pose_line, stale_note
 
 # A warning with the same key is logged at most once in this many seconds.
@@ -121,6 +125,16 @@ class TransformPublisherNode:
         self.broadcaster = tf2_ros.TransformBroadcaster()
         self._publish_fixed(settings["publish_frequency"])
         self._fresh_at = time.monotonic()   # the last joint state that moved frames
+        # The trailing edge of the throttle (TransformPublisher.flush): the
+        # core is updated by the subscriber's thread and flushed by this one,
+        # under one lock; a held-back state sets the time to flush
+        # (monotonic), and wakes the thread only when it was idle.
+        self._core_lock = threading.Lock()
+        self._flush_at, self._flush_armed = 0.0, False
+        self._held_stamp = (None, None)   # (float, rospy.Time) of the newest held back
+        self._flush_wake = threading.Event()
+        threading.Thread(target=self._trailing_edge, name="trailing edge",
+                         daemon=True).start()
         self.subscriber = rospy.Subscriber("joint_states", JointState,
                                            self.on_joint_state, queue_size=100,
                                            tcp_nodelay=True)
@@ -130,13 +144,16 @@ class TransformPublisherNode:
                       f"{len(tree.joints) - len(tree.movable_joints)} fixed joints")
         self._printed = 0
         self._signs = SignMemory()   # the printed quaternion's sign, line to line
-        self._started = rospy.get_time()
+        self._started = None   # ROS time of the first line printed
         if settings["print_rate"] > 0:
-            self._print_timer = self._every(settings["print_rate"], self._print_pose,
-                                            "printing the pose")
+            self._every_wall(settings["print_rate"], self._print_pose, "printing the pose")
+        self.frame_marker_publisher = None
         if settings["marker_rate"] > 0:
             self.marker_publisher = rospy.Publisher(
                 "~end_effector_marker", Marker, queue_size=1, latch=True)
+            if self.label_frames or self.trail:
+                self.frame_marker_publisher = rospy.Publisher(
+                    "~frame_markers", MarkerArray, queue_size=1, latch=True)
             self._marker_timer = self._every(settings["marker_rate"], self._publish_marker,
                                              "the end-effector marker")
 
@@ -153,6 +170,9 @@ class TransformPublisherNode:
         mode = read_parameter("~mode", "", str, choices=("dh", "urdf", ""))
         dh_file = read_parameter("~dh_file", "", str)
         print_frame = read_parameter("~print_frame", "", str)
+        self.label_frames = read_parameter("~label_frames", [], list)
+        trail_length = read_parameter("~trail_length", 0.0, float, minimum=0)
+        self.trail = Trail(trail_length) if trail_length else None
         if mode == "dh" and not dh_file:
             raise InputError(f"parameter {rospy.resolve_name('~mode')} is dh, but "
                              f"{rospy.resolve_name('~dh_file')} (the DH table) is not set")
@@ -166,10 +186,14 @@ class TransformPublisherNode:
         self.core = TransformPublisher(tree, chain, settings["publish_frequency"],
                                        ignore_timestamp, tf_prefix)
         self.print_frame = print_frame or self.core.default_print_frame()
-        try:
-            tree.link_index(self.print_frame)
-        except InputError as error:
-            raise InputError(f"parameter {rospy.resolve_name('~print_frame')}: {error}") from None
+        for key, links in (("~print_frame", [self.print_frame]),
+                           ("~label_frames", self.label_frames)):
+            for link in links:
+                try:
+                    tree.link_index(link)
+                except (InputError, TypeError) as error:
+                    raise InputError(f"parameter {rospy.resolve_name(key)}: "
+                                     f"{error}") from None
         self.shared_params = [description_key, prefix_key]   # for the master watchdog
         return settings
 
@@ -185,6 +209,25 @@ class TransformPublisherNode:
         """
         return rospy.Timer(rospy.Duration(1.0 / rate), self._guarded(callback, what),
                            reset=True)
+
+    def _every_wall(self, rate, callback, what):
+        """Call ``callback()`` ``rate`` times a second of wall time, in a
+        thread of its own: the printed pose goes on, stale, when a simulated
+        clock stops (a bag ended), where a ROS timer stopped with it (and,
+        started before the first /clock, fired twice when it came)."""
+        tick = self._guarded(callback, what)
+
+        def run():
+            due = time.monotonic()
+            while not rospy.is_shutdown():
+                due += 1.0 / rate
+                delay = due - time.monotonic()
+                if delay > 0:
+                    time.sleep(delay)
+                else:   # behind (a stalled machine): go on from now, no burst
+                    due = time.monotonic()
+                tick(None)
+        threading.Thread(target=run, name=what, daemon=True).start()
 
     def _guarded(self, callback, what):
         """A timer callback that logs an exception of ``callback`` (its
@@ -216,31 +259,74 @@ class TransformPublisherNode:
         try:
             now = rospy.Time.now()
             stamp = message.header.stamp
-            update = self.core.update(message.name, message.position,
-                                      stamp.to_sec(), now.to_sec())
+            with self._core_lock:
+                update = self.core.update(message.name, message.position,
+                                          stamp.to_sec(), now.to_sec())
+                if update.trailing_in is not None:
+                    # the message's own stamp, which float seconds only approximate
+                    self._held_stamp = (update.stamp, stamp)
+                    self._flush_at = time.monotonic() + update.trailing_in
+                    if not self._flush_armed:
+                        self._flush_armed = True
+                        self._flush_wake.set()
             for key, text in update.warnings:
                 self.warn(key, f"dq_transform_publisher: {text}")
-            if update.transforms:
-                if update.stamp != stamp.to_sec():   # a zero stamp: now
-                    stamp = now
-                self.broadcaster.sendTransform(
-                    [transform_stamped(p, c, dq, stamp)
-                     for p, c, dq in update.transforms])
-                self._fresh_at = time.monotonic()
+            if update.stamp != stamp.to_sec():   # a zero stamp: now
+                stamp = now
+            self._send(update, stamp)
         except Exception as error:  # a bad message must never stop the node
             self.warn.exception(("exception", type(error).__name__),
                                 f"dq_transform_publisher: dropped a JointState: {error!r}")
+
+    def _send(self, update, stamp):
+        if update.transforms:
+            self.broadcaster.sendTransform(
+                [transform_stamped(p, c, dq, stamp) for p, c, dq in update.transforms])
+            self._fresh_at = time.monotonic()
+
+    def _trailing_edge(self):
+        """Publish the joint states the throttle held back when they fall
+        due and no later one has come (the thread of ``__init__``)."""
+        while not rospy.is_shutdown():
+            if not self._flush_wake.wait(1.0):
+                continue
+            self._flush_wake.clear()
+            try:
+                while True:
+                    with self._core_lock:
+                        wait = self._flush_at - time.monotonic()
+                        if wait <= 0:   # (a newer state may have moved it on)
+                            self._flush_armed = False
+                            updates, newest = self.core.flush(), self._held_stamp
+                            break
+                    time.sleep(wait)
+                for update in updates:
+                    for key, text in update.warnings:
+                        self.warn(key, f"dq_transform_publisher: {text}")
+                    self._send(update, newest[1] if update.stamp == newest[0]
+                               else rospy.Time.from_sec(update.stamp))
+            except Exception as error:  # a bug: never stop the thread for it
+                self.warn.exception(("exception", "trailing edge", type(error).__name__),
+                                    f"dq_transform_publisher: trailing edge: {error!r}")
 
     def _publish_marker(self):
         """An arrow from where the dual-quaternion FK puts the printed frame,
         along its z axis, expressed in the root link, so it does not depend
         on that frame's TF."""
         positions = self.core.latest_positions   # one snapshot, read once
-        if positions:
-            self.marker_publisher.publish(arrow_marker(
-                self.core.frame(self.core.tree.root),
-                self.core.pose_of(self.print_frame, positions), rospy.Time(0),
-                MARKER_LENGTH, MARKER_SHAFT_DIAMETER, MARKER_RGBA))
+        if not positions:
+            return
+        root = self.core.frame(self.core.tree.root)
+        tool = self.core.pose_of(self.print_frame, positions)
+        self.marker_publisher.publish(arrow_marker(
+            root, tool, rospy.Time(0), MARKER_LENGTH, MARKER_SHAFT_DIAMETER, MARKER_RGBA))
+        if self.frame_marker_publisher is not None:
+            if self.trail is not None:
+                self.trail.add(position(tool))
+            labels = frame_labels([(link, position(self.core.pose_of(link, positions)))
+                                   for link in self.label_frames])
+            self.frame_marker_publisher.publish(frame_markers(
+                root, labels, self.trail.points if self.trail else []))
 
     def _print_pose(self):
         fresh_at = self._fresh_at
@@ -248,8 +334,8 @@ class TransformPublisherNode:
         if not positions:
             return
         now = rospy.get_time()
-        if now < self._started:   # the clock jumped back: t counts from there
-            self._started = now
+        if self._started is None or now < self._started:
+            self._started = now   # (the clock jumped back: t counts from there)
         if self._printed % HEADER_EVERY == 0:
             print(pose_header(self.print_frame, self.core.frame(self.core.tree.root)),
                   flush=True)
@@ -258,95 +344,6 @@ class TransformPublisherNode:
                          self.core.pose_of(self.print_frame, positions), self._signs)
         age = time.monotonic() - fresh_at
         print(line + stale_note(age) if age > STALE_AFTER else line, flush=True)
-
-
-class TrajectoryPlayerNode:
-    """Publishes ``joint_states`` along a trajectory file, once or looping.
-
-    Private parameters: ``~trajectory`` (file), ``~rate`` (Hz, 100),
-    ``~loop`` (false), ``~interpolation`` (the file's, else quintic),
-    ``~subscribers`` (1): playback starts when that many subscribe to
-    ``joint_states``, so the first waypoint is not lost. The robot's joints
-    come from ``robot_description``; joints the file does not name are held
-    at zero (or the nearest limit), so every frame is published. When the
-    clock jumps back, the trajectory starts again. ``~execute`` action or
-    topic sends the trajectory to the arm's controller instead
-    (``trajectory_execution``).
-    """
-
-    def __init__(self):
-        try:
-            path = read_parameter("~trajectory", "", str)
-            rate = read_parameter("~rate", 100.0, float, above=0)
-            self.loop = read_parameter("~loop", False, bool)
-            interpolation = read_parameter("~interpolation", "", str) or None
-            self.subscribers = read_parameter("~subscribers", 1, int, minimum=0)
-            execute = read_parameter("~execute", "joint_states", str, choices=EXECUTE_MODES)
-            if not path:
-                raise InputError("parameter ~trajectory (a trajectory file) is not set")
-            description_key, tree = robot_model("trajectory_player")
-            joints = tree.commanded_joints
-            self.trajectory = JointTrajectory.from_file(
-                file_parameter("~trajectory", path), joints, interpolation, model=tree)
-            self.execution = (None if execute == "joint_states" else
-                              TrajectoryExecution(self.trajectory, joints, execute, self.loop))
-        except InputError as error:
-            fail_configuration(f"trajectory_player: {error}")
-        self.joints = joints
-        self.names = [j.name for j in joints]
-        self.period = 1.0 / rate
-        self.shared_params = [description_key]   # for the master watchdog
-        # 100 ms of messages: a subscriber stalled for less loses none.
-        self.publisher = rospy.Publisher("joint_states", JointState,
-                                         queue_size=max(10, int(rate // 10)),
-                                         tcp_nodelay=True)
-        rospy.loginfo(f"trajectory_player: {path}: {len(self.trajectory.times)} "
-                      f"waypoints, {self.trajectory.duration:.3f} s, "
-                      f"{self.trajectory.interpolation}, "
-                      f"{'looping' if self.loop else 'once'}, {rate:g} Hz")
-
-    def _wait(self, condition):
-        """Until ``condition()`` or shutdown, on the wall clock (a simulated
-        clock may not run yet); False on shutdown."""
-        while not condition():
-            if rospy.is_shutdown():
-                return False
-            time.sleep(0.02)
-        return True
-
-    def spin(self):
-        if self.execution is not None:
-            sys.exit(self.execution.spin())
-        rospy.loginfo(f"trajectory_player: waiting for {self.subscribers} "
-                      f"subscriber(s) on {self.publisher.resolved_name}")
-        if not self._wait(lambda: self.publisher.get_num_connections() >= self.subscribers) \
-                or not self._wait(lambda: not rospy.Time.now().is_zero()):   # /clock
-            return
-        rate = rospy.Rate(1.0 / self.period, reset=True)   # (goes on after a jump back)
-        publishing = Publishing()
-        start = last = None
-        while not rospy.is_shutdown():
-            now = rospy.Time.now()
-            # The first message is time 0 of the trajectory, so a listener
-            # knows where the trajectory starts from its stamp alone.
-            if start is None or now < last:
-                if start is not None:
-                    rospy.loginfo("trajectory_player: the clock jumped back "
-                                  f"({last.to_sec():.3f} s -> {now.to_sec():.3f} s): "
-                                  "starting the trajectory again")
-                start = now
-            last = now
-            elapsed = (now - start).to_sec()
-            positions, velocities = self.trajectory.sample_joints(
-                self.joints, elapsed, loop=self.loop)
-            with publishing as open_:
-                if not open_:
-                    return
-                self.publisher.publish(joint_state(self.names, positions, velocities, now))
-            if not self.loop and elapsed >= self.trajectory.duration:
-                rospy.loginfo("trajectory_player: trajectory done")
-                return
-            rate.sleep()
 
 
 def run(node_class, name):
