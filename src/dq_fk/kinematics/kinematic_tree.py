@@ -107,14 +107,20 @@ class KinematicTree:
         weights, offsets = self._mimic_rows
         return q @ weights.T + offsets
 
-    def fk(self, q, backend=None):
+    def fk(self, q, backend=None, links=None):
         """Every link's pose in the root: ``(links, 8)`` or ``(N, links, 8)``.
 
         ``q`` holds the values of ``joint_names``; ``backend`` as for
-        ``DHChain.fk``.
+        ``DHChain.fk``. ``links`` (names) asks for those links only, in
+        that order: one kernel computes just what they need.
         """
-        out = self._kernels.call("links", q, self.check_configuration, backend)
-        return out.reshape(out.shape[:-1] + (len(self.link_names), 8))
+        if links is None:
+            output, count = "links", len(self.link_names)
+        else:
+            output = "links_" + "_".join(str(self.link_index(n)) for n in links)
+            count = len(links)
+        out = self._kernels.call(output, q, self.check_configuration, backend)
+        return out.reshape(out.shape[:-1] + (count, 8))
 
     def joint_transforms(self, movable_positions, backend=None):
         """Pose of each movable joint's child in its parent, ``(m, 8)`` / ``(N, m, 8)``.
@@ -190,11 +196,15 @@ class KinematicTree:
 
     def _program(self, output):
         """The program of ``output``: "links" (every link in the root, from
-        the values of ``joint_names``, mimic joints followed inside),
+        the values of ``joint_names``, mimic joints followed inside; "links_2_4"
+        those of ``link_names`` 2 and 4),
         "moving" (each movable joint's child in its parent, from the values
         of every movable joint), or a ``jacobians`` output and a link index
         ("jacobian_3")."""
         kind, _, index = output.rpartition("_")
+        subset = output[len("links_"):].split("_") if output.startswith("links_") else None
+        if subset:
+            output = "links"
         if output == "links" or jacobians.is_jacobian_output(kind):
             program = Program([f"q{i}" for i in range(len(self.joint_names))])
             weights, offsets = self._mimic_rows
@@ -215,7 +225,9 @@ class KinematicTree:
                 state = states[joint.parent].copy()
                 _apply_joint(program, state, joint, variable)
                 states[joint.child] = state
-            for link in self.link_names:
+            chosen = [self.link_names[int(i)] for i in subset] if subset \
+                else self.link_names
+            for link in chosen:
                 for value in states[link].components():
                     program.output(value)
             return program
