@@ -53,19 +53,25 @@ def load(chain, name):
 # the file states them; the first starts at home, where the oracle puts it.
 PICK_AND_PLACE_LINES = {
     "segments[2] (move_linear)": ((0.9, -0.3, 0.35), (0.9, -0.3, 0.10)),
-    "segments[4] (move_linear)": ((0.9, -0.3, 0.10), (0.9, -0.3, 0.35)),
-    "segments[5] (move_linear)": ((0.9, -0.3, 0.35), (0.3, 0.8, 0.35)),
-    "segments[6] (move_linear)": ((0.3, 0.8, 0.35), (0.3, 0.8, 0.10)),
-    "segments[8] (move_linear)": ((0.3, 0.8, 0.10), (0.3, 0.8, 0.35)),
+    "segments[5] (move_linear)": ((0.9, -0.3, 0.10), (0.9, -0.3, 0.35)),
+    "segments[6] (move_linear)": ((0.9, -0.3, 0.35), (0.3, 0.8, 0.35)),
+    "segments[7] (move_linear)": ((0.3, 0.8, 0.35), (0.3, 0.8, 0.10)),
+    "segments[10] (move_linear)": ((0.3, 0.8, 0.10), (0.3, 0.8, 0.35)),
 }
 
 
 def test_the_pick_and_place_program_keeps_the_tool_on_its_lines(chain):
     trajectory = load(chain, "pick_and_place_program.yaml")
     assert [label for label, _, _ in trajectory.segments] == [
-        f"segments[{k}] ({kind})" for k, kind in enumerate(
-            ["move_linear", "move_linear", "wait", "move_linear", "move_linear",
-             "move_linear", "wait", "move_linear", "move_joint"], start=1)]
+        f"segments[{k}] ({kind})" for k, kind in
+        [(1, "move_linear"), (2, "move_linear"), (3, "wait"), (5, "move_linear"),
+         (6, "move_linear"), (7, "move_linear"), (8, "wait"), (10, "move_linear"),
+         (11, "move_joint")]]
+    # the part is carried from the end of the grip to the end of the release
+    assert [a[1:] for a in trajectory.attachments] == [
+        ("attach", "part", "tool0", "segments[4] (attach)"),
+        ("detach", "part", "tool0", "segments[9] (detach)")]
+    assert [a[0] for a in trajectory.attachments] == pytest.approx([4.0, 9.0], abs=1e-12)
     home = oracle_tool(np.radians([0, 0, 0, 0, 90, 0]))[:3, 3]
     lines = dict(PICK_AND_PLACE_LINES)
     lines["segments[1] (move_linear)"] = (tuple(home), (0.9, -0.3, 0.35))
@@ -192,7 +198,8 @@ def test_segments_that_leave_the_workspace_a_limit_or_cross_a_singularity_are_re
     ((HOME, "- move_linear: {position: [0.9, 0, 0.5], duration: -1}\n"),
      "segments[1].move_linear.duration: -1 is not positive"),
     ((HOME, "- jump: {duration: 1}\n"),
-     "segments[1]: 'jump' is not one of move_joint, move_linear, move_circular, wait"),
+     "segments[1]: 'jump' is not one of move_joint, move_linear, move_circular, wait, "
+     "attach, detach"),
     ((HOME, "- move_linear: {position: [0.9, 0], duration: 1}\n"),
      "segments[1].move_linear.position: expected a list of 3 numbers"),
     ((HOME, "- move_linear: {position: [0.9, 0, 0.5], rpy: [0, 0, 0],"

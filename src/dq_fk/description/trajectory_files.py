@@ -34,6 +34,8 @@ task-space moves, like a robot program (``kinematics.task_space``)::
       - wait: {duration: 0.5}
       - move_circular: {via: {position: [0.85, 0.2, 0.35]},
                         position: [0.65, 0.0, 0.35], duration: 4}
+      - attach: {object: part, link: tool0}   # carried from here ...
+      - detach: {object: part}                # ... to here (no time)
 
 The first segment is a ``move_joint`` without a duration: where the program
 starts. Every other segment takes a ``duration`` (s), or for ``move_linear``
@@ -63,7 +65,7 @@ import numpy as np
 
 from ..algebra.errors import InputError, shown
 from ..algebra.quaternion import quat_from_rpy
-from ..kinematics import file_readers, task_space
+from ..kinematics import file_readers, program_events, task_space
 from ..kinematics.trajectory import INTERPOLATIONS, JointTrajectory
 from .files import (ANGLE_UNITS, LENGTH_UNITS, MIB, FieldReader, read_text,
                     read_yaml)
@@ -88,7 +90,9 @@ _POSE_FIELDS = {"position", "rpy", "quaternion_wxyz"}
 _SEGMENT_FIELDS = {"move_joint": {"positions", "duration"},
                    "move_linear": _POSE_FIELDS | {"duration", "speed"},
                    "move_circular": _POSE_FIELDS | {"via", "duration", "speed"},
-                   "wait": {"duration"}}
+                   "wait": {"duration"},
+                   "attach": {"object", "link"},
+                   "detach": {"object"}}
 # A quaternion written to four decimals is 1e-4 from unit; it is normalised.
 UNIT_QUATERNION_SLACK = 1e-3
 _WAYPOINT_FIELDS = {"time_from_start", "positions"}
@@ -301,6 +305,13 @@ def _segment(reader, raw, k, columns, column_units, scales, units):
     if kind not in _SEGMENT_FIELDS:
         reader.fail(field, f"{shown(kind)} is not one of {', '.join(_SEGMENT_FIELDS)}")
     where, label = f"{field}.{kind}", f"{field} ({kind})"
+    if kind in ("attach", "detach"):
+        required = sorted(_SEGMENT_FIELDS[kind])
+        body = reader.mapping(body, where, _SEGMENT_FIELDS[kind], required=required)
+        names = {key: reader.text(body[key], f"{where}.{key}") for key in required}
+        if kind == "attach":
+            return program_events.Attach(label, names["object"], names["link"])
+        return program_events.Detach(label, names["object"])
     body = reader.mapping(body, where, _SEGMENT_FIELDS[kind])
     duration = _positive(reader, body, "duration", where)
     if kind == "move_joint":
@@ -315,12 +326,12 @@ def _segment(reader, raw, k, columns, column_units, scales, units):
     speed = _positive(reader, body, "speed", where, LENGTH_UNITS[units[1]])
     if (duration is None) == (speed is None):
         reader.fail(where, "give a duration (s) or a speed, one of them")
-    position, rotation = _pose(reader, body, where, units, required=True)
+    position, rotation = read_pose(reader, body, where, units)
     if kind == "move_linear":
         return task_space.MoveLinear(label, position, rotation, duration, speed)
     via = reader.mapping(body.get("via"), f"{where}.via", _POSE_FIELDS,
                          required=("position",))
-    via_position, via_rotation = _pose(reader, via, f"{where}.via", units)
+    via_position, via_rotation = read_pose(reader, via, f"{where}.via", units)
     return task_space.MoveCircular(label, via_position, via_rotation, position,
                                    rotation, duration, speed)
 
@@ -334,7 +345,7 @@ def _positive(reader, body, key, where, scale=1.0):
     return value * scale
 
 
-def _pose(reader, body, where, units, required=False):
+def read_pose(reader, body, where, units):
     """``(position (m), rotation quaternion or None)`` of a pose's fields."""
     if "position" not in body:
         reader.fail(f"{where}.position", "missing")

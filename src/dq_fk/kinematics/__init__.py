@@ -3,8 +3,9 @@
 Holds the DH conventions (``dh_convention``, defined once), DH chains
 (``dh_chain``), URDF-shaped kinematic trees (``kinematic_tree``), the
 kernels generated per model behind their forward kinematics and Jacobians
-(``kernels/``, ``jacobians``), inverse kinematics (``inverse_kinematics``)
-and joint-space trajectories as sampled in time (``trajectory``).
+(``kernels/``, ``jacobians``), inverse kinematics (``inverse_kinematics``),
+joint-space trajectories as sampled in time (``trajectory``) and robot
+programs (``task_space``, with ``program_events``: attach and detach).
 
 Imports: ``dq_fk.algebra`` and numpy, nothing else of ours. Kinematics knows
 no file format: ``dq_fk.description`` reads the files and plugs its readers

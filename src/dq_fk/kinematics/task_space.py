@@ -11,7 +11,11 @@ A program starts at joint values and is a list of segments, each taking
   ScLERP (``task_paths.LinePath``);
 * ``MoveCircular``: the tool on the arc through a via point to a pose
   (``task_paths.ArcPath``);
-* ``Wait``: stand still.
+* ``Wait``: stand still;
+* ``Attach`` and ``Detach``: take no time; from an ``Attach`` to the
+  ``Detach`` of the same object the robot carries it on a link (the
+  trajectory's ``attachments`` list them, with their times, for the
+  collision checks: ``collision.model.CollisionModel.scenes_along``).
 
 Along a segment the path parameter follows the program's time law (quintic:
 stop at the end of every segment; linear: constant speed). Every
@@ -35,6 +39,7 @@ from ..algebra.errors import InputError, one_line
 from ..algebra.quaternion import quat_conjugate, quat_multiply
 from .jacobians import smallest_singular_value
 from .kinematic_tree import KinematicTree
+from .program_events import EVENTS, Carried
 from .task_paths import ArcPath, LinePath
 from .trajectory import SampledTrajectory, held_value, time_law
 
@@ -156,6 +161,7 @@ class _Sampler:
         self.interpolation, self.source, self.rate = interpolation, source, rate
         self.times, self.positions, self.arrivals, self.departures = [], [], [], []
         self.labels = []
+        self.carried = Carried()
 
     def _budget(self, segment, t0, count):
         """``InputError`` if ``count`` more knots pass ``MAX_KNOTS``."""
@@ -179,6 +185,12 @@ class _Sampler:
                                    f"{t:.3f} s: {message}"))
 
     def segment(self, segment):
+        if isinstance(segment, EVENTS):
+            try:
+                self.carried.record(segment, self.times[-1])
+            except InputError as error:
+                raise self._error(segment, self.times[-1], str(error)) from None
+            return
         t0, q0 = self.times[-1], self.positions[-1]
         if isinstance(segment, TASK_MOVES):
             path = self._path(segment, q0, t0)
@@ -368,4 +380,4 @@ class _Sampler:
     def trajectory(self):
         return SampledTrajectory(self.names, self.times, self.positions,
                                  self.departures, self.arrivals, self.interpolation,
-                                 self.source, self.labels)
+                                 self.source, self.labels, self.carried.attachments)

@@ -203,11 +203,13 @@ class SampledTrajectory(JointTrajectory):
     ``departures[k]`` is the velocity leaving knot ``k``, ``arrivals[k]``
     arriving at it (they differ where linear segments meet). ``segments``
     lists ``(label, start time, end time)``; ``interpolation`` is the time
-    law of each segment (quintic or linear).
+    law of each segment (quintic or linear). ``attachments`` lists
+    ``(time, "attach" or "detach", object, link, label)``: where the
+    program picks an object up and puts it down.
     """
 
     def __init__(self, joint_names, times, positions, departures, arrivals,
-                 interpolation="quintic", source="", segments=()):
+                 interpolation="quintic", source="", segments=(), attachments=()):
         super().__init__(joint_names, times, positions, interpolation, source)
         self.departures = self._array(departures, "departures")
         self.arrivals = self._array(arrivals, "arrivals")
@@ -218,6 +220,7 @@ class SampledTrajectory(JointTrajectory):
                                         f"{self.positions.shape}")
             array.flags.writeable = False
         self.segments = list(segments)
+        self.attachments = list(attachments)
 
     def sample(self, t, loop=False):
         """As ``JointTrajectory.sample``, by cubic Hermite interpolation."""
