@@ -17,10 +17,11 @@ ALLOWED = {
     "algebra": set(),
     "system": set(),
     "kinematics": {"algebra"},
-    "description": {"algebra", "kinematics"},
-    "ros": {"algebra", "kinematics", "description"},
+    "collision": {"algebra", "kinematics"},
+    "description": {"algebra", "kinematics", "collision"},
+    "ros": {"algebra", "kinematics", "collision", "description"},
     "render": {"algebra", "kinematics", "description", "system"},
-    "cli": {"algebra", "kinematics", "description", "render"},
+    "cli": {"algebra", "kinematics", "collision", "description", "render"},
 }
 # The top of the package (dq_fk/__init__.py, __main__.py) gathers names.
 TOP = "dq_fk"

@@ -25,6 +25,7 @@ quaternions, ``(..., 8)`` for dual quaternions. Bad input raises
 The package is in rooms, each importing only the rooms before it:
 ``algebra`` (quaternions, dual quaternions, the paper's types), then
 ``kinematics`` (DH chains, kinematic trees, kernels, trajectories), then
+``collision`` (geometry, scenes, the fast and the exact collision models), then
 ``description`` (files in and out), then ``ros`` (the nodes), ``render``
 (RViz under Xvfb, plots) and ``cli`` (the ``dq-fk`` command); ``system``
 (child processes, /proc) imports nothing of ours. This module gathers the
@@ -44,6 +45,8 @@ from .algebra.quaternion import (
     quat_from_rpy, quat_inverse, quat_multiply, quat_norm, quat_normalize,
     rotate_vectors, rpy_from_quat, wxyz_from_xyzw, xyzw_from_wxyz)
 from .algebra.transform_dual_quaternion import DualQuaternion, Quaternion, Vector
+from .collision.model import CollisionModel
+from .collision.scene import Scene
 from .description.dh_yaml import load_dh_table
 from .kinematics.dh_chain import DHChain, DHJoint, ModifiedDHChain
 from .kinematics.dh_convention import h_x, h_z
@@ -64,5 +67,5 @@ __all__ = [
     "DualQuaternion", "Quaternion", "Vector",
     "load_dh_table",
     "DHChain", "DHJoint", "ModifiedDHChain", "h_x", "h_z",
-    "KinematicTree", "JointTrajectory",
+    "KinematicTree", "JointTrajectory", "CollisionModel", "Scene",
 ]

@@ -9,7 +9,7 @@ a configuration error; ``sliders`` is joint_state_publisher_gui with its
 Debian 12 bug fixed; ``teleop`` drags the tool with an interactive marker; ``master_watchdog`` is the only module that touches
 rospy's internals (checked against rospy 1.15.15).
 
-Imports: every room below (algebra, kinematics, description), rospy and
+Imports: every room below (algebra, kinematics, collision, description), rospy and
 the ROS message packages; importing this package itself imports nothing,
 so the core can be used where rospy is missing. A new node goes here, in
 ``nodes`` or beside it when it is large (``teleop``), with its script in

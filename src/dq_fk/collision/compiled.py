@@ -1,0 +1,251 @@
+"""The fast model's compiled loops (numba), fed by the FK kernels' link poses.
+
+Imported only when the numba backend runs (``sphere_checks`` chooses).
+``check(frames, arrays, mode)`` runs over a batch, configurations in
+blocks on all cores. For each configuration it turns each carrier link's
+dual quaternion into a rotation and a translation, then walks each pair's
+two trees of bounding spheres (``placement.Layout``) from the roots down,
+skipping a pair of nodes whose lower bound on the distance exceeds what
+is still of interest (0 for ``ANY``, the best so far for ``MINIMUM``, the
+pair's best for ``PAIRS``), the nearer children first. A node is moved
+into the world the first time a configuration reaches it.
+``sphere_checks`` computes the same numbers on numpy arrays.
+"""
+
+import math
+
+import numpy as np
+from numba import get_num_threads, njit, prange
+
+ANY, MINIMUM, PAIRS = 0, 1, 2
+STACK = 256            # node pairs waiting (a tree is at most ~20 levels deep)
+_OPTIONS = dict(cache=True, nogil=True)
+# Helpers are inlined where they are called, and read arrays element by
+# element: a call between compiled functions, or a row taken as a view,
+# raises and lowers reference counts (atomics), ~100 ns each time.
+_INLINE = dict(_OPTIONS, inline="always")
+
+
+@njit(**_INLINE)
+def _frames(frames, i, rotation, translation):
+    """Rotations and translations of configuration ``i``'s carriers; the
+    last slot is the root's (identity)."""
+    count = frames.shape[1]
+    for k in range(count):
+        w, x, y, z = frames[i, k, 0], frames[i, k, 1], frames[i, k, 2], frames[i, k, 3]
+        dw, dx, dy, dz = frames[i, k, 4], frames[i, k, 5], frames[i, k, 6], frames[i, k, 7]
+        rotation[k, 0, 0] = 1.0 - 2.0 * (y * y + z * z)
+        rotation[k, 0, 1] = 2.0 * (x * y - w * z)
+        rotation[k, 0, 2] = 2.0 * (x * z + w * y)
+        rotation[k, 1, 0] = 2.0 * (x * y + w * z)
+        rotation[k, 1, 1] = 1.0 - 2.0 * (x * x + z * z)
+        rotation[k, 1, 2] = 2.0 * (y * z - w * x)
+        rotation[k, 2, 0] = 2.0 * (x * z - w * y)
+        rotation[k, 2, 1] = 2.0 * (y * z + w * x)
+        rotation[k, 2, 2] = 1.0 - 2.0 * (x * x + y * y)
+        translation[k, 0] = 2.0 * (w * dx - dw * x + y * dz - z * dy)
+        translation[k, 1] = 2.0 * (w * dy - dw * y + z * dx - x * dz)
+        translation[k, 2] = 2.0 * (w * dz - dw * z + x * dy - y * dx)
+    for a in range(3):
+        for b in range(3):
+            rotation[count, a, b] = 1.0 if a == b else 0.0
+        translation[count, a] = 0.0
+
+
+@njit(**_INLINE)
+def _place(n, i, node_centre, node_carrier, rotation, translation, world, stamp):
+    """Node ``n``'s centre in the world, computed once for configuration ``i``."""
+    if stamp[n] == i:
+        return
+    stamp[n] = i
+    k = node_carrier[n]
+    x, y, z = node_centre[n, 0], node_centre[n, 1], node_centre[n, 2]
+    for a in range(3):
+        world[n, a] = (rotation[k, a, 0] * x + rotation[k, a, 1] * y
+                       + rotation[k, a, 2] * z + translation[k, a])
+
+
+@njit(**_INLINE)
+def _gap(world, radius, m, n):
+    return math.sqrt((world[m, 0] - world[n, 0]) ** 2 + (world[m, 1] - world[n, 1]) ** 2
+                     + (world[m, 2] - world[n, 2]) ** 2) - radius[m] - radius[n]
+
+
+@njit(**_INLINE)
+def signed_distance(kind, rotation, translation, size, k, p, n):
+    """Signed distance of the point ``p[n]`` to primitive ``k`` (negative inside)."""
+    u = p[n, 0] - translation[k, 0]
+    v = p[n, 1] - translation[k, 1]
+    w = p[n, 2] - translation[k, 2]
+    x = rotation[k, 0, 0] * u + rotation[k, 1, 0] * v + rotation[k, 2, 0] * w
+    y = rotation[k, 0, 1] * u + rotation[k, 1, 1] * v + rotation[k, 2, 1] * w
+    z = rotation[k, 0, 2] * u + rotation[k, 1, 2] * v + rotation[k, 2, 2] * w
+    if kind == 3:                                  # half-space z <= 0
+        return z
+    if kind == 2:                                  # sphere
+        return math.sqrt(x * x + y * y + z * z) - size[k, 0]
+    if kind == 0:                                  # box
+        qx = abs(x) - size[k, 0]
+        qy = abs(y) - size[k, 1]
+        qz = abs(z) - size[k, 2]
+        outside = math.sqrt(max(qx, 0.0) ** 2 + max(qy, 0.0) ** 2 + max(qz, 0.0) ** 2)
+        return outside + min(max(qx, max(qy, qz)), 0.0)
+    qr = math.sqrt(x * x + y * y) - size[k, 0]     # cylinder about z
+    qz = abs(z) - size[k, 1]
+    outside = math.sqrt(max(qr, 0.0) ** 2 + max(qz, 0.0) ** 2)
+    return outside + min(max(qr, qz), 0.0)
+
+
+@njit(**_INLINE)
+def _pair(i, a, b, limit, mode, node_centre, node_radius, children, node_carrier,
+          rotation, translation, world, stamp, stack):
+    """The least sphere distance of two bodies' trees (roots ``a``, ``b``)
+    below ``limit`` (else ``inf``); for ``ANY``, the first <= 0 found.
+
+    A node pair goes on the stack only when its bound is within ``limit``;
+    popped, its larger node is split, and each child pair that is still
+    within goes on, the nearer last (it is taken first)."""
+    current = np.inf
+    _place(a, i, node_centre, node_carrier, rotation, translation, world, stamp)
+    _place(b, i, node_centre, node_carrier, rotation, translation, world, stamp)
+    d = _gap(world, node_radius, a, b)
+    if d > limit:
+        return current
+    top = 1
+    stack[0, 0], stack[0, 1] = a, b
+    while top > 0:
+        top -= 1
+        m, n = stack[top, 0], stack[top, 1]
+        if children[m, 0] < 0 and children[n, 0] < 0:
+            d = _gap(world, node_radius, m, n)
+            if d < current and d <= limit:
+                current = d
+                if mode == ANY:
+                    return d
+                limit = d
+            continue
+        split_m = children[n, 0] < 0 or (children[m, 0] >= 0
+                                         and node_radius[m] >= node_radius[n])
+        parent = m if split_m else n
+        first, second = children[parent, 0], children[parent, 1]
+        _place(first, i, node_centre, node_carrier, rotation, translation, world, stamp)
+        _place(second, i, node_centre, node_carrier, rotation, translation, world, stamp)
+        if split_m:
+            gap_first = _gap(world, node_radius, first, n)
+            gap_second = _gap(world, node_radius, second, n)
+        else:
+            gap_first = _gap(world, node_radius, m, first)
+            gap_second = _gap(world, node_radius, m, second)
+        if gap_first < gap_second:   # the nearer one last, taken first
+            first, second = second, first
+            gap_first, gap_second = gap_second, gap_first
+        if gap_first <= limit:
+            stack[top, 0], stack[top, 1] = (first, n) if split_m else (m, first)
+            top += 1
+        if gap_second <= limit:
+            stack[top, 0], stack[top, 1] = (second, n) if split_m else (m, second)
+            top += 1
+    return current
+
+
+@njit(**_INLINE)
+def _primitive(i, a, k, limit, mode, node_centre, node_radius, children, node_carrier,
+               rotation, translation, world, stamp, stack, kind, primitive_rotation,
+               primitive_translation, primitive_size):
+    """The least sphere distance of a body's tree (root ``a``) to primitive
+    ``k`` below ``limit``; the same walk as ``_pair``'s."""
+    current = np.inf
+    top = 1
+    stack[0, 0] = a
+    while top > 0:
+        top -= 1
+        m = stack[top, 0]
+        _place(m, i, node_centre, node_carrier, rotation, translation, world, stamp)
+        d = signed_distance(kind, primitive_rotation, primitive_translation,
+                            primitive_size, k, world, m) - node_radius[m]
+        if d > limit:
+            continue
+        if children[m, 0] < 0:
+            if d < current:
+                current = d
+                if mode == ANY:
+                    return d
+                limit = d
+            continue
+        stack[top, 0] = children[m, 0]
+        stack[top + 1, 0] = children[m, 1]
+        top += 2
+    return current
+
+
+@njit(**_INLINE)
+def _configuration(i, frames, node_centre, node_radius, children, node_carrier, body_root,
+                   primitive_type, primitive_rotation, primitive_translation,
+                   primitive_size, sphere_pairs, primitive_pairs, mode, best, best_pair,
+                   pair_out, rotation, translation, world, stamp, stack):
+    _frames(frames, i, rotation, translation)
+    overall = np.inf
+    overall_pair = -1
+    pairs = sphere_pairs.shape[0]
+    for p in range(pairs + primitive_pairs.shape[0]):
+        limit = 0.0 if mode == ANY else (overall if mode == MINIMUM else np.inf)
+        if p < pairs:
+            current = _pair(i, body_root[sphere_pairs[p, 0]], body_root[sphere_pairs[p, 1]],
+                            limit, mode, node_centre, node_radius, children, node_carrier,
+                            rotation, translation, world, stamp, stack)
+        else:
+            k = primitive_pairs[p - pairs, 1]
+            current = _primitive(i, body_root[primitive_pairs[p - pairs, 0]], k, limit,
+                                 mode, node_centre, node_radius, children, node_carrier,
+                                 rotation, translation, world, stamp, stack,
+                                 primitive_type[k], primitive_rotation,
+                                 primitive_translation, primitive_size)
+        if mode == PAIRS:
+            pair_out[i, p] = current
+        if current < overall:
+            overall = current
+            overall_pair = p
+            if mode == ANY and current <= 0.0:
+                break
+    best[i] = overall
+    best_pair[i] = overall_pair
+
+
+@njit(parallel=True, **_OPTIONS)
+def _check(frames, node_centre, node_radius, children, node_carrier, body_root,
+           primitive_type, primitive_rotation, primitive_translation, primitive_size,
+           sphere_pairs, primitive_pairs, mode, blocks, best, best_pair, pair_out):
+    count = frames.shape[0]
+    for block in prange(blocks):
+        rotation = np.empty((frames.shape[1] + 1, 3, 3))
+        translation = np.empty((frames.shape[1] + 1, 3))
+        world = np.empty((node_centre.shape[0], 3))
+        stamp = np.full(node_centre.shape[0], -1, dtype=np.int64)
+        stack = np.empty((STACK, 2), dtype=np.int64)
+        for i in range(block * count // blocks, (block + 1) * count // blocks):
+            _configuration(i, frames, node_centre, node_radius, children, node_carrier,
+                           body_root, primitive_type, primitive_rotation,
+                           primitive_translation, primitive_size, sphere_pairs,
+                           primitive_pairs, mode, best, best_pair, pair_out, rotation,
+                           translation, world, stamp, stack)
+
+
+def check(frames, arrays, mode):
+    """``(best (N,), best pair (N,), pair distances (N, P) or None)`` of the
+    configurations whose carriers are at ``frames (N, K, 8)``.
+
+    ``ANY``: ``best <= 0`` where some spheres touch (the first pair found);
+    ``MINIMUM``: the least distance and its pair; ``PAIRS``: also every
+    pair's least distance (``arrays``: ``Layout.arrays()``).
+    """
+    frames = np.ascontiguousarray(frames, dtype=float)
+    count = frames.shape[0]
+    pairs = arrays[-2].shape[0] + arrays[-1].shape[0]
+    best = np.empty(count)
+    best_pair = np.empty(count, dtype=np.int64)
+    pair_out = np.empty((count, pairs) if mode == PAIRS else (0, 0))
+    if count:
+        # (blocks of configurations, a few per thread, each with its scratch arrays)
+        _check(frames, *arrays, mode, min(count, 4 * get_num_threads()), best,
+               best_pair, pair_out)
+    return best, best_pair, (pair_out if mode == PAIRS else None)

@@ -1,0 +1,176 @@
+"""The exact model: every body's geometry as it is, asked of FCL (python-fcl 0.7).
+
+``ExactModel`` makes one FCL ``CollisionObject`` per part of each body of
+a ``placement.Placement`` (meshes as ``BVHModel``s of their triangles;
+boxes, cylinders, spheres and half-spaces as FCL's primitives), moves the
+objects of the bodies that move to the poses of the FK kernels
+(``place``), and answers per pair: ``collide`` (contact and the deepest
+penetration FCL reports) and ``distance`` (the distance and the nearest
+points, in the root frame).
+
+Two holes of FCL 0.7 are stepped around, both known upstream: a distance
+query with a half-space crashes the process (flexible-collision-library/
+fcl#623, #468), so a half-space's distance to a part is the part's lowest
+point in the half-space's frame (``geometry.lowest``: exact, a mesh's
+lowest point is a vertex); and between a sphere and a mesh FCL returns the
+nearest points in the objects' own frames, so that pair is asked with the
+sphere as an FCL ellipsoid of three equal radii, whose answers are in the
+world. FCL's collision test with a half-space works and is used.
+"""
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..algebra.dual_quaternion import matrix_from_dq
+from .geometry import Box, Cylinder, HalfSpace, Mesh, Sphere, lowest
+
+INSTALL = ("the exact collision model needs python-fcl 0.7 (and trimesh, pycollada "
+           "for mesh files): pip install -r tools/requirements.txt "
+           "(python-fcl==0.7.0.11; ./run setup does it in .ws/venv)")
+MAX_CONTACTS = 100000
+
+
+def fcl_missing():
+    """Why the exact model cannot run here, or None."""
+    try:
+        import fcl  # noqa: F401
+    except ImportError:
+        return INSTALL
+    return None
+
+
+@dataclass
+class Contact:
+    """A colliding pair: ``a`` and ``b`` (link or object names), the deepest
+    penetration (m) FCL reports, where (``point``, root frame) and the
+    contact normal."""
+    a: str
+    b: str
+    depth: float
+    point: np.ndarray = None
+    normal: np.ndarray = None
+
+
+class ExactModel:
+    """FCL objects of the bodies of ``placement``."""
+
+    def __init__(self, placement):
+        import fcl
+        self._fcl = fcl
+        self.placement = placement
+        self._geometry = {}
+        self.objects = []          # per body: [(part, object, ellipsoid object or None)]
+        for body in placement.bodies:
+            objects = []
+            for part in body.parts:
+                made = fcl.CollisionObject(self._fcl_geometry(part.shape))
+                round_one = (fcl.CollisionObject(self._fcl_geometry(part.shape, True))
+                             if isinstance(part.shape, Sphere) else None)
+                objects.append((part, made, round_one))
+            self.objects.append(objects)
+            if not body.moving:
+                self._set(len(self.objects) - 1, matrix_from_dq(body.pose))
+        self._index = {id(b): i for i, b in enumerate(placement.bodies)}
+        self._world = [matrix_from_dq(b.pose) if not b.moving else None
+                       for b in placement.bodies]
+
+    def _fcl_geometry(self, shape, ellipsoid=False):
+        key = (id(shape), ellipsoid)
+        if key not in self._geometry:
+            fcl = self._fcl
+            if isinstance(shape, Mesh):
+                made = fcl.BVHModel()
+                made.beginModel(len(shape.vertices), len(shape.triangles))
+                made.addSubModel(shape.vertices, shape.triangles)
+                made.endModel()
+            elif isinstance(shape, Box):
+                made = fcl.Box(*shape.size)
+            elif isinstance(shape, Cylinder):
+                made = fcl.Cylinder(shape.radius, shape.length)
+            elif isinstance(shape, Sphere):
+                made = fcl.Ellipsoid(*[shape.radius] * 3) if ellipsoid else \
+                    fcl.Sphere(shape.radius)
+            else:
+                made = fcl.Halfspace(np.array([0.0, 0.0, 1.0]), 0.0)
+            self._geometry[key] = (made, shape)   # (the shape kept alive with its key)
+        return self._geometry[key][0]
+
+    def _set(self, i, matrix_world_body):
+        for part, made, round_one in self.objects[i]:
+            m = matrix_world_body @ part.matrix()
+            transform = self._fcl.Transform(m[:3, :3], m[:3, 3])
+            made.setTransform(transform)
+            if round_one is not None:
+                round_one.setTransform(transform)
+
+    def place(self, frames, bodies=None):
+        """Move the moving bodies (or those of ``bodies``) to ``frames``: the
+        carriers' poses ``(K, 8)`` in ``placement.carriers`` order."""
+        slot = {name: k for k, name in enumerate(self.placement.carriers)}
+        for i, body in enumerate(self.placement.bodies):
+            if body.moving and (bodies is None or i in bodies):
+                world = matrix_from_dq(frames[slot[body.carrier]]) @ matrix_from_dq(body.pose)
+                self._world[i] = world
+                self._set(i, world)
+
+    def body_index(self, body):
+        return self._index[id(body)]
+
+    def collide(self, a, b):
+        """A ``Contact`` of bodies ``a`` and ``b`` (indices), or None."""
+        fcl = self._fcl
+        deepest = None
+        for part_a, object_a, _ in self.objects[a]:
+            for part_b, object_b, _ in self.objects[b]:
+                request = fcl.CollisionRequest(num_max_contacts=MAX_CONTACTS,
+                                               enable_contact=True)
+                result = fcl.CollisionResult()
+                if not fcl.collide(object_a, object_b, request, result):
+                    continue
+                for contact in result.contacts:
+                    if deepest is None or contact.penetration_depth > deepest[0]:
+                        deepest = (float(contact.penetration_depth),
+                                   np.array(contact.pos), np.array(contact.normal))
+        if deepest is None:
+            return None
+        bodies = self.placement.bodies
+        return Contact(bodies[a].name, bodies[b].name, *deepest)
+
+    def distance(self, a, b):
+        """``(distance, point on a, point on b)`` of bodies ``a`` and ``b``
+        (indices) that do not collide; points in the root frame."""
+        best = (math.inf, None, None)
+        for part_a, object_a, round_a in self.objects[a]:
+            for part_b, object_b, round_b in self.objects[b]:
+                found = self._parts_distance(a, part_a, object_a, round_a,
+                                             b, part_b, object_b, round_b)
+                if found[0] < best[0]:
+                    best = found
+        return best
+
+    def _parts_distance(self, a, part_a, object_a, round_a, b, part_b, object_b, round_b):
+        if isinstance(part_b.shape, HalfSpace):
+            return self._half_space_distance(a, part_a, b, part_b)
+        if isinstance(part_a.shape, HalfSpace):
+            d, on_b, on_a = self._half_space_distance(b, part_b, a, part_a)
+            return d, on_a, on_b
+        if round_a is not None and isinstance(part_b.shape, Mesh):
+            object_a = round_a
+        if round_b is not None and isinstance(part_a.shape, Mesh):
+            object_b = round_b
+        fcl = self._fcl
+        result = fcl.DistanceResult()
+        d = fcl.distance(object_a, object_b,
+                         fcl.DistanceRequest(enable_nearest_points=True), result)
+        return float(d), np.array(result.nearest_points[0]), np.array(result.nearest_points[1])
+
+    def _half_space_distance(self, a, part_a, h, part_h):
+        """Part ``part_a`` of body ``a`` above the half-space ``part_h`` of body ``h``."""
+        world_h = self._world[h] @ part_h.matrix()
+        inverse = np.linalg.inv(world_h)
+        height, point = lowest(part_a, inverse @ self._world[a])
+        on_a = world_h[:3, :3] @ point + world_h[:3, 3]
+        on_plane = world_h[:3, :3] @ (point * [1.0, 1.0, 0.0]) + world_h[:3, 3]
+        return height, on_a, on_plane
