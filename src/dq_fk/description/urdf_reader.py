@@ -212,7 +212,7 @@ def _joint(element, source):
         raise InputError(f"{source}: a <joint> has no name")
     _check_name(name, "joint", source)
     where = f"{source}: joint {name!r}"
-    pose = _origin(element.find("origin"), where)
+    pose = origin_pose(element.find("origin"), where)
     parent, child = (_link_of(element, role, where) for role in ("parent", "child"))
     kind = element.get("type")
     if kind is None:
@@ -249,7 +249,7 @@ def _link_of(element, role, where):
     return name
 
 
-def _origin(origin, where):
+def origin_pose(origin, where):
     """The dual quaternion of ``<origin xyz rpy>`` (zero where not given)."""
     values = []
     for key in ("xyz", "rpy"):

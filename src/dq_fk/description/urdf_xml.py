@@ -44,11 +44,12 @@ def _parser():
                            remove_pis=True)
 
 
-def parse_xml(data, source, limit):
+def parse_xml(data, source, limit, kind="URDF"):
     """The root element of the XML document ``data`` (str or bytes).
 
     At most ``limit`` bytes (or characters). Every problem is one
-    ``InputError`` that starts with ``source``.
+    ``InputError`` that starts with ``source`` and names the ``kind`` of
+    document expected (an SRDF is read here too).
     """
     from lxml import etree
     if isinstance(data, str):
@@ -57,21 +58,21 @@ def parse_xml(data, source, limit):
         text = _BYTES_BEFORE_DECLARATION.sub(lambda m: m.group(1) or b"",
                                              bytes(data), count=1)
     else:
-        raise InputError(f"{source}: expected the URDF as text or bytes, got "
+        raise InputError(f"{source}: expected the {kind} as text or bytes, got "
                          f"{type(data).__name__}")
     if len(text) > limit:
         raise InputError(f"{source}: too large: over {limit} bytes")
     try:
         root = etree.fromstring(text, _parser())
     except etree.XMLSyntaxError as error:
-        raise InputError(f"{source}: not a valid URDF: "
+        raise InputError(f"{source}: not a valid {kind}: "
                          f"{_syntax_message(error)}") from None
     except (ValueError, LookupError) as error:   # e.g. an unknown encoding
-        raise InputError(one_line(f"{source}: not a valid URDF: {error}")) from None
+        raise InputError(one_line(f"{source}: not a valid {kind}: {error}")) from None
     dtd = root.getroottree().docinfo.internalDTD
     if dtd is not None and any(True for _ in dtd.iterentities()):
-        raise InputError(f"{source}: not a valid URDF: it declares entities "
-                         f"(<!ENTITY>), which a URDF may not")
+        raise InputError(f"{source}: not a valid {kind}: it declares entities "
+                         f"(<!ENTITY>), which a {kind} may not")
     _drop_default_namespace(root)
     return root
 
