@@ -173,6 +173,8 @@ def build_parser():
                       help="sample times from start to end (default 500)")
     from .task_space import add_parsers
     add_parsers(commands, _number)
+    from . import collision
+    collision.add_parsers(commands, _number, _count)
     return parser
 
 
