@@ -12,10 +12,12 @@ Two holes of FCL 0.7 are stepped around, both known upstream: a distance
 query with a half-space crashes the process (flexible-collision-library/
 fcl#623, #468), so a half-space's distance to a part is the part's lowest
 point in the half-space's frame (``geometry.lowest``: exact, a mesh's
-lowest point is a vertex); and between a sphere and a mesh FCL returns the
-nearest points in the objects' own frames, so that pair is asked with the
-sphere as an FCL ellipsoid of three equal radii, whose answers are in the
-world. FCL's collision test with a half-space works and is used.
+lowest point is a vertex); and between a sphere and a mesh FCL's distance
+is right but its nearest points are in the objects' own frames (and, for a
+sphere asked first, in the other order), so they are moved into the world
+and matched to the objects by the one reading that is consistent: the
+points the distance apart, the sphere's point on the sphere. FCL's
+collision test with a half-space works and is used.
 """
 
 import math
@@ -61,23 +63,18 @@ class ExactModel:
         self._fcl = fcl
         self.placement = placement
         self._geometry = {}
-        self.objects = []          # per body: [(part, object, ellipsoid object or None)]
+        self.objects = []          # per body: [(part, FCL object)]
         for body in placement.bodies:
-            objects = []
-            for part in body.parts:
-                made = fcl.CollisionObject(self._fcl_geometry(part.shape))
-                round_one = (fcl.CollisionObject(self._fcl_geometry(part.shape, True))
-                             if isinstance(part.shape, Sphere) else None)
-                objects.append((part, made, round_one))
-            self.objects.append(objects)
+            self.objects.append([(part, fcl.CollisionObject(self._fcl_geometry(part.shape)))
+                                 for part in body.parts])
             if not body.moving:
                 self._set(len(self.objects) - 1, matrix_from_dq(body.pose))
         self._index = {id(b): i for i, b in enumerate(placement.bodies)}
         self._world = [matrix_from_dq(b.pose) if not b.moving else None
                        for b in placement.bodies]
 
-    def _fcl_geometry(self, shape, ellipsoid=False):
-        key = (id(shape), ellipsoid)
+    def _fcl_geometry(self, shape):
+        key = id(shape)
         if key not in self._geometry:
             fcl = self._fcl
             if isinstance(shape, Mesh):
@@ -90,20 +87,16 @@ class ExactModel:
             elif isinstance(shape, Cylinder):
                 made = fcl.Cylinder(shape.radius, shape.length)
             elif isinstance(shape, Sphere):
-                made = fcl.Ellipsoid(*[shape.radius] * 3) if ellipsoid else \
-                    fcl.Sphere(shape.radius)
+                made = fcl.Sphere(shape.radius)
             else:
                 made = fcl.Halfspace(np.array([0.0, 0.0, 1.0]), 0.0)
             self._geometry[key] = (made, shape)   # (the shape kept alive with its key)
         return self._geometry[key][0]
 
     def _set(self, i, matrix_world_body):
-        for part, made, round_one in self.objects[i]:
+        for part, made in self.objects[i]:
             m = matrix_world_body @ part.matrix()
-            transform = self._fcl.Transform(m[:3, :3], m[:3, 3])
-            made.setTransform(transform)
-            if round_one is not None:
-                round_one.setTransform(transform)
+            made.setTransform(self._fcl.Transform(m[:3, :3], m[:3, 3]))
 
     def place(self, frames, bodies=None):
         """Move the moving bodies (or those of ``bodies``) to ``frames``: the
@@ -122,8 +115,8 @@ class ExactModel:
         """A ``Contact`` of bodies ``a`` and ``b`` (indices), or None."""
         fcl = self._fcl
         deepest = None
-        for part_a, object_a, _ in self.objects[a]:
-            for part_b, object_b, _ in self.objects[b]:
+        for _, object_a in self.objects[a]:
+            for _, object_b in self.objects[b]:
                 request = fcl.CollisionRequest(num_max_contacts=MAX_CONTACTS,
                                                enable_contact=True)
                 result = fcl.CollisionResult()
@@ -142,29 +135,48 @@ class ExactModel:
         """``(distance, point on a, point on b)`` of bodies ``a`` and ``b``
         (indices) that do not collide; points in the root frame."""
         best = (math.inf, None, None)
-        for part_a, object_a, round_a in self.objects[a]:
-            for part_b, object_b, round_b in self.objects[b]:
-                found = self._parts_distance(a, part_a, object_a, round_a,
-                                             b, part_b, object_b, round_b)
+        for part_a, object_a in self.objects[a]:
+            for part_b, object_b in self.objects[b]:
+                found = self._parts_distance(a, part_a, object_a, b, part_b, object_b)
                 if found[0] < best[0]:
                     best = found
         return best
 
-    def _parts_distance(self, a, part_a, object_a, round_a, b, part_b, object_b, round_b):
+    def _parts_distance(self, a, part_a, object_a, b, part_b, object_b):
         if isinstance(part_b.shape, HalfSpace):
             return self._half_space_distance(a, part_a, b, part_b)
         if isinstance(part_a.shape, HalfSpace):
             d, on_b, on_a = self._half_space_distance(b, part_b, a, part_a)
             return d, on_a, on_b
-        if round_a is not None and isinstance(part_b.shape, Mesh):
-            object_a = round_a
-        if round_b is not None and isinstance(part_a.shape, Mesh):
-            object_b = round_b
         fcl = self._fcl
         result = fcl.DistanceResult()
-        d = fcl.distance(object_a, object_b,
-                         fcl.DistanceRequest(enable_nearest_points=True), result)
-        return float(d), np.array(result.nearest_points[0]), np.array(result.nearest_points[1])
+        d = float(fcl.distance(object_a, object_b,
+                               fcl.DistanceRequest(enable_nearest_points=True), result))
+        on_a, on_b = (np.array(p) for p in result.nearest_points)
+        kinds = {type(part_a.shape), type(part_b.shape)}
+        if kinds == {Sphere, Mesh}:
+            on_a, on_b = self._sphere_mesh_points(d, a, part_a, b, part_b, on_a, on_b)
+        return d, on_a, on_b
+
+    def _sphere_mesh_points(self, d, a, part_a, b, part_b, first, second):
+        """The nearest points of a sphere and a mesh in the world, from FCL's
+        (see the module's docstring): of the readings (as given; each in its
+        own object's frame, in either order), the one that fits best."""
+        world_a = self._world[a] @ part_a.matrix()
+        world_b = self._world[b] @ part_b.matrix()
+
+        def moved(m, p):
+            return m[:3, :3] @ p + m[:3, 3]
+        readings = [(first, second), (moved(world_a, first), moved(world_b, second)),
+                    (moved(world_a, second), moved(world_b, first))]
+        sphere, centre = (part_a, world_a[:3, 3]) if isinstance(part_a.shape, Sphere) \
+            else (part_b, world_b[:3, 3])
+
+        def misfit(reading):
+            on_sphere = reading[0] if sphere is part_a else reading[1]
+            return abs(np.linalg.norm(reading[0] - reading[1]) - d) + \
+                abs(np.linalg.norm(on_sphere - centre) - sphere.shape.radius)
+        return min(readings, key=misfit)
 
     def _half_space_distance(self, a, part_a, h, part_h):
         """Part ``part_a`` of body ``a`` above the half-space ``part_h`` of body ``h``."""
