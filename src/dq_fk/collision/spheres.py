@@ -17,11 +17,11 @@ import numpy as np
 
 from ..algebra.errors import InputError
 from .geometry import Mesh, Sphere
-from .sphere_fit import DEFAULT_EXCESS, Solid, fit_spheres, subdivided
+from .sphere_fit import DEFAULT_EXCESS, Solid, fit_spheres
 
-# ``encloses`` checks each triangle in pieces this small (m): their corners
-# all inside one sphere.
-CHECK_PIECE = 0.002
+# ``encloses`` halves a piece no sphere holds down to this size (m) before
+# it says where the spheres fail.
+CHECK_PIECE = 0.001
 
 
 class SphereModel:
@@ -73,10 +73,10 @@ class SphereModel:
         """``None`` if the spheres of link ``name`` enclose every point of
         ``parts``, else a line saying where not.
 
-        Sufficient, not necessary: each triangle (a mesh's; a box's or a
-        cylinder's surface and volume as ``sphere_fit`` cuts them) is cut
-        into pieces ``CHECK_PIECE`` across, and a piece is enclosed when
-        one sphere holds all its corners.
+        Sufficient, not necessary: a convex piece (a mesh's triangle; a cell
+        of a box's or cylinder's volume as ``sphere_fit`` cuts them) is
+        enclosed when one sphere holds all its corners; a piece that no
+        sphere holds is halved, down to ``CHECK_PIECE`` across.
         """
         centres, radii = self.links.get(name, (np.zeros((0, 3)), np.zeros(0)))
         for part in parts:
@@ -86,20 +86,67 @@ class SphereModel:
                 if not inside.any():
                     return f"{name}: sphere primitive at {centre.round(4).tolist()} is not enclosed"
                 continue
-            solid = Solid(part)
-            size = CHECK_PIECE if isinstance(part.shape, Mesh) else CHECK_PIECE * 10
-            for pieces in solid.pieces(size):
-                if isinstance(part.shape, Mesh):
-                    pieces = subdivided(pieces, CHECK_PIECE)
-                held = np.zeros(len(pieces), dtype=bool)
-                for centre, radius in zip(centres, radii):
-                    far = np.linalg.norm(pieces - centre, axis=-1).max(axis=-1)
-                    held |= far <= radius
-                if not held.all():
-                    point = pieces[~held][0].mean(axis=0)
-                    return (f"{name}: the point {point.round(4).tolist()} (link frame) "
-                            f"of its {type(part.shape).__name__.lower()} is in no sphere")
+            size = 1.0 if isinstance(part.shape, Mesh) else 0.05
+            for pieces in Solid(part).pieces(size):
+                left = _unheld(pieces, centres, radii)
+                if left is not None:
+                    return (f"{name}: the point {left.round(4).tolist()} (link frame) of "
+                            f"its {type(part.shape).__name__.lower()} is in no sphere")
         return None
+
+
+def _unheld(pieces, centres, radii):
+    """A point of the convex ``pieces (P, K, 3)`` that may lie in no sphere,
+    or None: pieces no sphere holds are halved until they are held or
+    smaller than ``CHECK_PIECE``."""
+    while len(pieces):
+        held = np.zeros(len(pieces), dtype=bool)
+        for start in range(0, len(radii), 64):
+            c, r = centres[start:start + 64], radii[start:start + 64]
+            far = np.linalg.norm(pieces[:, None] - c[None, :, None], axis=-1).max(axis=-1)
+            held |= (far <= r[None]).any(axis=1)
+        pieces = pieces[~held]
+        if not len(pieces):
+            return None
+        extent = np.linalg.norm(pieces - pieces.mean(axis=1, keepdims=True), axis=-1).max()
+        if extent < CHECK_PIECE:
+            return pieces[0].mean(axis=0)
+        pieces = np.concatenate(_halves(pieces))
+    return None
+
+
+def _halves(pieces):
+    """Two convex pieces for each: a triangle cut at the middle of its
+    longest edge; a cell of 8 corners (corner ``k`` at bit offsets
+    ``(k & 1, k >> 1 & 1, k >> 2 & 1)``) cut across its longest direction
+    through the middles of its four edges along it (its faces are planar,
+    so the halves are convex and fill it)."""
+    if pieces.shape[1] == 3:
+        edges = np.linalg.norm(pieces - np.roll(pieces, -1, axis=1), axis=-1)
+        turn = (np.argmax(edges, axis=1)[:, None] + np.arange(3)[None]) % 3
+        a, b, c = np.moveaxis(np.take_along_axis(pieces, turn[..., None], axis=1), 1, 0)
+        middle = (a + b) / 2
+        return [np.stack([a, middle, c], 1), np.stack([middle, b, c], 1)]
+    halves = [[], []]
+    for bit in range(3):
+        low = [k for k in range(8) if not k >> bit & 1]
+        length = np.linalg.norm(pieces[:, [k | 1 << bit for k in low]] - pieces[:, low],
+                                axis=-1).mean(axis=1)
+        halves[0].append(length)
+    axis = np.argmax(np.stack(halves[0], 1), axis=1)
+    out = [np.empty_like(pieces), np.empty_like(pieces)]
+    for bit in range(3):
+        rows = axis == bit
+        if not rows.any():
+            continue
+        p = pieces[rows]
+        for k in range(8):
+            other = k ^ (1 << bit)
+            middle = (p[:, k] + p[:, other]) / 2
+            low_side = not k >> bit & 1
+            out[0][rows, k] = p[:, k] if low_side else middle
+            out[1][rows, k] = middle if low_side else p[:, k]
+    return out
 
 
 def bounding_sphere(centres, radii):
