@@ -8,8 +8,9 @@ world, ``exact`` hands them to FCL):
 * ``Sphere(radius)``;
 * ``HalfSpace()``: the solid ``z <= 0`` of its frame, a floor or a wall;
 * ``Mesh(vertices, triangles)``: a triangle surface, metres (its scale
-  applied). FCL checks a mesh as its triangles: a shape wholly inside a
-  closed mesh touches none of them.
+  applied; ``uri`` and ``scale`` say which file and scale, for a display).
+  FCL checks a mesh as its triangles: a shape wholly inside a closed mesh
+  touches none of them.
 
 A ``Part`` is a shape with its pose in a body's frame (``dq_body_shape``,
 e.g. a URDF ``<collision>``'s ``<origin>``). Sizes must be positive and
@@ -84,6 +85,8 @@ class Mesh:
     vertices: np.ndarray      # (V, 3) m, read-only
     triangles: np.ndarray     # (T, 3) vertex indices, read-only
     where: str = "mesh"
+    uri: str = ""             # the file it was read from, as given (for RViz)
+    scale: tuple = (1.0, 1.0, 1.0)   # applied to the file's vertices
 
     def __post_init__(self):
         vertices = np.array(self.vertices, dtype=float)

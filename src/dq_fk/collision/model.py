@@ -16,6 +16,7 @@ Every query takes one configuration ``(n,)`` or a batch ``(N, n)``:
 * ``clearance``: the least distance between any checked pair, the pair,
   and its nearest points in the root frame (``Clearance``); negative, the
   deepest penetration, when something collides;
+* ``near_pairs``: every pair closer than a distance (a warning zone);
 * ``distance_jacobian``: ``d clearance / d q`` of the closest pair;
 * ``attach``, ``detach`` and ``scenes_along`` (a program's scenes between
   its attach and detach events): the objects the robot carries.
@@ -86,7 +87,7 @@ class CollisionModel:
         self.excess = excess
         self.source = source
         self.spheres_file = spheres_file
-        self._spheres_stamp = _stamp(spheres_file)
+        self._spheres_stamp = file_stamp(spheres_file)
         self._layouts = []
 
     @classmethod
@@ -125,7 +126,7 @@ class CollisionModel:
     def reload_if_changed(self, read_spheres):
         """Read the sphere file again (``read_spheres(path)``) if it changed
         on disk; True if it did."""
-        stamp = _stamp(self.spheres_file)
+        stamp = file_stamp(self.spheres_file)
         if stamp is None or stamp == self._spheres_stamp:
             return False
         self._spheres, self._spheres_stamp = read_spheres(self.spheres_file), stamp
@@ -184,6 +185,34 @@ class CollisionModel:
         frames = layout.frames(q, backend)
         out = [self._clearance(layout, exact, frames[i], pairs[i]) for i in range(len(q))]
         return out[0] if single else out
+
+    def near_pairs(self, q, scene=None, within=0.0, backend=None):
+        """Every pair closer than ``within`` (m) at one configuration, as
+        ``Clearance``s (a colliding pair's distance is minus its depth),
+        nearest first. The spheres clear the others."""
+        q = self.tree.check_configuration(q)
+        if q.ndim != 1:
+            raise InputError(f"q: near_pairs takes one configuration, got shape {q.shape}")
+        layout, exact = self._exact(scene)
+        _, _, lower = sphere_checks.run(layout, q[None], sphere_checks.PAIRS, backend)
+        frames = layout.frames(q[None], backend)[0]
+        candidates = np.flatnonzero(lower[0] < within)
+        exact.place(frames, {exact.body_index(x) for p in candidates
+                             for x in layout.pair_bodies[p]})
+        found = []
+        for p in candidates:
+            a, b = layout.pair_bodies[p]
+            i, j = exact.body_index(a), exact.body_index(b)
+            contact = exact.collide(i, j) if lower[0][p] <= 0.0 else None
+            if contact is not None:
+                found.append(Clearance(-contact.depth, (a.name, b.name),
+                                       np.array([contact.point, contact.point]),
+                                       -contact.normal))
+                continue
+            d, on_a, on_b = exact.distance(i, j)
+            if d < within:
+                found.append(Clearance(d, (a.name, b.name), np.array([on_a, on_b])))
+        return sorted(found, key=lambda c: c.distance)
 
     def distance_jacobian(self, q, scene=None, clearance=None):
         """``d distance / d q (n,)`` of the closest pair at one configuration
@@ -318,7 +347,9 @@ class CollisionModel:
         return jacobian[:3] - np.cross(arm[:, None], jacobian[3:], axis=0)
 
 
-def _stamp(path):
+def file_stamp(path):
+    """``(size, modification time)`` of a file, None if there is none: what
+    says that a file read before has changed."""
     try:
         info = os.stat(path)
     except (OSError, TypeError):

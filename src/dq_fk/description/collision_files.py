@@ -19,7 +19,7 @@ from ..collision.self_collision import adjacent_pairs
 from ..kinematics import file_readers
 from .files import read_limited
 from .sphere_files import read_spheres
-from .srdf import read_srdf
+from .srdf import read_srdf, srdf_rules
 from .urdf_collisions import collision_links, read_geometry
 from .urdf_reader import MAX_URDF_BYTES, read_urdf
 from .urdf_xml import parse_xml
@@ -45,14 +45,25 @@ def load_collision_model(urdf, spheres=None, srdf=None):
     return collision_model(document, data, str(urdf), [document.folder], spheres, srdf)
 
 
-def collision_model(document, data, source, search_from, spheres=None, srdf=None):
+def collision_model_from_text(xml, source, search_from=(), spheres=None, srdf=None,
+                              srdf_text=None, srdf_source="SRDF"):
+    """The ``CollisionModel`` of a URDF given as text (``robot_description``);
+    the SRDF as a file ``srdf`` or as text (``robot_description_semantic``)."""
+    document = read_urdf(xml, source)
+    return collision_model(document, xml, source, search_from, spheres, srdf,
+                           srdf_text, srdf_source)
+
+
+def collision_model(document, data, source, search_from, spheres=None, srdf=None,
+                    srdf_text=None, srdf_source="SRDF"):
     """The ``CollisionModel`` of a read URDF (``document``, its text ``data``)."""
     tree = document.tree
     root = parse_xml(data, source, MAX_URDF_BYTES)
     links = collision_links(root, source)
     sphere_model = read_spheres(spheres) if spheres else None
-    if srdf:
-        rules = read_srdf(srdf, set(tree.link_names))
+    if srdf or srdf_text:
+        rules = read_srdf(srdf, set(tree.link_names)) if srdf else \
+            srdf_rules(srdf_text, srdf_source, set(tree.link_names))
         disabled = {frozenset((a, b)) for a, b, _ in rules}
     else:
         disabled = adjacent_pairs(tree, links)

@@ -35,8 +35,9 @@ def trimesh_missing():
     return None
 
 
-def read_mesh(path, scale=(1.0, 1.0, 1.0), where=None):
-    """The ``Mesh`` of the file at ``path`` (a local path), scaled."""
+def read_mesh(path, scale=(1.0, 1.0, 1.0), where=None, uri=None):
+    """The ``Mesh`` of the file at ``path`` (a local path), scaled; ``uri``:
+    how the file was named (``package://...``), kept for displays."""
     where = where or str(path)
     extension = os.path.splitext(str(path))[1].lower()
     if extension not in FORMATS:
@@ -51,7 +52,9 @@ def read_mesh(path, scale=(1.0, 1.0, 1.0), where=None):
     if key not in _cache:
         _cache[key] = _load(path, FORMATS[extension], where)
     vertices, triangles = _cache[key]
-    return Mesh(vertices * np.asarray(scale, dtype=float), triangles, where=where)
+    scale = tuple(float(v) for v in scale)
+    return Mesh(vertices * np.asarray(scale), triangles, where=where,
+                uri=uri or f"file://{os.path.abspath(path)}", scale=scale)
 
 
 def _load(path, kind, where):

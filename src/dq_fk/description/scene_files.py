@@ -131,7 +131,8 @@ def _mesh(reader, body, field, resolver, folder):
     if path is None or not os.path.isfile(path):
         looked = f"looked for {path}" if path else "package not found"
         reader.fail(f"{field}.mesh.file", f"{uri}: no such file ({looked})")
-    return read_mesh(path, scale, where=f"{reader.path}: {field}.mesh")
+    return read_mesh(path, scale, where=f"{reader.path}: {field}.mesh",
+                     uri=uri if uri.startswith("package://") else None)
 
 
 file_readers.register("scene", read_scene)

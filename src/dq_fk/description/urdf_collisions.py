@@ -95,4 +95,5 @@ def _mesh(element, where, resolver):
     if path is None or not os.path.isfile(path):
         looked = f" (looked for {path})" if path else " (package not found)"
         raise InputError(f"{where}: mesh file {uri} does not exist{looked}")
-    return read_mesh(path, scale, where=f"{where} {uri}")
+    return read_mesh(path, scale, where=f"{where} {uri}",
+                     uri=uri if uri.startswith("package://") else None)
