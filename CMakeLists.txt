@@ -29,6 +29,7 @@ catkin_install_python(PROGRAMS
   scripts/trajectory_player
   scripts/joint_state_sliders
   scripts/tool_teleop
+  scripts/collision_monitor
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
 )
 
@@ -70,4 +71,5 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/ros/clock_jumps.test)
   add_rostest(test/ros/tool_teleop.test)
   add_rostest(test/ros/program_on_tf.test)
+  add_rostest(test/ros/collision_monitor.test)
 endif()

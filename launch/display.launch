@@ -1,8 +1,8 @@
 <launch>
   <!-- The LIRL15 arm in RViz, its frames computed with dual quaternions:
        the dual quaternion transform publisher, a trajectory player (or
-       sliders) driving the joints, and RViz. The end-effector pose is
-       printed on this terminal. -->
+       sliders) driving the joints, the collision monitor in its cell, and
+       RViz. The end-effector pose is printed on this terminal. -->
   <arg name="model" default="$(find lirl15)/urdf/lirl15.urdf"
        doc="URDF of the robot (loaded as robot_description)"/>
   <arg name="mode" default="dh"
@@ -24,6 +24,14 @@
        doc="drag the tool in RViz (scripts/tool_teleop: an interactive marker at tool0, inverse kinematics publishes joint_states) instead of the player or the sliders"/>
   <arg name="teleop_start" default="[0, 0, 0, 0, 1.5707963, 0]"
        doc="joint values (rad, m) the teleop starts from: LIRL15's home, tool down"/>
+  <arg name="scene" default="$(find lirl15)/config/scenes/lirl15_cell.yaml"
+       doc="scene file (YAML) of the obstacles the collision monitor and the teleop check against: absolute, package://, or relative to the lirl15 package; '' for none (self-collision only)"/>
+  <arg name="srdf" default="$(find lirl15)/urdf/lirl15.srdf"
+       doc="SRDF whose disable_collisions self-collision skips (loaded as robot_description_semantic, as MoveIt does)"/>
+  <arg name="collision" default="true"
+       doc="start the collision monitor (scripts/collision_monitor): clearance, in_collision, the scene, the closest pair and the colliding links in RViz"/>
+  <arg name="collision_rate" default="30"
+       doc="Hz at which the collision monitor checks the newest joint state"/>
 
   <include file="$(find lirl15)/launch/transform_publisher.launch">
     <arg name="model" value="$(arg model)"/>
@@ -32,6 +40,13 @@
     <arg name="print_rate" value="$(arg print_rate)"/>
     <arg name="marker_rate" value="$(arg marker_rate)"/>
   </include>
+
+  <param name="robot_description_semantic" textfile="$(arg srdf)"/>
+  <node if="$(arg collision)" name="collision_monitor" pkg="lirl15" type="collision_monitor"
+        output="screen">
+    <param name="scene" value="$(arg scene)"/>
+    <param name="rate" value="$(arg collision_rate)"/>
+  </node>
 
   <node if="$(eval gui and not teleop)" name="joint_state_publisher_gui" pkg="lirl15"
         type="joint_state_sliders"/>
@@ -42,6 +57,7 @@
   </node>
   <node if="$(arg teleop)" name="tool_teleop" pkg="lirl15" type="tool_teleop" output="screen">
     <rosparam param="initial_positions" subst_value="true">$(arg teleop_start)</rosparam>
+    <param name="scene" value="$(arg scene)"/>
   </node>
 
   <node if="$(arg rviz)" name="rviz" pkg="rviz" type="rviz"

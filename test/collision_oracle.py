@@ -7,7 +7,7 @@ triangle-triangle as 0 where an edge pierces the other triangle, else the
 least of the six corner-triangle and nine edge-edge distances), batched
 LIRL15 forward kinematics from 4x4 DH matrices, the meshes read by trimesh
 directly, the SRDF and the scene file read with the standard library and
-PyYAML, and FCL objects made here.
+PyYAML, and FCL objects made here (``CellOracle``: the cell, pair by pair).
 """
 
 import math
@@ -191,3 +191,64 @@ def fcl_mesh(vertices, faces):
 def fcl_transform(matrix):
     import fcl
     return fcl.Transform(matrix[:3, :3], matrix[:3, 3])
+
+
+class CellOracle:
+    """The cell as the test makes it in FCL: objects, pairs, queries."""
+
+    def __init__(self, meshes, fixture, path=CELL):
+        import fcl
+        self.links = {name: fcl.CollisionObject(fcl_mesh(*meshes[name])) for name in LINKS}
+        self.vertices = {name: meshes[name][0] for name in LINKS}
+        disabled = srdf_disabled()
+        self.pairs = [(a, b) for i, a in enumerate(LINKS) for b in LINKS[i + 1:]
+                      if frozenset((a, b)) not in disabled]
+        self.objects, self.floor = {}, None
+        for name, kind, sizes, pose, touch in cell_objects(path):
+            if kind == "half_space":
+                self.floor = (name, pose[2, 3], fcl.CollisionObject(
+                    fcl.Halfspace(np.array([0.0, 0.0, 1.0]), pose[2, 3])))
+                geometry = None
+            elif kind == "box":
+                geometry = fcl.Box(*sizes["size"])
+            elif kind == "cylinder":
+                geometry = fcl.Cylinder(sizes["radius"], sizes["length"])
+            elif kind == "sphere":
+                geometry = fcl.Sphere(sizes["radius"])
+            else:
+                import trimesh
+                mesh = trimesh.load(fixture)
+                geometry = fcl_mesh(np.array(mesh.vertices), np.array(mesh.faces))
+            if geometry is not None:
+                self.objects[name] = fcl.CollisionObject(geometry, fcl_transform(pose))
+            self.pairs += [(link, name) for link in LINKS if link not in touch]
+
+    def place(self, frames):
+        for k, name in enumerate(LINKS):
+            self.links[name].setTransform(fcl_transform(frames[k]))
+        self.frames = frames
+
+    def _object(self, name):
+        return self.links.get(name) or self.objects.get(name) or self.floor[2]
+
+    def colliding(self):
+        import fcl
+        found = set()
+        for a, b in self.pairs:
+            result = fcl.CollisionResult()
+            if fcl.collide(self._object(a), self._object(b), fcl.CollisionRequest(), result):
+                found.add((a, b))
+        return found
+
+    def clearance(self):
+        import fcl
+        best = math.inf
+        for a, b in self.pairs:
+            if self.floor and b == self.floor[0]:
+                k = LINKS.index(a)
+                d = transformed(self.frames[k], self.vertices[a])[:, 2].min() - self.floor[1]
+            else:
+                d = fcl.distance(self._object(a), self._object(b), fcl.DistanceRequest(),
+                                 fcl.DistanceResult())
+            best = min(best, d)
+        return best

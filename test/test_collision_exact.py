@@ -20,10 +20,9 @@ import os
 import numpy as np
 import pytest
 
-from collision_oracle import (CELL, LINKS, ROOT, box_triangles, cell_objects, fcl_mesh,
-                              fcl_transform, link_frames, link_meshes, mesh_distance,
-                              point_triangle_distance, random_configurations,
-                              srdf_disabled, transformed)
+from collision_oracle import (CELL, LINKS, ROOT, CellOracle, box_triangles, link_frames,
+                              link_meshes, mesh_distance, point_triangle_distance,
+                              random_configurations, transformed)
 
 fcl = pytest.importorskip("fcl")
 pytest.importorskip("trimesh")
@@ -130,66 +129,8 @@ def test_exact_distances_are_the_brute_force_ones(model, meshes, link, kind):
     assert checked >= 6
 
 
-class CellOracle:
-    """The cell as the test makes it in FCL: objects, pairs, queries."""
-
-    def __init__(self, meshes):
-        self.links = {name: fcl.CollisionObject(fcl_mesh(*meshes[name])) for name in LINKS}
-        self.vertices = {name: meshes[name][0] for name in LINKS}
-        disabled = srdf_disabled()
-        self.pairs = [(a, b) for i, a in enumerate(LINKS) for b in LINKS[i + 1:]
-                      if frozenset((a, b)) not in disabled]
-        self.objects, self.floor = {}, None
-        for name, kind, sizes, pose, touch in cell_objects():
-            if kind == "half_space":
-                self.floor = (name, pose[2, 3], fcl.CollisionObject(
-                    fcl.Halfspace(np.array([0.0, 0.0, 1.0]), pose[2, 3])))
-                geometry = None
-            elif kind == "box":
-                geometry = fcl.Box(*sizes["size"])
-            elif kind == "cylinder":
-                geometry = fcl.Cylinder(sizes["radius"], sizes["length"])
-            elif kind == "sphere":
-                geometry = fcl.Sphere(sizes["radius"])
-            else:
-                import trimesh
-                mesh = trimesh.load(FIXTURE)
-                geometry = fcl_mesh(np.array(mesh.vertices), np.array(mesh.faces))
-            if geometry is not None:
-                self.objects[name] = fcl.CollisionObject(geometry, fcl_transform(pose))
-            self.pairs += [(link, name) for link in LINKS if link not in touch]
-
-    def place(self, frames):
-        for k, name in enumerate(LINKS):
-            self.links[name].setTransform(fcl_transform(frames[k]))
-        self.frames = frames
-
-    def _object(self, name):
-        return self.links.get(name) or self.objects.get(name) or self.floor[2]
-
-    def colliding(self):
-        found = set()
-        for a, b in self.pairs:
-            result = fcl.CollisionResult()
-            if fcl.collide(self._object(a), self._object(b), fcl.CollisionRequest(), result):
-                found.add((a, b))
-        return found
-
-    def clearance(self):
-        best = math.inf
-        for a, b in self.pairs:
-            if self.floor and b == self.floor[0]:
-                k = LINKS.index(a)
-                d = transformed(self.frames[k], self.vertices[a])[:, 2].min() - self.floor[1]
-            else:
-                d = fcl.distance(self._object(a), self._object(b), fcl.DistanceRequest(),
-                                 fcl.DistanceResult())
-            best = min(best, d)
-        return best
-
-
 def test_the_cell_on_1000_configurations_agrees_with_fcl_called_directly(model, meshes):
-    oracle = CellOracle(meshes)
+    oracle = CellOracle(meshes, FIXTURE)
     scene = Scene.from_file(CELL)
     assert set(map(frozenset, model.pair_names(scene))) == set(map(frozenset, oracle.pairs))
     assert len(model.pair_names(scene)) == len(oracle.pairs)
@@ -215,7 +156,7 @@ def test_the_cell_on_1000_configurations_agrees_with_fcl_called_directly(model, 
 def test_the_distance_jacobian_is_the_derivative_of_the_distance(model, meshes):
     """Finite differences of the test's own FCL distance, pair fixed."""
     scene = Scene.from_file(CELL)
-    oracle = CellOracle(meshes)
+    oracle = CellOracle(meshes, FIXTURE)
     rng = np.random.default_rng(5)
     checked = 0
     while checked < 5:

@@ -35,7 +35,7 @@ URDF = os.path.join(ROOT, "urdf", "lirl15.urdf")
 SPHERES = os.path.join(ROOT, "config", "lirl15_spheres.yaml")
 PROMISE_SAMPLES = 100_000
 # Of the configurations the exact model clears, the spheres flag at most
-# this share (measured: 5.97% in the cell, seed 2024).
+# this share (measured: 5.93% in the cell, seed 2024).
 FALSE_POSITIVE_MAX = 0.15
 
 

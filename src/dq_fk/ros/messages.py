@@ -3,7 +3,8 @@
 Dual quaternions become ``geometry_msgs/TransformStamped`` with the
 translation of eq. 19 and the rotation of eq. 20 in ROS's ``(x, y, z, w)``
 order; joint values become ``sensor_msgs/JointState``. The tool teleop's
-interactive marker, its twist and the target poses it reads are here too.
+interactive marker, its twist and the target poses it reads are here too,
+and the collision monitor's markers (a shape, a deleted marker, a line).
 """
 
 from geometry_msgs.msg import Point, Pose, TransformStamped, TwistStamped
@@ -12,6 +13,7 @@ from visualization_msgs.msg import InteractiveMarker, InteractiveMarkerControl, 
 
 from ..algebra.dual_quaternion import orientation, position
 from ..algebra.quaternion import hamilton, rotate_vectors
+from ..collision.geometry import Box, Cylinder, HalfSpace, Mesh, Sphere
 
 
 def transform_stamped(parent, child, dq_parent_child, stamp):
@@ -138,3 +140,69 @@ def _control_axis(x, y, z):
     if z:
         return half, 0.0, -half, 0.0         # x -> z: -90 deg about y
     return 1.0, 0.0, 0.0, 0.0
+
+
+def shape_marker(frame, namespace, marker_id, shape, dq_frame_shape, rgba, stamp):
+    """A marker drawing ``shape`` (``collision.geometry``) at ``dq_frame_shape``
+    in ``frame``: a cube, cylinder, sphere or mesh as it is; a half-space as a
+    4 x 4 m plate 2 mm thick whose top is its boundary."""
+    message = Marker()
+    message.header.stamp = stamp
+    message.header.frame_id = frame
+    message.ns = namespace
+    message.id = marker_id
+    message.action = Marker.ADD
+    message.pose = pose_message(dq_frame_shape)
+    s = message.scale
+    if isinstance(shape, Box):
+        message.type = Marker.CUBE
+        s.x, s.y, s.z = shape.size
+    elif isinstance(shape, Cylinder):
+        message.type = Marker.CYLINDER
+        s.x = s.y = 2 * shape.radius
+        s.z = shape.length
+    elif isinstance(shape, Sphere):
+        message.type = Marker.SPHERE
+        s.x = s.y = s.z = 2 * shape.radius
+    elif isinstance(shape, HalfSpace):
+        message.type = Marker.CUBE
+        s.x, s.y, s.z = HALF_SPACE_PLATE
+        down = rotate_vectors(orientation(dq_frame_shape), [0.0, 0.0, -HALF_SPACE_PLATE[2] / 2])
+        p = message.pose.position
+        p.x, p.y, p.z = p.x + down[0], p.y + down[1], p.z + down[2]
+    elif isinstance(shape, Mesh):
+        message.type = Marker.MESH_RESOURCE
+        message.mesh_resource = shape.uri
+        s.x, s.y, s.z = shape.scale
+    c = message.color
+    c.r, c.g, c.b, c.a = rgba
+    return message
+
+
+HALF_SPACE_PLATE = (4.0, 4.0, 0.002)
+
+
+def deleted_marker(frame, namespace, marker_id, stamp):
+    message = Marker()
+    message.header.stamp = stamp
+    message.header.frame_id = frame
+    message.ns = namespace
+    message.id = marker_id
+    message.action = Marker.DELETE
+    return message
+
+
+def line_marker(frame, namespace, points, width, rgba, stamp):
+    """A line through ``points`` (each 3 floats) in ``frame``."""
+    message = Marker()
+    message.header.stamp = stamp
+    message.header.frame_id = frame
+    message.ns = namespace
+    message.type = Marker.LINE_LIST
+    message.action = Marker.ADD
+    message.pose.orientation.w = 1.0
+    message.scale.x = width
+    message.points = [Point(*[float(v) for v in p]) for p in points]
+    c = message.color
+    c.r, c.g, c.b, c.a = rgba
+    return message

@@ -4,16 +4,18 @@
 inverse kinematics from them to a target pose of the tool link
 (``KinematicTree.ik``, seeded by the current values only, so the arm does
 not jump to another configuration), the joint velocities of the last moves
-and the tool's twist ``J qdot``. When inverse kinematics fails it keeps the
-last good solution.
+and the tool's twist ``J qdot``. When inverse kinematics fails, or its
+solution collides (with ``collision``: the arm with itself or the scene,
+``collision.model.CollisionModel.collisions``), it keeps the last good
+solution.
 
 ``ToolTeleopNode`` puts it on ROS. It publishes ``joint_states`` (the
 robot's joints from ``robot_description``, at ``~rate`` Hz, each tick after
 solving the latest target) and an interactive marker at the tool (server ``<node name>``, so
 RViz's InteractiveMarkers display takes ``<node name>/update``): dragging
 or turning it moves the target; the marker's sphere turns red while the
-target cannot be reached and the marker goes back to the tool when it is let
-go. A ``geometry_msgs/PoseStamped`` on ``~target_pose`` (in the root link)
+target cannot be reached (or collides) and the marker goes back to the tool
+when it is let go. A ``geometry_msgs/PoseStamped`` on ``~target_pose`` (in the root link)
 is a target too. ``~tool_twist`` (``geometry_msgs/TwistStamped``, root link,
 stamped like the joint state) is the tool's twist from the Jacobian and the
 published joint velocities; ``~status`` (``std_msgs/String``, latched)
@@ -24,7 +26,10 @@ Private parameters: ``~tool_frame`` (the link dragged; default the tree's
 one leaf), ``~initial_positions`` (joint values, rad or m, in the order of
 the robot's joints; default zero or the nearest limit), ``~rate`` (30 Hz),
 ``~seeds`` (1: inverse kinematics starts from the current joint values
-only), ``~marker_scale`` (0.25 m).
+only), ``~marker_scale`` (0.25 m), ``~check_collisions`` (true: a target
+that collides is refused as an unreachable one is; the scene, spheres and
+SRDF as the collision monitor reads them: ``~scene``, ``~spheres``,
+``robot_description_semantic``).
 """
 
 import threading
@@ -41,6 +46,7 @@ from visualization_msgs.msg import InteractiveMarkerFeedback
 from ..algebra.errors import InputError, shown
 from ..kinematics.task_space import SINGULAR_BELOW
 from ..kinematics.trajectory import held_value
+from .collision_node import collision_from_parameters
 from .messages import (joint_state, pose_message, pose_of_message,
                        tool_interactive_marker, twist_stamped)
 from .nodes import RateLimitedWarnings, fail_configuration, robot_model
@@ -57,8 +63,9 @@ UNREACHABLE_RGBA = (1.0, 0.0, 0.0, 0.9)
 class ToolTeleop:
     """Joint values that follow target poses of ``link``, without ROS."""
 
-    def __init__(self, tree, link=None, initial=None, seeds=1):
+    def __init__(self, tree, link=None, initial=None, seeds=1, collision=None):
         self.tree = tree
+        self.collision = collision   # (CollisionModel, Scene), or None
         self.link = tree.end_link(link)
         self._index = tree.link_index(self.link)
         self.joints = tree.commanded_joints
@@ -84,6 +91,14 @@ class ToolTeleop:
         if not result.success:
             self.failure = result.describe()
             return False
+        if self.collision is not None:
+            model, scene = self.collision
+            contacts = model.collisions(result.q, scene)
+            if contacts:
+                deepest = max(contacts, key=lambda c: c.depth)
+                self.failure = (f"in collision: {deepest.a} with {deepest.b} "
+                                f"({1000 * deepest.depth:.1f} mm deep)")
+                return False
         self._step = result.q - self.q
         self.q = result.q
         self._before, self._moved_at = self._moved_at, now
@@ -113,8 +128,14 @@ class ToolTeleopNode:
             self.scale = read_parameter("~marker_scale", 0.25, float, above=0)
             initial = rospy.get_param("~initial_positions", None)
             description_key, tree = robot_model("tool_teleop")
+            collision = None
+            if read_parameter("~check_collisions", True, bool):
+                model, scene, _ = collision_from_parameters("tool_teleop")
+                collision = (model, scene)
+                model.clearance(tree.check_configuration(
+                    [held_value(j) for j in tree.commanded_joints]), scene)  # (loads FCL now)
             try:
-                self.core = ToolTeleop(tree, link, initial, seeds)
+                self.core = ToolTeleop(tree, link, initial, seeds, collision)
             except InputError as error:
                 raise InputError(f"parameters {rospy.resolve_name('~tool_frame')}, "
                                  f"{rospy.resolve_name('~initial_positions')}: "
