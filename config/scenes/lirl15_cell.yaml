@@ -1,7 +1,7 @@
 # The LIRL15 cell of pick_and_place_program.yaml: the arm on a pedestal
 # beside a table, a part to pick at (0.9, -0.3) m, a fixture that locates
-# it, and a post beside the carry path that the program clears by a few
-# centimetres (lirl15_cell_blocked.yaml moves the post into the path).
+# it, and a post under the carry path that the carried part clears by a
+# few centimetres (in lirl15_cell_blocked.yaml the post is taller: in the path).
 #
 # Frames: every object in base_link (the robot's base, on the pedestal);
 # z up. The table's top is at z = 0.03, where the part stands: the tool
@@ -26,6 +26,6 @@ objects:
     box: {size: [0.05, 0.05, 0.055]}
     position: [0.9, -0.3, 0.0575]
     touch_links: [table]                    # it stands on the table, and is put down on it
-  - name: post
-    cylinder: {radius: 0.03, length: 0.42}  # from the table's top up to z = 0.45
-    position: [0.7405, 0.3266, 0.24]         # 0.16 m out from the carry line: link_4 passes it 4 cm away
+  - name: post                              # under the middle of the line from the pick to the place
+    cylinder: {radius: 0.03, length: 0.22}  # from the table's top up to z = 0.25
+    position: [0.6, 0.25, 0.14]             # the part, carried at 0.28 and above, passes 3 cm over it

@@ -1,6 +1,6 @@
-# lirl15_cell.yaml with the post moved into the carry path, at the middle
-# of the line from the pick to the place: carried along that line, the part
-# runs into the post (the program collides; the check must say so).
+# lirl15_cell.yaml with the post under the carry path 20 cm taller, up to
+# z = 0.45: carried along the line from the pick to the place, the part
+# runs into it (the program collides; the check must say so).
 #
 # Frames: every object in base_link (the robot's base, on the pedestal);
 # z up. The table's top is at z = 0.03, where the part stands: the tool
