@@ -7,7 +7,8 @@ dual quaternion into a rotation and a translation, then walks each pair's
 two trees of bounding spheres (``placement.Layout``) from the roots down,
 skipping a pair of nodes whose lower bound on the distance exceeds what
 is still of interest (0 for ``ANY``, the best so far for ``MINIMUM``, the
-pair's best for ``PAIRS``), the nearer children first. A node is moved
+pair's best, or a cap above which no pair matters, for ``PAIRS``), the
+nearer children first. A node is moved
 into the world the first time a configuration reaches it.
 ``sphere_checks`` computes the same numbers on numpy arrays.
 """
@@ -181,14 +182,14 @@ def _primitive(i, a, k, limit, mode, node_centre, node_radius, children, node_ca
 @njit(**_INLINE)
 def _configuration(i, frames, node_centre, node_radius, children, node_carrier, body_root,
                    primitive_type, primitive_rotation, primitive_translation,
-                   primitive_size, sphere_pairs, primitive_pairs, mode, best, best_pair,
-                   pair_out, rotation, translation, world, stamp, stack):
+                   primitive_size, sphere_pairs, primitive_pairs, mode, cap, best,
+                   best_pair, pair_out, rotation, translation, world, stamp, stack):
     _frames(frames, i, rotation, translation)
     overall = np.inf
     overall_pair = -1
     pairs = sphere_pairs.shape[0]
     for p in range(pairs + primitive_pairs.shape[0]):
-        limit = 0.0 if mode == ANY else (overall if mode == MINIMUM else np.inf)
+        limit = 0.0 if mode == ANY else (overall if mode == MINIMUM else cap[i])
         if p < pairs:
             current = _pair(i, body_root[sphere_pairs[p, 0]], body_root[sphere_pairs[p, 1]],
                             limit, mode, node_centre, node_radius, children, node_carrier,
@@ -211,41 +212,57 @@ def _configuration(i, frames, node_centre, node_radius, children, node_carrier, 
     best_pair[i] = overall_pair
 
 
-@njit(parallel=True, **_OPTIONS)
-def _check(frames, node_centre, node_radius, children, node_carrier, body_root,
-           primitive_type, primitive_rotation, primitive_translation, primitive_size,
-           sphere_pairs, primitive_pairs, mode, blocks, best, best_pair, pair_out):
-    count = frames.shape[0]
-    for block in prange(blocks):
-        rotation = np.empty((frames.shape[1] + 1, 3, 3))
-        translation = np.empty((frames.shape[1] + 1, 3))
-        world = np.empty((node_centre.shape[0], 3))
-        stamp = np.full(node_centre.shape[0], -1, dtype=np.int64)
-        stack = np.empty((STACK, 2), dtype=np.int64)
-        for i in range(block * count // blocks, (block + 1) * count // blocks):
-            _configuration(i, frames, node_centre, node_radius, children, node_carrier,
-                           body_root, primitive_type, primitive_rotation,
-                           primitive_translation, primitive_size, sphere_pairs,
-                           primitive_pairs, mode, best, best_pair, pair_out, rotation,
-                           translation, world, stamp, stack)
+def _checker(parallel):
+    """The batch loop, over blocks of configurations (each with its scratch
+    arrays) on all cores, or on this thread."""
+    loop = prange if parallel else range
+
+    def check_blocks(frames, node_centre, node_radius, children, node_carrier, body_root,
+                     primitive_type, primitive_rotation, primitive_translation,
+                     primitive_size, sphere_pairs, primitive_pairs, mode, cap, blocks,
+                     best, best_pair, pair_out):
+        count = frames.shape[0]
+        for block in loop(blocks):
+            rotation = np.empty((frames.shape[1] + 1, 3, 3))
+            translation = np.empty((frames.shape[1] + 1, 3))
+            world = np.empty((node_centre.shape[0], 3))
+            stamp = np.full(node_centre.shape[0], -1, dtype=np.int64)
+            stack = np.empty((STACK, 2), dtype=np.int64)
+            for i in range(block * count // blocks, (block + 1) * count // blocks):
+                _configuration(i, frames, node_centre, node_radius, children, node_carrier,
+                               body_root, primitive_type, primitive_rotation,
+                               primitive_translation, primitive_size, sphere_pairs,
+                               primitive_pairs, mode, cap, best, best_pair, pair_out,
+                               rotation, translation, world, stamp, stack)
+    return njit(parallel=parallel, **_OPTIONS)(check_blocks)
 
 
-def check(frames, arrays, mode):
+# Below this many configurations one thread is faster: waking the others
+# costs more (milliseconds on a loaded machine) than their share of the work.
+PARALLEL_MIN = 2048
+_serial = _checker(False)
+_parallel = _checker(True)
+
+
+def check(frames, arrays, mode, cap=None):
     """``(best (N,), best pair (N,), pair distances (N, P) or None)`` of the
     configurations whose carriers are at ``frames (N, K, 8)``.
 
     ``ANY``: ``best <= 0`` where some spheres touch (the first pair found);
     ``MINIMUM``: the least distance and its pair; ``PAIRS``: also every
-    pair's least distance (``arrays``: ``Layout.arrays()``).
+    pair's least distance, ``inf`` where it is above ``cap (N,)`` (``arrays``:
+    ``Layout.arrays()``).
     """
     frames = np.ascontiguousarray(frames, dtype=float)
     count = frames.shape[0]
+    cap = np.full(count, np.inf) if cap is None else np.ascontiguousarray(cap, dtype=float)
     pairs = arrays[-2].shape[0] + arrays[-1].shape[0]
     best = np.empty(count)
     best_pair = np.empty(count, dtype=np.int64)
     pair_out = np.empty((count, pairs) if mode == PAIRS else (0, 0))
-    if count:
-        # (blocks of configurations, a few per thread, each with its scratch arrays)
-        _check(frames, *arrays, mode, min(count, 4 * get_num_threads()), best,
-               best_pair, pair_out)
+    if count >= PARALLEL_MIN:
+        _parallel(frames, *arrays, mode, cap, 4 * get_num_threads(), best, best_pair,
+                  pair_out)
+    elif count:
+        _serial(frames, *arrays, mode, cap, 1, best, best_pair, pair_out)
     return best, best_pair, (pair_out if mode == PAIRS else None)

@@ -64,14 +64,19 @@ class ExactModel:
         self.placement = placement
         self._geometry = {}
         self.objects = []          # per body: [(part, FCL object)]
+        self._part_matrices = []   # per body: each part's pose in it, 4x4
         for body in placement.bodies:
             self.objects.append([(part, fcl.CollisionObject(self._fcl_geometry(part.shape)))
                                  for part in body.parts])
-            if not body.moving:
-                self._set(len(self.objects) - 1, matrix_from_dq(body.pose))
+            self._part_matrices.append([part.matrix() for part in body.parts])
         self._index = {id(b): i for i, b in enumerate(placement.bodies)}
-        self._world = [matrix_from_dq(b.pose) if not b.moving else None
-                       for b in placement.bodies]
+        self._local = [matrix_from_dq(b.pose) for b in placement.bodies]
+        self._slot = {name: k for k, name in enumerate(placement.carriers)}
+        self._world = [None] * len(placement.bodies)
+        for i, body in enumerate(placement.bodies):
+            if not body.moving:
+                self._set(i, self._local[i])
+        self._frames, self._carrier_matrices, self._placed = None, {}, set()
 
     def _fcl_geometry(self, shape):
         key = id(shape)
@@ -94,25 +99,34 @@ class ExactModel:
         return self._geometry[key][0]
 
     def _set(self, i, matrix_world_body):
-        for part, made in self.objects[i]:
-            m = matrix_world_body @ part.matrix()
+        self._world[i] = matrix_world_body
+        for (_, made), local in zip(self.objects[i], self._part_matrices[i]):
+            m = matrix_world_body @ local
             made.setTransform(self._fcl.Transform(m[:3, :3], m[:3, 3]))
 
-    def place(self, frames, bodies=None):
-        """Move the moving bodies (or those of ``bodies``) to ``frames``: the
-        carriers' poses ``(K, 8)`` in ``placement.carriers`` order."""
-        slot = {name: k for k, name in enumerate(self.placement.carriers)}
-        for i, body in enumerate(self.placement.bodies):
-            if body.moving and (bodies is None or i in bodies):
-                world = matrix_from_dq(frames[slot[body.carrier]]) @ matrix_from_dq(body.pose)
-                self._world[i] = world
-                self._set(i, world)
+    def place(self, frames):
+        """Put the moving bodies where ``frames`` say: the carriers' poses
+        ``(K, 8)`` in ``placement.carriers`` order. Each body's FCL objects
+        are moved when a query first asks about it."""
+        self._frames, self._carrier_matrices, self._placed = frames, {}, set()
+
+    def _ensure(self, i):
+        body = self.placement.bodies[i]
+        if not body.moving or i in self._placed:
+            return
+        k = self._slot[body.carrier]
+        if k not in self._carrier_matrices:
+            self._carrier_matrices[k] = _matrix(self._frames[k])
+        self._set(i, self._carrier_matrices[k] @ self._local[i])
+        self._placed.add(i)
 
     def body_index(self, body):
         return self._index[id(body)]
 
     def collide(self, a, b):
         """A ``Contact`` of bodies ``a`` and ``b`` (indices), or None."""
+        self._ensure(a)
+        self._ensure(b)
         fcl = self._fcl
         deepest = None
         for _, object_a in self.objects[a]:
@@ -134,6 +148,8 @@ class ExactModel:
     def distance(self, a, b):
         """``(distance, point on a, point on b)`` of bodies ``a`` and ``b``
         (indices) that do not collide; points in the root frame."""
+        self._ensure(a)
+        self._ensure(b)
         best = (math.inf, None, None)
         for part_a, object_a in self.objects[a]:
             for part_b, object_b in self.objects[b]:
@@ -162,8 +178,8 @@ class ExactModel:
         """The nearest points of a sphere and a mesh in the world, from FCL's
         (see the module's docstring): of the readings (as given; each in its
         own object's frame, in either order), the one that fits best."""
-        world_a = self._world[a] @ part_a.matrix()
-        world_b = self._world[b] @ part_b.matrix()
+        world_a = self._world[a] @ self._part_matrix(a, part_a)
+        world_b = self._world[b] @ self._part_matrix(b, part_b)
 
         def moved(m, p):
             return m[:3, :3] @ p + m[:3, 3]
@@ -180,9 +196,27 @@ class ExactModel:
 
     def _half_space_distance(self, a, part_a, h, part_h):
         """Part ``part_a`` of body ``a`` above the half-space ``part_h`` of body ``h``."""
-        world_h = self._world[h] @ part_h.matrix()
+        world_h = self._world[h] @ self._part_matrix(h, part_h)
         inverse = np.linalg.inv(world_h)
         height, point = lowest(part_a, inverse @ self._world[a])
         on_a = world_h[:3, :3] @ point + world_h[:3, 3]
         on_plane = world_h[:3, :3] @ (point * [1.0, 1.0, 0.0]) + world_h[:3, 3]
         return height, on_a, on_plane
+
+    def _part_matrix(self, i, part):
+        return next(m for (p, _), m in zip(self.objects[i], self._part_matrices[i])
+                    if p is part)
+
+
+def _matrix(dq):
+    """The 4x4 matrix of one unit dual quaternion, on floats (a query moves
+    a handful of bodies; numpy's calls on 8 numbers would cost more)."""
+    w, x, y, z, dw, dx, dy, dz = (float(v) for v in dq)
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
+         2 * (w * dx - dw * x + y * dz - z * dy)],
+        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
+         2 * (w * dy - dw * y + z * dx - x * dz)],
+        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y),
+         2 * (w * dz - dw * z + x * dy - y * dx)],
+        [0.0, 0.0, 0.0, 1.0]])

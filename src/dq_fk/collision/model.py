@@ -181,7 +181,11 @@ class CollisionModel:
         """A ``Clearance`` for one configuration, a list of them for a batch."""
         q, single = self._configurations(q)
         layout, exact = self._exact(scene)
-        _, _, pairs = sphere_checks.run(layout, q, sphere_checks.PAIRS, backend)
+        # the closest spheres' pair is at most their excesses farther apart
+        # exactly: no pair whose spheres are farther than that can be the closest
+        nearest, _, _ = sphere_checks.run(layout, q, sphere_checks.MINIMUM, backend)
+        cap = np.maximum(nearest, 0.0) + 2 * layout.largest_excess
+        _, _, pairs = sphere_checks.run(layout, q, sphere_checks.PAIRS, backend, cap)
         frames = layout.frames(q, backend)
         out = [self._clearance(layout, exact, frames[i], pairs[i]) for i in range(len(q))]
         return out[0] if single else out
@@ -197,8 +201,7 @@ class CollisionModel:
         _, _, lower = sphere_checks.run(layout, q[None], sphere_checks.PAIRS, backend)
         frames = layout.frames(q[None], backend)[0]
         candidates = np.flatnonzero(lower[0] < within)
-        exact.place(frames, {exact.body_index(x) for p in candidates
-                             for x in layout.pair_bodies[p]})
+        exact.place(frames)
         found = []
         for p in candidates:
             a, b = layout.pair_bodies[p]
@@ -306,11 +309,11 @@ class CollisionModel:
         return layout, layout.exact
 
     def _contacts(self, layout, exact, frames, candidates):
+        """The contacts of the ``candidates`` pairs, the bodies put at ``frames``."""
+        exact.place(frames)
         contacts = []
         if len(candidates):
-            pairs = [layout.pair_bodies[p] for p in candidates]
-            exact.place(frames, {exact.body_index(x) for pair in pairs for x in pair})
-            for a, b in pairs:
+            for a, b in (layout.pair_bodies[p] for p in candidates):
                 contact = exact.collide(exact.body_index(a), exact.body_index(b))
                 if contact is not None:
                     contacts.append(contact)
@@ -322,7 +325,6 @@ class CollisionModel:
             deepest = max(contacts, key=lambda c: c.depth)
             return Clearance(-deepest.depth, (deepest.a, deepest.b),
                              np.array([deepest.point, deepest.point]), -deepest.normal)
-        exact.place(frames)
         best = Clearance(np.inf, None, None)
         for p in np.argsort(lower, kind="stable"):
             if lower[p] >= best.distance:

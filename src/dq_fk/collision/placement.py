@@ -19,6 +19,7 @@ or body-primitive (``primitive_pairs``). ``frames(q)`` gives the carriers'
 poses, ``(N, K, 8)`` dual quaternions, from one kernel call.
 """
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -42,7 +43,7 @@ class Body:
     parts: list             # geometry.Part in the body's frame
     touch: frozenset = frozenset()
     spheres: tuple = None   # (centres, radii) in the body's frame
-    excess: float = 0.0
+    excess: float = 0.0     # how far the spheres reach beyond it (None: not known)
 
     @property
     def moving(self):
@@ -66,7 +67,7 @@ class Placement:
             self.bodies.append(Body(
                 link, "link", link, IDENTITY.copy(),
                 geometry.get(link, []) if geometry else [], spheres=centres_radii,
-                excess=model.spheres.excess.get(link) or 0.0))
+                excess=model.spheres.excess.get(link)))
         objects = {o.name for o in scene}
         for obstacle in scene:
             self.bodies.append(self._obstacle(obstacle, rigid, objects, model.excess))
@@ -206,6 +207,10 @@ class Layout:
                                          for a, b in with_primitive],
                                         dtype=np.int64).reshape(-1, 2)
         self.pair_bodies = with_spheres + with_primitive
+        # the most a body's spheres reach beyond it (a primitive is exact;
+        # spheres of no stated excess might reach anywhere)
+        excesses = [b.excess for b in sphere_bodies]
+        self.largest_excess = math.inf if None in excesses else max(excesses + [0.0])
         self.pair_names = [(a.name, b.name) for a, b in self.pair_bodies]
         # each body's leaves (its spheres) in order, for the numpy backend
         self.body_leaves = [np.flatnonzero(leaves[a:b]) + a for a, b in zip(first[:-1], first[1:])]

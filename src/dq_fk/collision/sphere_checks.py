@@ -8,7 +8,9 @@ quaternions) in chunks of ``CHUNK``, and the spheres are moved by them:
   clear, and so is the exact geometry;
 * ``MINIMUM``: the least sphere distance (a lower bound on the exact
   clearance) and the pair it is of;
-* ``PAIRS``: also each pair's least sphere distance ``(N, P)``.
+* ``PAIRS``: also each pair's least sphere distance ``(N, P)`` (with a
+  ``cap``, ``inf`` for the pairs farther apart than it: the exact clearance
+  needs no more).
 
 The numba backend runs ``compiled.check``; the numpy backend computes the
 same distances here on arrays (every pair's, then the least), so both give
@@ -26,8 +28,9 @@ CHUNK = 8192          # configurations per FK call and kernel run
 NUMPY_CHUNK = 64      # configurations per numpy pass (memory)
 
 
-def run(layout, q, mode, backend=None):
-    """``(best (N,), best pair (N,), pairs (N, P) or None)``; see the module."""
+def run(layout, q, mode, backend=None, cap=None):
+    """``(best (N,), best pair (N,), pairs (N, P) or None)``; see the module.
+    With ``cap (N,)``, ``PAIRS`` reports ``inf`` for the pairs farther apart."""
     backend = check_backend(backend)
     q = np.asarray(q, dtype=float)
     count = q.shape[0]
@@ -38,11 +41,14 @@ def run(layout, q, mode, backend=None):
     for start in range(0, count, step):
         stop = min(start + step, count)
         frames = layout.frames(q[start:stop], backend)
+        part = None if cap is None else cap[start:stop]
         if backend == "numba":
             from .compiled import check
-            b, p, d = check(frames, layout.arrays(), mode)
+            b, p, d = check(frames, layout.arrays(), mode, part)
         else:
             d = pair_distances(layout, frames)
+            if part is not None:
+                d = np.where(d <= part[:, None], d, np.inf)
             p = np.argmin(d, axis=1) if d.shape[1] else np.full(stop - start, -1)
             b = d[np.arange(stop - start), p] if d.shape[1] else np.full(stop - start, np.inf)
         best[start:stop], best_pair[start:stop] = b, p
