@@ -35,8 +35,9 @@ class Report:
 class CollisionMonitor:
     """Checks the newest joint state of ``model`` in ``scene``."""
 
-    def __init__(self, model, scene=None, warning=DEFAULT_WARNING):
+    def __init__(self, model, scene=None, warning=DEFAULT_WARNING, backend=None):
         self.model, self.scene, self.warning = model, scene, warning
+        self.backend = backend
         joints = model.tree.commanded_joints
         self._column = {j.name: i for i, j in enumerate(joints)}
         self.q = np.array([held_value(j) for j in joints])
@@ -60,8 +61,10 @@ class CollisionMonitor:
             column = self._column.get(name)
             if column is not None and math.isfinite(value):
                 self.q[column] = value
-        near = self.model.near_pairs(self.q, self.scene, within=self.warning)
-        report = Report(near[0] if near else self.model.clearance(self.q, self.scene))
+        near = self.model.near_pairs(self.q, self.scene, within=self.warning,
+                                     backend=self.backend)
+        report = Report(near[0] if near else
+                        self.model.clearance(self.q, self.scene, backend=self.backend))
         robot = set(self.model.links)
         for pair in near:
             links = robot.intersection(pair.pair)

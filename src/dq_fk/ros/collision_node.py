@@ -31,6 +31,7 @@ from std_msgs.msg import Bool, Float64
 from sensor_msgs.msg import JointState
 from visualization_msgs.msg import Marker, MarkerArray
 
+from ..algebra.backend import numba_available
 from ..algebra.errors import InputError
 from ..collision.model import file_stamp
 from ..collision.scene import Scene
@@ -38,12 +39,16 @@ from ..description.collision_files import collision_model_from_text
 from ..description.scene_files import read_scene
 from ..description.sphere_files import read_spheres
 from ..description.urdf_reader import read_urdf
+from ..kinematics.trajectory import held_value
 from .collision_monitor import DEFAULT_WARNING, CollisionMonitor
 from .messages import deleted_marker, line_marker, shape_marker
 from .nodes import RateLimitedWarnings, fail_configuration
 from .parameters import file_parameter, read_parameter
 
 SCENE_RGBA = (0.55, 0.6, 0.65, 0.6)
+# The sphere checks run compiled when numba is there, whatever the node's
+# kinematics use: on numpy one check of LIRL15 in its cell costs ~10 ms.
+COLLISION_BACKEND = "numba" if numba_available() else "numpy"
 FLOOR_RGBA = (0.45, 0.45, 0.45, 0.25)
 COLLIDING_RGBA = (1.0, 0.0, 0.0, 0.8)
 WARNED_RGBA = (1.0, 0.55, 0.0, 0.7)
@@ -53,8 +58,9 @@ RELOAD_EVERY = 1.0    # s between looks at the sphere and scene files
 
 
 def collision_from_parameters(node):
-    """``(CollisionModel, Scene, scene file or None)`` from the node's
-    parameters (see the module's docstring); ``InputError`` on any problem."""
+    """``(CollisionModel, Scene, scene file or None, shared parameter names)``
+    from the node's parameters (see the module's docstring); ``InputError``
+    on any problem."""
     key = rospy.search_param("robot_description") or "robot_description"
     if not rospy.has_param(key):
         raise InputError(f"no URDF: parameter {rospy.resolve_name(key)} is not set")
@@ -84,7 +90,10 @@ def collision_from_parameters(node):
     scene_file = file_parameter("~scene", path) if path else None
     scene = read_scene(scene_file) if scene_file else Scene(source="no scene")
     model.pair_names(scene)       # a scene that names what the robot lacks: refused now
-    return model, scene, scene_file
+    model.clearance(model.tree.check_configuration(
+        [held_value(j) for j in model.tree.commanded_joints]), scene,
+        backend=COLLISION_BACKEND)    # the meshes, FCL and the kernels made now
+    return model, scene, scene_file, [k for k in (key, semantic) if k]
 
 
 class CollisionMonitorNode:
@@ -94,14 +103,13 @@ class CollisionMonitorNode:
         try:
             rate = read_parameter("~rate", 30.0, float, above=0)
             warning = read_parameter("~warning_distance", DEFAULT_WARNING, float, minimum=0)
-            self.model, scene, self.scene_file = collision_from_parameters("collision_monitor")
-            self.core = CollisionMonitor(self.model, scene, warning)
-            # the exact model (the meshes, FCL) made now, not at the first message
-            self.model.clearance(self.core.q, scene)
+            self.model, scene, self.scene_file, shared = \
+                collision_from_parameters("collision_monitor")
+            self.core = CollisionMonitor(self.model, scene, warning, COLLISION_BACKEND)
         except InputError as error:
             fail_configuration(f"collision_monitor: {error}")
         self.root = self.model.tree.root
-        self.shared_params = []
+        self.shared_params = shared     # for the master watchdog
         self.warn = RateLimitedWarnings()
         self._scene_stamp = file_stamp(self.scene_file)
         self._shown = {}             # link -> colour shown

@@ -46,7 +46,7 @@ from visualization_msgs.msg import InteractiveMarkerFeedback
 from ..algebra.errors import InputError, shown
 from ..kinematics.task_space import SINGULAR_BELOW
 from ..kinematics.trajectory import held_value
-from .collision_node import collision_from_parameters
+from .collision_node import COLLISION_BACKEND, collision_from_parameters
 from .messages import (joint_state, pose_message, pose_of_message,
                        tool_interactive_marker, twist_stamped)
 from .nodes import RateLimitedWarnings, fail_configuration, robot_model
@@ -65,7 +65,7 @@ class ToolTeleop:
 
     def __init__(self, tree, link=None, initial=None, seeds=1, collision=None):
         self.tree = tree
-        self.collision = collision   # (CollisionModel, Scene), or None
+        self.collision = collision   # (CollisionModel, Scene[, backend]), or None
         self.link = tree.end_link(link)
         self._index = tree.link_index(self.link)
         self.joints = tree.commanded_joints
@@ -92,8 +92,8 @@ class ToolTeleop:
             self.failure = result.describe()
             return False
         if self.collision is not None:
-            model, scene = self.collision
-            contacts = model.collisions(result.q, scene)
+            model, scene, *backend = self.collision
+            contacts = model.collisions(result.q, scene, *backend)
             if contacts:
                 deepest = max(contacts, key=lambda c: c.depth)
                 self.failure = (f"in collision: {deepest.a} with {deepest.b} "
@@ -130,10 +130,8 @@ class ToolTeleopNode:
             description_key, tree = robot_model("tool_teleop")
             collision = None
             if read_parameter("~check_collisions", True, bool):
-                model, scene, _ = collision_from_parameters("tool_teleop")
-                collision = (model, scene)
-                model.clearance(tree.check_configuration(
-                    [held_value(j) for j in tree.commanded_joints]), scene)  # (loads FCL now)
+                model, scene, _, _ = collision_from_parameters("tool_teleop")
+                collision = (model, scene, COLLISION_BACKEND)
             try:
                 self.core = ToolTeleop(tree, link, initial, seeds, collision)
             except InputError as error:
