@@ -268,7 +268,8 @@ def report(args):
     print(f"  {'FCL distance on every pair':<40} {fcl_single:8.1f} us "
           f"({fcl_single / single:.1f}x slower)")
 
-    print("\nbatch check cost, compiled, ns per configuration")
+    print("\nbatch check cost, compiled: ns per configuration (share of the configurations "
+          "flagged; in the cell FCL finds 22% colliding)")
     models = [("shipped (excess 2 cm, wrist 0.5-1 cm)", model)]
     if not args.quick:
         geometry = model.geometry()
@@ -279,18 +280,18 @@ def report(args):
                                           disabled=model.disabled)))
     scenes = [(count, obstacles(count, np.random.default_rng(count))) for count in (1, 10, 100)]
     sample = q[:min(len(q), 20000)]
-    header = "".join(f"{count:>8} obst." for count, _ in scenes)
+    header = f"{'the cell':>15}" + "".join(f"{count:>9} obst." for count, _ in scenes)
     print(f"  {'spheres':<44}{header}")
     for name, candidate in models:
         per_link = candidate.spheres.count() / len(candidate.links)
         cells = []
-        for count, scene in scenes:
-            candidate.may_collide(sample[:10], scene, backend="numba")
-            cells.append(per_configuration(
+        for count, scene in [("cell", cell)] + scenes:
+            flagged_share = candidate.may_collide(sample, scene, backend="numba").mean()
+            cells.append((per_configuration(
                 lambda v: candidate.may_collide(v, scene, backend="numba"), sample,
-                args.rounds) * 1e9)
+                args.rounds) * 1e9, flagged_share))
         label = f"{name}: {candidate.spheres.count()} ({per_link:.0f}/link)"
-        print(f"  {label:<44}" + "".join(f"{c:13.0f}" for c in cells))
+        print(f"  {label:<44}" + "".join(f"{ns:8.0f} ({100 * f:3.0f}%)" for ns, f in cells))
 
     print("\ntargets (issue 17)")
     for what, kind, bound in TARGETS:
