@@ -108,3 +108,29 @@ def test_spheres_check_says_where_edited_spheres_no_longer_enclose(capsys, tmp_p
     edited.write_text(text[:first] + text[end + 1:])     # link_6 loses a sphere
     status, _, err = run(capsys, "spheres", "--urdf", URDF, "--check", str(edited))
     assert status == 1 and "link_6: the point" in err and "is in no sphere" in err
+
+
+def test_spheres_fits_a_robot_of_primitives_and_the_file_encloses_it(capsys, tmp_path):
+    urdf = tmp_path / "two.urdf"
+    urdf.write_text("""<robot name="two">
+  <link name="base"><collision><origin xyz="0 0 0.05"/><geometry><box size="0.2 0.1 0.1"/></geometry></collision></link>
+  <link name="arm"><collision><origin xyz="0.15 0 0" rpy="0 1.5707963 0"/><geometry><cylinder radius="0.03" length="0.3"/></geometry></collision>
+    <collision><origin xyz="0.3 0 0"/><geometry><sphere radius="0.04"/></geometry></collision></link>
+  <joint name="j" type="revolute"><parent link="base"/><child link="arm"/><origin xyz="0 0 0.1"/>
+    <axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+</robot>
+""")
+    output = tmp_path / "two_spheres.yaml"
+    status, out, _ = run(capsys, "spheres", "--urdf", str(urdf), "--excess", "0.02",
+                         "-o", str(output))
+    assert status == 0 and f"wrote {output}" in out
+    from dq_fk.description.sphere_files import read_spheres
+    spheres = read_spheres(str(output))
+    assert set(spheres.links) == {"base", "arm"} and spheres.stated_excess() <= 0.02
+    status, out, err = run(capsys, "spheres", "--urdf", str(urdf), "--check", str(output))
+    assert status == 0, err
+    # the robot's collision model takes the file it finds beside the URDF
+    from dq_fk import CollisionModel
+    model = CollisionModel.from_urdf(str(urdf))
+    assert model.spheres.count() == spheres.count()
+    assert not model.in_collision([0.0])

@@ -17,7 +17,7 @@ import numpy as np
 
 from ..algebra.errors import InputError
 from .geometry import Mesh, Sphere
-from .sphere_fit import DEFAULT_EXCESS, Solid, fit_spheres
+from .sphere_fit import DEFAULT_EXCESS, PIECE_FRACTION, Solid, fit_spheres
 
 # ``encloses`` halves a piece no sphere holds down to this size (m) before
 # it says where the spheres fail.
@@ -73,10 +73,11 @@ class SphereModel:
         """``None`` if the spheres of link ``name`` enclose every point of
         ``parts``, else a line saying where not.
 
-        Sufficient, not necessary: a convex piece (a mesh's triangle; a cell
-        of a box's or cylinder's volume as ``sphere_fit`` cuts them) is
-        enclosed when one sphere holds all its corners; a piece that no
-        sphere holds is halved, down to ``CHECK_PIECE`` across.
+        Sufficient, not necessary: the parts are cut into the convex pieces
+        ``sphere_fit`` cuts them into for the link's stated excess (so the
+        spheres it made pass as they were made), and a piece is enclosed
+        when one sphere holds all its corners; a piece that no sphere holds
+        is halved, down to ``CHECK_PIECE`` across.
         """
         centres, radii = self.links.get(name, (np.zeros((0, 3)), np.zeros(0)))
         for part in parts:
@@ -86,8 +87,8 @@ class SphereModel:
                 if not inside.any():
                     return f"{name}: sphere primitive at {centre.round(4).tolist()} is not enclosed"
                 continue
-            size = 1.0 if isinstance(part.shape, Mesh) else 0.05
-            for pieces in Solid(part).pieces(size):
+            excess = self.excess.get(name) or DEFAULT_EXCESS
+            for pieces in Solid(part).pieces(PIECE_FRACTION * excess):
                 left = _unheld(pieces, centres, radii)
                 if left is not None:
                     return (f"{name}: the point {left.round(4).tolist()} (link frame) of "
@@ -100,11 +101,18 @@ def _unheld(pieces, centres, radii):
     or None: pieces no sphere holds are halved until they are held or
     smaller than ``CHECK_PIECE``."""
     while len(pieces):
+        # a sphere can hold only the pieces whose centroids lie within it:
+        # those within its radius along x, found in the pieces sorted by x
+        centroid_x = pieces.mean(axis=1)[:, 0]
+        order = np.argsort(centroid_x)
+        sorted_x = centroid_x[order]
         held = np.zeros(len(pieces), dtype=bool)
-        for start in range(0, len(radii), 64):
-            c, r = centres[start:start + 64], radii[start:start + 64]
-            far = np.linalg.norm(pieces[:, None] - c[None, :, None], axis=-1).max(axis=-1)
-            held |= (far <= r[None]).any(axis=1)
+        for centre, radius in zip(centres, radii):
+            lo, hi = np.searchsorted(sorted_x, [centre[0] - radius, centre[0] + radius])
+            near = order[lo:hi]
+            near = near[~held[near]]
+            far = np.linalg.norm(pieces[near] - centre, axis=-1).max(axis=1)
+            held[near[far <= radius]] = True
         pieces = pieces[~held]
         if not len(pieces):
             return None
