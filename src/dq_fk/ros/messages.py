@@ -146,12 +146,7 @@ def shape_marker(frame, namespace, marker_id, shape, dq_frame_shape, rgba, stamp
     """A marker drawing ``shape`` (``collision.geometry``) at ``dq_frame_shape``
     in ``frame``: a cube, cylinder, sphere or mesh as it is; a half-space as a
     4 x 4 m plate 2 mm thick whose top is its boundary."""
-    message = Marker()
-    message.header.stamp = stamp
-    message.header.frame_id = frame
-    message.ns = namespace
-    message.id = marker_id
-    message.action = Marker.ADD
+    message = _marker(frame, namespace, marker_id, Marker.ADD, stamp)
     message.pose = pose_message(dq_frame_shape)
     s = message.scale
     if isinstance(shape, Box):
@@ -182,24 +177,24 @@ def shape_marker(frame, namespace, marker_id, shape, dq_frame_shape, rgba, stamp
 HALF_SPACE_PLATE = (4.0, 4.0, 0.002)
 
 
-def deleted_marker(frame, namespace, marker_id, stamp):
+def _marker(frame, namespace, marker_id, action, stamp):
     message = Marker()
     message.header.stamp = stamp
     message.header.frame_id = frame
     message.ns = namespace
     message.id = marker_id
-    message.action = Marker.DELETE
+    message.action = action
     return message
+
+
+def deleted_marker(frame, namespace, marker_id, stamp):
+    return _marker(frame, namespace, marker_id, Marker.DELETE, stamp)
 
 
 def line_marker(frame, namespace, points, width, rgba, stamp):
     """A line through ``points`` (each 3 floats) in ``frame``."""
-    message = Marker()
-    message.header.stamp = stamp
-    message.header.frame_id = frame
-    message.ns = namespace
+    message = _marker(frame, namespace, 0, Marker.ADD, stamp)
     message.type = Marker.LINE_LIST
-    message.action = Marker.ADD
     message.pose.orientation.w = 1.0
     message.scale.x = width
     message.points = [Point(*[float(v) for v in p]) for p in points]
