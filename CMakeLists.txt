@@ -30,6 +30,7 @@ catkin_install_python(PROGRAMS
   scripts/joint_state_sliders
   scripts/tool_teleop
   scripts/trajectory_controller_sim
+  scripts/collision_monitor
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
 )
 
@@ -73,4 +74,5 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/ros/program_on_tf.test)
   add_rostest(test/ros/program_through_controller.test)
   add_rostest(test/ros/last_state_on_tf.test)
+  add_rostest(test/ros/collision_monitor.test)
 endif()

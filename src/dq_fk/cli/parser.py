@@ -190,6 +190,8 @@ def build_parser():
                       help="overwrite the output PNG if it is there already")
     from .task_space import add_parsers
     add_parsers(commands, _number)
+    from . import collision
+    collision.add_parsers(commands, _number, _count)
     return parser
 
 

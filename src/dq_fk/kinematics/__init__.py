@@ -4,7 +4,8 @@ Holds the DH conventions (``dh_convention``, defined once), DH chains
 (``dh_chain``), URDF-shaped kinematic trees (``kinematic_tree``), the
 kernels generated per model behind their forward kinematics and Jacobians
 (``kernels/``, ``jacobians``), inverse kinematics (``inverse_kinematics``),
-joint-space trajectories as sampled in time (``trajectory``), and
+joint-space trajectories as sampled in time (``trajectory``), robot
+programs (``task_space``, with ``program_events``: attach and detach), and
 trajectories as a joint trajectory controller takes and interpolates them
 (``trajectory_points``, ``joint_splines``).
 

@@ -11,7 +11,11 @@ A program starts at joint values and is a list of segments, each taking
   ScLERP (``task_paths.LinePath``);
 * ``MoveCircular``: the tool on the arc through a via point to a pose
   (``task_paths.ArcPath``);
-* ``Wait``: stand still.
+* ``Wait``: stand still;
+* ``Attach`` and ``Detach``: take no time; from an ``Attach`` to the
+  ``Detach`` of the same object the robot carries it on a link (the
+  trajectory's ``attachments`` list them, with their times, for the
+  collision checks: ``collision.model.CollisionModel.scenes_along``).
 
 Along a segment the path parameter follows the program's time law (quintic:
 stop at the end of every segment; linear: constant speed). Every
@@ -35,6 +39,8 @@ from ..algebra.dual_quaternion import dq_from_rotation_translation, position
 from ..algebra.errors import InputError, one_line
 from ..algebra.quaternion import quat_conjugate, quat_multiply
 from .jacobians import smallest_singular_value
+from .kinematic_tree import KinematicTree
+from .program_events import EVENTS, Carried
 from .task_paths import ArcPath, LinePath
 from .tool_model import ToolModel
 from .trajectory import SampledTrajectory, held_value, time_law
@@ -137,6 +143,7 @@ class _Sampler:
         self.interpolation, self.source, self.rate = interpolation, source, rate
         self.times, self.positions, self.arrivals, self.departures = [], [], [], []
         self.labels = []
+        self.carried = Carried()
 
     def plan(self, segments, q):
         """Refuse a program whose knots pass ``MAX_KNOTS`` before any inverse
@@ -145,6 +152,8 @@ class _Sampler:
         move's own), so a long program costs no more to refuse than to read."""
         t, knots, start = 0.0, 1, None
         for segment in segments:
+            if isinstance(segment, EVENTS):   # (attach, detach: no motion)
+                continue
             if isinstance(segment, MoveJoint):
                 q = np.array([segment.positions.get(n, v) for n, v in zip(self.names, q)])
                 start = None
@@ -195,6 +204,12 @@ class _Sampler:
                                    f"{t:.3f} s: {message}"))
 
     def segment(self, segment):
+        if isinstance(segment, EVENTS):
+            try:
+                self.carried.record(segment, self.times[-1])
+            except InputError as error:
+                raise self._error(segment, self.times[-1], str(error)) from None
+            return
         t0, q0 = self.times[-1], self.positions[-1]
         path = None
         if isinstance(segment, TASK_MOVES):
@@ -383,4 +398,4 @@ class _Sampler:
     def trajectory(self):
         return SampledTrajectory(self.names, self.times, self.positions,
                                  self.departures, self.arrivals, self.interpolation,
-                                 self.source, self.labels)
+                                 self.source, self.labels, self.carried.attachments)

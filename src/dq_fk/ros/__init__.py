@@ -17,7 +17,7 @@ serves as a simulated controller; ``trajectory_execution`` sends the
 player's trajectory to a controller instead of publishing it;
 ``bag_tracks`` reads a recorded bag for ``dq-fk plot --bag``.
 
-Imports: every room below (algebra, kinematics, description), rospy and
+Imports: every room below (algebra, kinematics, collision, description), rospy and
 the ROS message packages; importing this package itself imports nothing,
 so the core can be used where rospy is missing. A new node goes here, in
 ``nodes`` or beside it when it is large (``teleop``), with its script in

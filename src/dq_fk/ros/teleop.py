@@ -4,8 +4,10 @@
 inverse kinematics from them to a target pose of the tool link
 (``KinematicTree.ik``, seeded by the current values only, so the arm does
 not jump to another configuration), the joint velocities of the last moves
-and the tool's twist ``J qdot``. When inverse kinematics fails it keeps the
-last good solution.
+and the tool's twist ``J qdot``. When inverse kinematics fails, or its
+solution collides (with ``collision``: the arm with itself or the scene,
+``collision.model.CollisionModel.collisions``), it keeps the last good
+solution.
 
 ``ToolTeleopNode`` puts it on ROS. It publishes ``joint_states`` (the
 robot's joints from ``robot_description``, at ``~rate`` Hz on a timer of
@@ -13,8 +15,8 @@ its own, while a loop solves the latest target) and an interactive marker
 at the tool (server ``<node name>``, so
 RViz's InteractiveMarkers display takes ``<node name>/update``): dragging
 or turning it moves the target; the marker's sphere turns red while the
-target cannot be reached and the marker goes back to the tool when it is let
-go. A ``geometry_msgs/PoseStamped`` on ``~target_pose`` (in the root link)
+target cannot be reached (or collides) and the marker goes back to the tool
+when it is let go. A ``geometry_msgs/PoseStamped`` on ``~target_pose`` (in the root link)
 is a target too. ``~tool_twist`` (``geometry_msgs/TwistStamped``, root link,
 stamped like the joint state) is the tool's twist from the Jacobian and the
 published joint velocities; ``~status`` (``std_msgs/String``, latched)
@@ -27,8 +29,12 @@ the robot's joints; default zero or the nearest limit), ``~rate`` (30 Hz),
 ``~seeds`` (1: inverse kinematics starts from the current joint values
 only; at most ``inverse_kinematics.SEEDS``, 200), ``~marker_scale`` (0.4
 m: its sphere, 0.12 m across, is in front of the TF axes at the tool, so a
-drag there grabs it; at 0.25 m they covered it and the camera turned). Initial positions outside the limits are refused (in degrees by
-mistake, joint_5's 90 was clipped to its 2.182 rad without a word).
+drag there grabs it; at 0.25 m they covered it and the camera turned),
+``~check_collisions`` (true: a target that collides is refused as an
+unreachable one is; the scene, spheres and SRDF as the collision monitor
+reads them: ``~scene``, ``~spheres``, ``robot_description_semantic``).
+Initial positions outside the limits are refused (in degrees by mistake,
+joint_5's 90 was clipped to its 2.182 rad without a word).
 """
 
 import threading
@@ -47,6 +53,7 @@ from ..description.trajectory_files import LIMIT_SLACK
 from ..kinematics.inverse_kinematics import SEEDS as MAX_SEEDS
 from ..kinematics.task_space import SINGULAR_BELOW
 from ..kinematics.trajectory import held_value
+from .collision_node import COLLISION_BACKEND, collision_from_parameters
 from .messages import (joint_state, pose_message, pose_of_message,
                        tool_interactive_marker, twist_stamped)
 from .nodes import RateLimitedWarnings, fail_configuration, robot_model
@@ -69,8 +76,9 @@ class ToolTeleop:
     replaced together, under a lock, so a reader sees one move or the next.
     """
 
-    def __init__(self, tree, link=None, initial=None, seeds=1):
+    def __init__(self, tree, link=None, initial=None, seeds=1, collision=None):
         self.tree = tree
+        self.collision = collision   # (CollisionModel, Scene[, backend]), or None
         self.link = tree.end_link(link)
         self._index = tree.link_index(self.link)
         self.joints = tree.commanded_joints
@@ -113,6 +121,14 @@ class ToolTeleop:
         if not result.success:
             self.failure = result.describe()
             return False
+        if self.collision is not None:
+            model, scene, *backend = self.collision
+            contacts = model.collisions(result.q, scene, *backend)
+            if contacts:
+                deepest = max(contacts, key=lambda c: c.depth)
+                self.failure = (f"in collision: {deepest.a} with {deepest.b} "
+                                f"({1000 * deepest.depth:.1f} mm deep)")
+                return False
         with self._lock:
             self._step = result.q - self.q
             self.q = result.q
@@ -146,8 +162,12 @@ class ToolTeleopNode:
             self.scale = read_parameter("~marker_scale", 0.4, float, above=0)
             initial = rospy.get_param("~initial_positions", None)
             description_key, tree = robot_model("tool_teleop")
+            collision = None
+            if read_parameter("~check_collisions", True, bool):
+                model, scene, _, _ = collision_from_parameters("tool_teleop")
+                collision = (model, scene, COLLISION_BACKEND)
             try:
-                self.core = ToolTeleop(tree, link, initial, seeds)
+                self.core = ToolTeleop(tree, link, initial, seeds, collision)
             except InputError as error:
                 raise InputError(f"parameters {rospy.resolve_name('~tool_frame')}, "
                                  f"{rospy.resolve_name('~initial_positions')}: "
