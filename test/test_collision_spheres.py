@@ -14,7 +14,6 @@
   was written, still enclosing.
 """
 
-import math
 import os
 
 import numpy as np

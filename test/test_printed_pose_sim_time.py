@@ -102,7 +102,9 @@ def test_display_launch_replays_a_bag_on_its_clock_without_the_player():
     and the player always ran beside the bag's joint states)."""
     if subprocess.run(["rospack", "find", "lirl15"], capture_output=True).returncode:
         pytest.skip("needs the catkin workspace: run through ./run test")
-    assert launched("use_sim_time:=true", "player:=false").split() == ["/dq_transform_publisher"]
+    # (the collision monitor checks the bag's joint states; it publishes none)
+    assert sorted(launched("use_sim_time:=true", "player:=false").split()) == [
+        "/collision_monitor", "/dq_transform_publisher"]
     assert "/use_sim_time: true" in launched("use_sim_time:=true", dump="--dump-params")
     assert "use_sim_time" not in launched(dump="--dump-params")
     assert "/trajectory_player" in launched().split()

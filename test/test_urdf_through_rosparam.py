@@ -13,7 +13,6 @@ import os
 import shutil
 import socket
 import subprocess
-import sys
 import time
 import xml.etree.ElementTree as ElementTree
 import xmlrpc.client

@@ -27,7 +27,7 @@ from visualization_msgs.msg import InteractiveMarkerUpdate, Marker, MarkerArray
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.dirname(HERE))
 sys.path.insert(0, HERE)
-from collision_oracle import CELL, LINKS, ROOT, CellOracle, cell_objects, link_frames, link_meshes  # noqa: E402
+from collision_oracle import LINKS, ROOT, CellOracle, cell_objects, link_frames, link_meshes  # noqa: E402
 from ros_test_tools import wait_for  # noqa: E402
 
 DEADLINE = 20.0

@@ -32,7 +32,7 @@ import math
 import numpy as np
 
 from ..algebra.errors import InputError
-from .geometry import Box, Cylinder, HalfSpace, Mesh, Sphere
+from .geometry import Box, HalfSpace, Mesh, Sphere
 
 DEFAULT_EXCESS = 0.02     # m: the aim for LIRL15
 PAD = 1e-6                # m, on every radius

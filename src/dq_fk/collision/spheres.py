@@ -16,7 +16,7 @@ model decides. It holds as long as the spheres enclose the geometry, which
 import numpy as np
 
 from ..algebra.errors import InputError
-from .geometry import Mesh, Sphere
+from .geometry import Sphere
 from .sphere_fit import DEFAULT_EXCESS, PIECE_FRACTION, Solid, fit_spheres
 
 # ``encloses`` halves a piece no sphere holds down to this size (m) before

@@ -41,7 +41,7 @@ from ..kinematics import file_readers
 from .files import ANGLE_UNITS, LENGTH_UNITS, MIB, FieldReader, read_yaml
 from .mesh_files import read_mesh
 from .resources import ResourceResolver
-from .trajectory_files import read_pose
+from .pose_fields import read_pose
 
 MAX_SCENE_BYTES = 2 * MIB
 SHAPES = {"box": {"size"}, "cylinder": {"radius", "length"}, "sphere": {"radius"},

@@ -65,13 +65,13 @@ import re
 import numpy as np
 
 from ..algebra.errors import InputError, listed, shown
-from ..algebra.quaternion import quat_from_rpy
 from ..kinematics import file_readers, program_events, task_space
 from ..kinematics.kinematic_tree import KinematicTree
 from ..kinematics.trajectory import INTERPOLATIONS, JointTrajectory
 from .dh_urdf_names import TOOL_LINK
 from .files import (ANGLE_UNITS, LENGTH_UNITS, MIB, FieldReader, read_text,
                     read_yaml)
+from .pose_fields import POSE_FIELDS, read_pose
 
 # The largest trajectory files read, which bounds the time a read takes:
 # libyaml, within files.MAX_YAML_NODES, about 0.45 MB/s of waypoints
@@ -91,15 +91,12 @@ LIMIT_SLACK = 1e-9
 
 _TOP_FIELDS = {"joint_names", "units", "interpolation", "waypoints"}
 _PROGRAM_FIELDS = {"joint_names", "units", "interpolation", "tool_frame", "segments"}
-_POSE_FIELDS = {"position", "rpy", "quaternion_wxyz"}
 _SEGMENT_FIELDS = {"move_joint": {"positions", "duration"},
-                   "move_linear": _POSE_FIELDS | {"duration", "speed"},
-                   "move_circular": _POSE_FIELDS | {"via", "duration", "speed"},
+                   "move_linear": POSE_FIELDS | {"duration", "speed"},
+                   "move_circular": POSE_FIELDS | {"via", "duration", "speed"},
                    "wait": {"duration"},
                    "attach": {"object", "link"},
                    "detach": {"object"}}
-# A quaternion written to four decimals is 1e-4 from unit; it is normalised.
-UNIT_QUATERNION_SLACK = 1e-3
 _WAYPOINT_FIELDS = {"time_from_start", "positions"}
 DURATIONS = (task_space.MIN_DURATION, task_space.MAX_DURATION)    # s
 SPEEDS = (task_space.MIN_SPEED, task_space.MAX_SPEED)             # m/s
@@ -346,7 +343,7 @@ def _segment(reader, raw, k, columns, column_units, scales, units):
     position, rotation = read_pose(reader, body, where, units)
     if kind == "move_linear":
         return task_space.MoveLinear(label, position, rotation, duration, speed)
-    via = reader.mapping(body.get("via"), f"{where}.via", _POSE_FIELDS,
+    via = reader.mapping(body.get("via"), f"{where}.via", POSE_FIELDS,
                          required=("position",))
     via_position, via_rotation = read_pose(reader, via, f"{where}.via", units)
     return task_space.MoveCircular(label, via_position, via_rotation, position,
@@ -369,35 +366,6 @@ def _bounded(reader, body, key, where, bounds, unit, scale=1.0):
                            f"{low / scale:g} to {high / scale:g} {unit} (a wrong "
                            f"unit?)")
     return value * scale
-
-
-def read_pose(reader, body, where, units):
-    """``(position (m), rotation quaternion or None)`` of a pose's fields."""
-    if "position" not in body:
-        reader.fail(f"{where}.position", "missing")
-    metres = LENGTH_UNITS[units[1]]
-    position = np.array([reader.length(v, f"{where}.position[{i}]", metres) for i, v in
-                         enumerate(_list(reader, body["position"], 3, f"{where}.position"))])
-    if "rpy" in body and "quaternion_wxyz" in body:
-        reader.fail(where, "give rpy or quaternion_wxyz, not both")
-    if "rpy" in body:
-        rpy = reader.numbers(body["rpy"], f"{where}.rpy", 3)
-        return position, quat_from_rpy(np.array(rpy) * ANGLE_UNITS[units[0]])
-    if "quaternion_wxyz" in body:
-        quaternion = np.array(reader.numbers(body["quaternion_wxyz"],
-                                             f"{where}.quaternion_wxyz", 4))
-        norm = float(np.linalg.norm(quaternion))
-        if abs(norm - 1.0) > UNIT_QUATERNION_SLACK:
-            reader.fail(f"{where}.quaternion_wxyz", f"not a unit quaternion (norm "
-                                                    f"{norm:.6g})")
-        return position, quaternion / norm
-    return position, None
-
-
-def _list(reader, value, count, field):
-    if not isinstance(value, list) or len(value) != count:
-        reader.fail(field, f"expected a list of {count} numbers, got {shown(value)}")
-    return value
 
 
 file_readers.register("trajectory", read_trajectory)

@@ -39,7 +39,6 @@ from ..algebra.dual_quaternion import dq_from_rotation_translation, position
 from ..algebra.errors import InputError, one_line
 from ..algebra.quaternion import quat_conjugate, quat_multiply
 from .jacobians import smallest_singular_value
-from .kinematic_tree import KinematicTree
 from .program_events import EVENTS, Carried
 from .task_paths import ArcPath, LinePath
 from .tool_model import ToolModel

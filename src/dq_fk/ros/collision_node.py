@@ -24,7 +24,6 @@ SRDF from ``robot_description_semantic`` as MoveIt loads it, else ``~srdf``
 and scene files are read again when they change on disk.
 """
 
-import os
 
 import rospy
 from std_msgs.msg import Bool, Float64
