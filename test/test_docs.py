@@ -68,6 +68,8 @@ DEADLINE = 300.0            # s for one command (dq-fk render takes about 20)
 NOT_RUN = {
     "./run test": "the whole suite, which runs this test (.ci/run runs it)",
     "./run setup": "the set-up that made the workspace this test runs in",
+    "./run rostest": "one rostest; the rostests run in ./run test",
+    "./run --help": "prints ./run's usage (test/test_run_script.py reads it)",
     "source .ws/catkin/devel/setup.bash": "every command here runs in that environment",
     ".ws/venv/bin/python bench/": "benchmarks: minutes each, figures of one machine "
                                   "(docs/speed.md says which)",
@@ -82,6 +84,8 @@ NOT_RUN = {
                                               "(test/ros/program_through_controller.test)",
     "rosbag record": "records a running graph (test/ros/program_through_controller.test "
                      "records one)",
+    "rosbag play": "plays into a running graph (test/test_printed_pose_sim_time.py plays "
+                   "a stand-in for a bag under use_sim_time)",
 }
 DQ_FK = (("dq-fk",), ("rosrun", "lirl15", "dq-fk"), ("python", "-m", "dq_fk"),
          ("python3", "-m", "dq_fk"))
