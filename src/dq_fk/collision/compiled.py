@@ -20,14 +20,16 @@ from numba import get_num_threads, njit, prange
 
 ANY, MINIMUM, PAIRS = 0, 1, 2
 STACK = 256            # node pairs waiting (a tree is at most ~20 levels deep)
+# Helpers read arrays element by element: a row taken as a view raises and
+# lowers reference counts (atomics), ~100 ns each time. They are left to
+# LLVM to inline: numba's own inlining (inline="always") of this nest made
+# the first compile take 7.5 min of a 2-core machine (a fresh clone's
+# collision monitor and teleop waited for it) against 7 s without, and its
+# serial check measured 22 against 4.4 us per configuration.
 _OPTIONS = dict(cache=True, nogil=True)
-# Helpers are inlined where they are called, and read arrays element by
-# element: a call between compiled functions, or a row taken as a view,
-# raises and lowers reference counts (atomics), ~100 ns each time.
-_INLINE = dict(_OPTIONS, inline="always")
 
 
-@njit(**_INLINE)
+@njit(**_OPTIONS)
 def _frames(frames, i, rotation, translation):
     """Rotations and translations of configuration ``i``'s carriers; the
     last slot is the root's (identity)."""
@@ -53,7 +55,7 @@ def _frames(frames, i, rotation, translation):
         translation[count, a] = 0.0
 
 
-@njit(**_INLINE)
+@njit(**_OPTIONS)
 def _place(n, i, node_centre, node_carrier, rotation, translation, world, stamp):
     """Node ``n``'s centre in the world, computed once for configuration ``i``."""
     if stamp[n] == i:
@@ -66,13 +68,13 @@ def _place(n, i, node_centre, node_carrier, rotation, translation, world, stamp)
                        + rotation[k, a, 2] * z + translation[k, a])
 
 
-@njit(**_INLINE)
+@njit(**_OPTIONS)
 def _gap(world, radius, m, n):
     return math.sqrt((world[m, 0] - world[n, 0]) ** 2 + (world[m, 1] - world[n, 1]) ** 2
                      + (world[m, 2] - world[n, 2]) ** 2) - radius[m] - radius[n]
 
 
-@njit(**_INLINE)
+@njit(**_OPTIONS)
 def signed_distance(kind, rotation, translation, size, k, p, n):
     """Signed distance of the point ``p[n]`` to primitive ``k`` (negative inside)."""
     u = p[n, 0] - translation[k, 0]
@@ -97,7 +99,7 @@ def signed_distance(kind, rotation, translation, size, k, p, n):
     return outside + min(max(qr, qz), 0.0)
 
 
-@njit(**_INLINE)
+@njit(**_OPTIONS)
 def _pair(i, a, b, limit, mode, node_centre, node_radius, children, node_carrier,
           rotation, translation, world, stamp, stack):
     """The least sphere distance of two bodies' trees (roots ``a``, ``b``)
@@ -149,7 +151,7 @@ def _pair(i, a, b, limit, mode, node_centre, node_radius, children, node_carrier
     return current
 
 
-@njit(**_INLINE)
+@njit(**_OPTIONS)
 def _primitive(i, a, k, limit, mode, node_centre, node_radius, children, node_carrier,
                rotation, translation, world, stamp, stack, kind, primitive_rotation,
                primitive_translation, primitive_size):
@@ -179,7 +181,7 @@ def _primitive(i, a, k, limit, mode, node_centre, node_radius, children, node_ca
     return current
 
 
-@njit(**_INLINE)
+@njit(**_OPTIONS)
 def _configuration(i, frames, node_centre, node_radius, children, node_carrier, body_root,
                    primitive_type, primitive_rotation, primitive_translation,
                    primitive_size, sphere_pairs, primitive_pairs, mode, cap, best,
