@@ -44,8 +44,9 @@ def orbit_camera():
 def render_panel(pixels):
     """(x0, y0, width, height) of RViz's render panel: the columns, then
     the rows within them, that are mostly RViz's background colour (the
-    grid and the arm cover less)."""
-    background = np.all(pixels == BACKGROUND, axis=-1)
+    grid and the arm cover less). The scene's floor, drawn see-through
+    over the background, lights it by a level or two: (49, 49, 49)."""
+    background = np.all(np.abs(pixels.astype(int) - BACKGROUND) <= 4, axis=-1)
     columns = np.flatnonzero(background.mean(axis=0) > 0.3)
     if not columns.size:
         return 0, 0, 0, 0

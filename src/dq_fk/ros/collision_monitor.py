@@ -16,16 +16,15 @@ import numpy as np
 
 from ..kinematics.trajectory import held_value
 
-DEFAULT_WARNING = 0.05   # m: links closer than this to anything turn orange
+DEFAULT_WARNING = 0.05   # m: the closest pair's line turns orange nearer than this
 
 
 @dataclass
 class Report:
-    """One check: ``clearance`` (a ``collision.model.Clearance``), the links
-    that collide and those within the warning distance (not colliding)."""
+    """One check: ``clearance`` (a ``collision.model.Clearance``) and the
+    links that collide."""
     clearance: object
     colliding: set = field(default_factory=set)
-    warned: set = field(default_factory=set)
 
     @property
     def in_collision(self):
@@ -67,7 +66,6 @@ class CollisionMonitor:
                         self.model.clearance(self.q, self.scene, backend=self.backend))
         robot = set(self.model.links)
         for pair in near:
-            links = robot.intersection(pair.pair)
-            (report.colliding if pair.distance <= 0.0 else report.warned).update(links)
-        report.warned -= report.colliding
+            if pair.distance <= 0.0:
+                report.colliding.update(robot.intersection(pair.pair))
         return report

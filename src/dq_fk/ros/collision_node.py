@@ -13,9 +13,11 @@ publisher: it keeps the newest ``joint_states`` message and checks it at
   between the nearest points of the closest pair, green, orange within
   ``~warning_distance``, red in collision;
 * ``~link_markers`` (``MarkerArray``, latched): the collision geometry of
-  each link that collides (red) or comes within ``~warning_distance``
-  (orange), in the link's own frame, so that it moves with /tf; the others
-  are deleted.
+  each link that collides (red), in the link's own frame, so that it moves
+  with /tf; the others are deleted. Links that are only near are not drawn:
+  LIRL15's wrist links are 2 to 3 cm apart at home, and their geometry,
+  drawn around the tool, took the clicks meant for the teleop's marker
+  (RViz picks the nearest thing drawn); the line turns orange instead.
 
 Parameters: ``~scene`` (a scene file; '' for none), ``~spheres`` (the
 sphere file; default ``config/<robot>_spheres.yaml`` of the package), the
@@ -153,7 +155,6 @@ class CollisionMonitorNode:
 
     def _publish_links(self, report, now):
         wanted = {link: COLLIDING_RGBA for link in report.colliding}
-        wanted.update({link: WARNED_RGBA for link in report.warned})
         if wanted == self._shown:
             return
         markers = MarkerArray()
