@@ -33,6 +33,8 @@
   <exec_depend>urdfdom_py</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-numba</exec_depend>
+  <!-- the convex hulls of mesh pieces for the exact clearance (optional: slower without) -->
+  <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-pil</exec_depend>
@@ -46,7 +48,6 @@
   <test_depend>python3-pykdl</test_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>
-  <test_depend>python3-scipy</test_depend>
 
   <export>
   </export>

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..algebra.dual_quaternion import matrix_from_dq
+from .convex_pieces import FclPieces, mesh_distance
 from .geometry import Box, Cylinder, HalfSpace, Mesh, Sphere, lowest
 
 INSTALL = ("the exact collision model needs python-fcl 0.7 (and trimesh, pycollada "
@@ -64,10 +65,13 @@ class ExactModel:
         self.placement = placement
         self._geometry = {}
         self.objects = []          # per body: [(part, FCL object)]
+        self._pieces = []          # per body: {part: FclPieces} of its meshes
         self._part_matrices = []   # per body: each part's pose in it, 4x4
         for body in placement.bodies:
             self.objects.append([(part, fcl.CollisionObject(self._fcl_geometry(part.shape)))
                                  for part in body.parts])
+            self._pieces.append({id(part): FclPieces(fcl, part.shape)
+                                 for part in body.parts if isinstance(part.shape, Mesh)})
             self._part_matrices.append([part.matrix() for part in body.parts])
         self._index = {id(b): i for i, b in enumerate(placement.bodies)}
         self._local = [matrix_from_dq(b.pose) for b in placement.bodies]
@@ -100,9 +104,12 @@ class ExactModel:
 
     def _set(self, i, matrix_world_body):
         self._world[i] = matrix_world_body
-        for (_, made), local in zip(self.objects[i], self._part_matrices[i]):
+        for (part, made), local in zip(self.objects[i], self._part_matrices[i]):
             m = matrix_world_body @ local
-            made.setTransform(self._fcl.Transform(m[:3, :3], m[:3, 3]))
+            transform = self._fcl.Transform(m[:3, :3], m[:3, 3])
+            made.setTransform(transform)
+            if id(part) in self._pieces[i]:
+                self._pieces[i][id(part)].set_transform(transform, m)
 
     def place(self, frames):
         """Put the moving bodies where ``frames`` say: the carriers' poses
@@ -165,6 +172,9 @@ class ExactModel:
             d, on_b, on_a = self._half_space_distance(b, part_b, a, part_a)
             return d, on_a, on_b
         fcl = self._fcl
+        if isinstance(part_a.shape, Mesh) and isinstance(part_b.shape, Mesh):
+            # by convex pieces (GJK) where they are exact, else by triangles
+            return mesh_distance(fcl, self._pieces[a][id(part_a)], self._pieces[b][id(part_b)])
         result = fcl.DistanceResult()
         d = float(fcl.distance(object_a, object_b,
                                fcl.DistanceRequest(enable_nearest_points=True), result))

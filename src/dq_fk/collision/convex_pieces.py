@@ -1,0 +1,274 @@
+"""A mesh cut into pieces for FCL's distance: convex ones, asked of GJK, and the rest.
+
+FCL's distance between two meshes walks their triangle trees (BVH); for the
+LIRL15 wrist (292 and 84 triangles) that is ~200 us. GJK between two convex
+solids (``fcl.Convex``) takes ~5 us. A mesh's triangles are cut into
+pieces (``pieces``):
+
+* the parts connected through shared vertices; a part that is not convex is
+  cut again where its edges are not shared by exactly two triangles (a
+  surface fused from several closed ones, as LIRL15's ``link_4``);
+* a piece is **convex** when it is closed (every edge in two triangles, once
+  each way) and no vertex lies beyond the plane of any of its triangles.
+  Its triangles are then the boundary of their convex hull, so for a body
+  outside the hull the distance to the solid (GJK) *is* the distance to
+  the triangles (what FCL's mesh distance measures): exact, not an
+  approximation;
+* any other piece keeps its triangles (a BVH, the exact answer) and, when
+  scipy can make it, the convex hull of its vertices: a lower bound on the
+  distance to its triangles (they lie in it). It is the answer too where
+  GJK's nearest point on the hull lies on one of the piece's triangles
+  (within ``ON_TRIANGLE``): no point of the triangles can be nearer than
+  the hull's nearest, and that one is on them.
+
+``mesh_distance`` takes the minimum over all piece pairs, branch and bound:
+every pair's GJK distance first, then the pairs in that order, stopping
+where a pair's bound is beyond the best found (by ``prune_margin``, what
+GJK may be off). A pair's GJK distance is the answer where it is positive,
+below ``GJK_EXACT_RANGE`` and each nearest point is on its piece's
+triangles (always, for a convex piece); otherwise (a hull point off the
+triangles, solids that overlap or nest, which the triangles need not, or a
+far pair) the two pieces' triangles are asked (BVH against BVH), as FCL's
+mesh distance would be.
+"""
+
+import math
+
+import numpy as np
+
+# Below this distance (m) libccd's GJK between convex pieces agreed with the
+# triangle-triangle distance to 1e-15 m in our measurements; beyond 0.5 m it
+# stopped up to 1e-4 m early. Farther pairs are answered by their triangles.
+GJK_EXACT_RANGE = 0.2
+# A GJK point this close (m) to a triangle's plane, and inside its edges by as
+# much, is on the triangle: the distance is then the triangles' to 1e-7 m.
+ON_TRIANGLE = 5e-8
+# A vertex this far (m) beyond a triangle's plane still counts as on it: the
+# meshes' flat faces are split into triangles whose corners, stored as 32-bit
+# floats, miss a common plane by up to 1.4e-7 m (LIRL15's link_3). A piece
+# taken as convex is its hull to within about this much.
+PLANE_SLACK = 5e-7
+
+
+class Piece:
+    """Triangles ``(T, 3)`` of ``vertices``; ``convex``: they bound their hull;
+    ``hull``: ``(vertices, triangles)`` of the convex solid used by GJK (the
+    piece itself when convex), or None."""
+
+    def __init__(self, vertices, triangles, convex, hull):
+        self.vertices, self.triangles = vertices, triangles
+        self.convex, self.hull = convex, hull
+        # each triangle's corner, edges and unit normal, for ``on_triangles``
+        corners = vertices[triangles]
+        self._origin = corners[:, 0]
+        self._u, self._v = corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]
+        normal = np.cross(self._u, self._v)
+        length = np.linalg.norm(normal, axis=1, keepdims=True)
+        self._normal = normal / np.where(length > 0, length, 1.0)
+        uu, uv, vv = (np.sum(self._u * self._u, 1), np.sum(self._u * self._v, 1),
+                      np.sum(self._v * self._v, 1))
+        self._gram = np.stack([uu, uv, vv], 1)
+        self._det = np.where(uu * vv - uv * uv > 0, uu * vv - uv * uv, np.inf)
+        self._edge = np.sqrt(np.maximum(uu, vv))
+
+    def on_triangles(self, point):
+        """Is ``point`` (the piece's frame) on one of its triangles?"""
+        if self.convex:
+            return True
+        w = point - self._origin
+        height = np.abs(np.sum(w * self._normal, 1))
+        wu, wv = np.sum(w * self._u, 1), np.sum(w * self._v, 1)
+        uu, uv, vv = self._gram.T
+        a = (vv * wu - uv * wv) / self._det     # barycentric coordinates
+        b = (uu * wv - uv * wu) / self._det
+        slack = ON_TRIANGLE / np.maximum(self._edge, 1e-12)
+        inside = (a >= -slack) & (b >= -slack) & (a + b <= 1 + slack)
+        return bool(np.any(inside & (height <= ON_TRIANGLE)))
+
+
+def pieces(vertices, triangles):
+    """The ``Piece``s of a mesh; together they hold each triangle once."""
+    vertices = np.asarray(vertices, dtype=float)
+    triangles = np.asarray(triangles, dtype=np.int64)
+    found = []
+    for part in _groups(triangles, _vertex_links(triangles)):
+        if _is_convex(vertices, triangles[part]):
+            found.append(_piece(vertices, triangles[part], True))
+            continue
+        for sub in _groups(triangles[part], _manifold_links(triangles[part])):
+            chosen = triangles[part][sub]
+            found.append(_piece(vertices, chosen, _is_convex(vertices, chosen)))
+    return found
+
+
+def _piece(vertices, triangles, convex):
+    used, local = np.unique(triangles, return_inverse=True)
+    own, faces = vertices[used], local.reshape(-1, 3)
+    hull = (own, faces) if convex else _hull(own)
+    return Piece(own, faces, convex, hull)
+
+
+def _hull(points):
+    """``(vertices, triangles)`` of the convex hull of ``points``, or None
+    (no scipy, or fewer than four points)."""
+    try:
+        from scipy.spatial import ConvexHull
+    except ImportError:
+        return None
+    try:
+        hull = ConvexHull(points)
+    except Exception:     # qhull's error for flat points: joggled, every point a vertex
+        try:
+            hull = ConvexHull(points, qhull_options="QJ")
+        except Exception:
+            return None
+    used, local = np.unique(hull.simplices, return_inverse=True)
+    return points[used], local.reshape(-1, 3)
+
+
+def _vertex_links(triangles):
+    """Triangle pairs that share a vertex (as a chain through each vertex)."""
+    order = np.argsort(triangles.ravel(), kind="stable")
+    vertex = triangles.ravel()[order]
+    face = order // 3
+    same = vertex[1:] == vertex[:-1]
+    return np.stack([face[:-1][same], face[1:][same]], 1)
+
+
+def _edges(triangles):
+    """``(undirected edge key (E, 2), directed (E, 2), triangle (E,))`` of each
+    triangle's three edges."""
+    directed = np.concatenate([triangles[:, [0, 1]], triangles[:, [1, 2]],
+                               triangles[:, [2, 0]]])
+    face = np.tile(np.arange(len(triangles)), 3)
+    return np.sort(directed, axis=1), directed, face
+
+
+def _manifold_links(triangles):
+    """Triangle pairs that share an edge no third triangle has."""
+    key, _, face = _edges(triangles)
+    _, inverse, counts = np.unique(key, axis=0, return_inverse=True, return_counts=True)
+    inverse = inverse.reshape(-1)
+    order = np.argsort(inverse, kind="stable")
+    two = np.flatnonzero(counts == 2)
+    start = np.searchsorted(inverse[order], two)
+    return np.stack([face[order[start]], face[order[start + 1]]], 1)
+
+
+def _groups(triangles, links):
+    """Index arrays of the triangles joined by ``links`` (union-find)."""
+    parent = np.arange(len(triangles))
+
+    def root(i):
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+    for a, b in links:
+        ra, rb = root(a), root(b)
+        if ra != rb:
+            parent[max(ra, rb)] = min(ra, rb)
+    roots = np.array([root(i) for i in range(len(triangles))])
+    return [np.flatnonzero(roots == r) for r in np.unique(roots)]
+
+
+def _is_convex(vertices, triangles):
+    """Closed, consistently wound, and no vertex beyond a triangle's plane."""
+    if len(triangles) < 4:
+        return False
+    key, directed, _ = _edges(triangles)
+    _, counts = np.unique(key, axis=0, return_counts=True)
+    if np.any(counts != 2) or len(np.unique(directed, axis=0)) != len(directed):
+        return False
+    corners = vertices[triangles]
+    normal = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    length = np.linalg.norm(normal, axis=1)
+    if np.any(length == 0):
+        return False
+    normal /= length[:, None]
+    if np.sum(normal * corners[:, 0] * (length[:, None] / 2)) < 0:   # wound inwards
+        normal = -normal                                              # (volume < 0)
+    used = vertices[np.unique(triangles)]
+    beyond = np.einsum("tk,tvk->tv", normal, used[None] - corners[:, None, 0])
+    return bool(np.all(beyond <= PLANE_SLACK))
+
+
+_kept = {}
+
+
+def kept_pieces(mesh):
+    """``pieces`` of a ``geometry.Mesh``, cut once per mesh (it is kept alive
+    with its key)."""
+    if id(mesh) not in _kept:
+        _kept[id(mesh)] = (pieces(mesh.vertices, mesh.triangles), mesh)
+    return _kept[id(mesh)][0]
+
+
+class FclPieces:
+    """A mesh's pieces as FCL objects: ``(piece, GJK object or None, BVH object)``
+    each, placed together by ``set_transform``."""
+
+    def __init__(self, fcl, mesh):
+        self.items = []
+        for piece in kept_pieces(mesh):
+            gjk = None
+            if piece.hull is not None:
+                hull_vertices, hull_faces = piece.hull
+                faces = np.hstack([np.full((len(hull_faces), 1), 3), hull_faces]).ravel()
+                gjk = fcl.CollisionObject(fcl.Convex(hull_vertices, len(hull_faces), faces))
+            bvh = fcl.BVHModel()
+            bvh.beginModel(len(piece.vertices), len(piece.triangles))
+            bvh.addSubModel(piece.vertices, piece.triangles)
+            bvh.endModel()
+            self.items.append((piece, gjk, fcl.CollisionObject(bvh)))
+
+    def set_transform(self, transform, matrix):
+        """Place every piece at ``transform`` (FCL's) = ``matrix`` (4x4)."""
+        self.matrix = matrix
+        for _, gjk, bvh in self.items:
+            if gjk is not None:
+                gjk.setTransform(transform)
+            bvh.setTransform(transform)
+
+
+def mesh_distance(fcl, first, second):
+    """``(distance, point on first, point on second)`` (world frame) between
+    two meshes' ``FclPieces`` whose triangles do not intersect (branch and
+    bound over the piece pairs, see the module)."""
+    bounds = []
+    for piece_a, gjk_a, bvh_a in first.items:
+        for piece_b, gjk_b, bvh_b in second.items:
+            if gjk_a is None or gjk_b is None:
+                bounds.append((-math.inf, None, (bvh_a, bvh_b), False))
+                continue
+            d, points = _distance(fcl, gjk_a, gjk_b)
+            bounds.append((d, points, (bvh_a, bvh_b), (piece_a, piece_b)))
+    bounds.sort(key=lambda b: b[0])
+    best = (math.inf, None, None)
+    for bound, points, (bvh_a, bvh_b), pair in bounds:
+        if bound - prune_margin(bound) >= best[0]:
+            break
+        exact = pair is not False and 0.0 < bound < GJK_EXACT_RANGE and \
+            _on(pair[0], first.matrix, points[0]) and _on(pair[1], second.matrix, points[1])
+        if not exact:
+            bound, points = _distance(fcl, bvh_a, bvh_b)
+        if bound < best[0]:
+            best = (bound, points[0], points[1])
+    return best
+
+
+def prune_margin(bound):
+    """How far (m) GJK's distance of convex pieces ``bound`` apart may be above
+    the true one: measured below 1e-15 m within 0.5 m, up to 1e-4 m at 0.5-2 m."""
+    return 1e-5 + 2e-4 * abs(bound)
+
+
+def _on(piece, matrix, point):
+    """Is the world ``point`` on the triangles of ``piece``, placed at ``matrix``?"""
+    return piece.convex or piece.on_triangles((point - matrix[:3, 3]) @ matrix[:3, :3])
+
+
+def _distance(fcl, a, b):
+    result = fcl.DistanceResult()
+    d = float(fcl.distance(a, b, fcl.DistanceRequest(enable_nearest_points=True), result))
+    return d, [np.array(p) for p in result.nearest_points]
