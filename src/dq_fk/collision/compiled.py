@@ -14,11 +14,13 @@ into the world the first time a configuration reaches it.
 """
 
 import math
+import warnings
 
 import numpy as np
 from numba import get_num_threads, njit, prange
+from numba.core.errors import NumbaPerformanceWarning
 
-ANY, MINIMUM, PAIRS = 0, 1, 2
+ANY, MINIMUM, PAIRS, BOUNDS = 0, 1, 2, 3
 STACK = 256            # node pairs waiting (a tree is at most ~20 levels deep)
 _OPTIONS = dict(cache=True, nogil=True)
 # Helpers are inlined where they are called, and read arrays element by
@@ -98,10 +100,11 @@ def signed_distance(kind, rotation, translation, size, k, p, n):
 
 
 @njit(**_INLINE)
-def _pair(i, a, b, limit, mode, node_centre, node_radius, children, node_carrier,
-          rotation, translation, world, stamp, stack):
+def _pair(i, a, b, limit, mode, tolerance, node_centre, node_radius, children,
+          node_carrier, rotation, translation, world, stamp, stack):
     """The least sphere distance of two bodies' trees (roots ``a``, ``b``)
-    below ``limit`` (else ``inf``); for ``ANY``, the first <= 0 found.
+    below ``limit`` (else ``inf``); for ``ANY``, the first <= 0 found; with
+    a ``tolerance``, a distance that no sphere pair beats by more than it.
 
     A node pair goes on the stack only when its bound is within ``limit``;
     popped, its larger node is split, and each child pair that is still
@@ -123,7 +126,7 @@ def _pair(i, a, b, limit, mode, node_centre, node_radius, children, node_carrier
                 current = d
                 if mode == ANY:
                     return d
-                limit = d
+                limit = d - tolerance
             continue
         split_m = children[n, 0] < 0 or (children[m, 0] >= 0
                                          and node_radius[m] >= node_radius[n])
@@ -150,9 +153,9 @@ def _pair(i, a, b, limit, mode, node_centre, node_radius, children, node_carrier
 
 
 @njit(**_INLINE)
-def _primitive(i, a, k, limit, mode, node_centre, node_radius, children, node_carrier,
-               rotation, translation, world, stamp, stack, kind, primitive_rotation,
-               primitive_translation, primitive_size):
+def _primitive(i, a, k, limit, mode, tolerance, node_centre, node_radius, children,
+               node_carrier, rotation, translation, world, stamp, stack, kind,
+               primitive_rotation, primitive_translation, primitive_size):
     """The least sphere distance of a body's tree (root ``a``) to primitive
     ``k`` below ``limit``; the same walk as ``_pair``'s."""
     current = np.inf
@@ -171,7 +174,7 @@ def _primitive(i, a, k, limit, mode, node_centre, node_radius, children, node_ca
                 current = d
                 if mode == ANY:
                     return d
-                limit = d
+                limit = d - tolerance
             continue
         stack[top, 0] = children[m, 0]
         stack[top + 1, 0] = children[m, 1]
@@ -182,27 +185,35 @@ def _primitive(i, a, k, limit, mode, node_centre, node_radius, children, node_ca
 @njit(**_INLINE)
 def _configuration(i, frames, node_centre, node_radius, children, node_carrier, body_root,
                    primitive_type, primitive_rotation, primitive_translation,
-                   primitive_size, sphere_pairs, primitive_pairs, mode, cap, best,
-                   best_pair, pair_out, rotation, translation, world, stamp, stack):
+                   primitive_size, sphere_pairs, primitive_pairs, mode, cap, reach,
+                   tolerance, best, best_pair, pair_out, rotation, translation, world,
+                   stamp, stack):
     _frames(frames, i, rotation, translation)
     overall = np.inf
     overall_pair = -1
+    upper = cap[i]       # BOUNDS: no pair farther apart than this can be the nearest
     pairs = sphere_pairs.shape[0]
     for p in range(pairs + primitive_pairs.shape[0]):
-        limit = 0.0 if mode == ANY else (overall if mode == MINIMUM else cap[i])
+        limit = 0.0 if mode == ANY else (overall if mode == MINIMUM else
+                                         (cap[i] if mode == PAIRS else upper))
         if p < pairs:
             current = _pair(i, body_root[sphere_pairs[p, 0]], body_root[sphere_pairs[p, 1]],
-                            limit, mode, node_centre, node_radius, children, node_carrier,
-                            rotation, translation, world, stamp, stack)
+                            limit, mode, tolerance, node_centre, node_radius, children,
+                            node_carrier, rotation, translation, world, stamp, stack)
         else:
             k = primitive_pairs[p - pairs, 1]
             current = _primitive(i, body_root[primitive_pairs[p - pairs, 0]], k, limit,
-                                 mode, node_centre, node_radius, children, node_carrier,
-                                 rotation, translation, world, stamp, stack,
+                                 mode, tolerance, node_centre, node_radius, children,
+                                 node_carrier, rotation, translation, world, stamp, stack,
                                  primitive_type[k], primitive_rotation,
                                  primitive_translation, primitive_size)
         if mode == PAIRS:
             pair_out[i, p] = current
+        elif mode == BOUNDS:
+            # no sphere pair is nearer than ``current - tolerance``; exactly,
+            # the pair is at most ``reach`` farther apart than its spheres
+            pair_out[i, p] = current - tolerance
+            upper = min(upper, max(current, 0.0) + reach)
         if current < overall:
             overall = current
             overall_pair = p
@@ -212,29 +223,37 @@ def _configuration(i, frames, node_centre, node_radius, children, node_carrier, 
     best_pair[i] = overall_pair
 
 
-def _checker(parallel):
+def _checker(threads):
     """The batch loop, over blocks of configurations (each with its scratch
-    arrays) on all cores, or on this thread."""
-    loop = prange if parallel else range
+    arrays) on all cores, or on this thread.
+
+    Both are compiled with ``parallel=True``: the one-thread loop (``range``,
+    nothing for numba to parallelize) ran 5-7x slower per configuration when
+    compiled without it (measured: 26 against 3.4 us in the cell), and one
+    exact clearance runs it."""
+    loop = prange if threads else range
 
     def check_blocks(frames, node_centre, node_radius, children, node_carrier, body_root,
                      primitive_type, primitive_rotation, primitive_translation,
-                     primitive_size, sphere_pairs, primitive_pairs, mode, cap, blocks,
-                     best, best_pair, pair_out):
+                     primitive_size, sphere_pairs, primitive_pairs, mode, cap, reach,
+                     tolerance, blocks, best, best_pair, pair_out):
         count = frames.shape[0]
         for block in loop(blocks):
             rotation = np.empty((frames.shape[1] + 1, 3, 3))
             translation = np.empty((frames.shape[1] + 1, 3))
             world = np.empty((node_centre.shape[0], 3))
-            stamp = np.full(node_centre.shape[0], -1, dtype=np.int64)
+            stamp = np.empty(node_centre.shape[0], dtype=np.int64)
+            for n in range(stamp.shape[0]):      # (a loop: np.full would be a parfor)
+                stamp[n] = -1
             stack = np.empty((STACK, 2), dtype=np.int64)
             for i in range(block * count // blocks, (block + 1) * count // blocks):
                 _configuration(i, frames, node_centre, node_radius, children, node_carrier,
                                body_root, primitive_type, primitive_rotation,
                                primitive_translation, primitive_size, sphere_pairs,
-                               primitive_pairs, mode, cap, best, best_pair, pair_out,
-                               rotation, translation, world, stamp, stack)
-    return njit(parallel=parallel, **_OPTIONS)(check_blocks)
+                               primitive_pairs, mode, cap, reach, tolerance, best,
+                               best_pair, pair_out, rotation, translation, world, stamp,
+                               stack)
+    return njit(parallel=True, **_OPTIONS)(check_blocks)
 
 
 # Below this many configurations one thread is faster: waking the others
@@ -244,14 +263,34 @@ _serial = _checker(False)
 _parallel = _checker(True)
 
 
-def check(frames, arrays, mode, cap=None):
+
+_called = set()
+
+
+def _quietly(function, *args):
+    """``function(*args)``, without numba's note (when it compiles the
+    one-thread loop, on its first call) that it found nothing to
+    parallelize: known, and wanted."""
+    if function in _called:
+        return function(*args)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", NumbaPerformanceWarning)
+        out = function(*args)
+    _called.add(function)
+    return out
+
+
+def check(frames, arrays, mode, cap=None, reach=np.inf, tolerance=0.0):
     """``(best (N,), best pair (N,), pair distances (N, P) or None)`` of the
     configurations whose carriers are at ``frames (N, K, 8)``.
 
     ``ANY``: ``best <= 0`` where some spheres touch (the first pair found);
     ``MINIMUM``: the least distance and its pair; ``PAIRS``: also every
     pair's least distance, ``inf`` where it is above ``cap (N,)`` (``arrays``:
-    ``Layout.arrays()``).
+    ``Layout.arrays()``); ``BOUNDS``: for every pair a lower bound on its
+    least sphere distance, at most ``tolerance`` below it, or ``inf`` where
+    that is above ``cap`` or above the least ``max(distance, 0) + reach`` of
+    the pairs before it.
     """
     frames = np.ascontiguousarray(frames, dtype=float)
     count = frames.shape[0]
@@ -259,10 +298,13 @@ def check(frames, arrays, mode, cap=None):
     pairs = arrays[-2].shape[0] + arrays[-1].shape[0]
     best = np.empty(count)
     best_pair = np.empty(count, dtype=np.int64)
-    pair_out = np.empty((count, pairs) if mode == PAIRS else (0, 0))
+    listed = mode in (PAIRS, BOUNDS)
+    pair_out = np.empty((count, pairs) if listed else (0, 0))
+    reach, tolerance = float(reach), float(tolerance) if mode == BOUNDS else 0.0
     if count >= PARALLEL_MIN:
-        _parallel(frames, *arrays, mode, cap, 4 * get_num_threads(), best, best_pair,
-                  pair_out)
+        _parallel(frames, *arrays, mode, cap, reach, tolerance, 4 * get_num_threads(),
+                  best, best_pair, pair_out)
     elif count:
-        _serial(frames, *arrays, mode, cap, 1, best, best_pair, pair_out)
-    return best, best_pair, (pair_out if mode == PAIRS else None)
+        _quietly(_serial, frames, *arrays, mode, cap, reach, tolerance, 1, best, best_pair,
+                 pair_out)
+    return best, best_pair, (pair_out if listed else None)

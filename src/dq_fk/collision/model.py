@@ -47,6 +47,10 @@ from .spheres import SphereModel
 
 # A few scenes' layouts are kept (a node alternates between two at most).
 KEPT_LAYOUTS = 4
+# m: how far below a pair's least sphere distance its bound for the exact
+# clearance may be. The sphere walk stops refining a pair there; a looser
+# bound only means an exact distance more (GJK on convex pieces, ~5 us).
+BOUND_TOLERANCE = 0.005
 
 
 @dataclass
@@ -181,13 +185,13 @@ class CollisionModel:
         """A ``Clearance`` for one configuration, a list of them for a batch."""
         q, single = self._configurations(q)
         layout, exact = self._exact(scene)
-        # the closest spheres' pair is at most their excesses farther apart
-        # exactly: no pair whose spheres are farther than that can be the closest
-        nearest, _, _ = sphere_checks.run(layout, q, sphere_checks.MINIMUM, backend)
-        cap = np.maximum(nearest, 0.0) + 2 * layout.largest_excess
-        _, _, pairs = sphere_checks.run(layout, q, sphere_checks.PAIRS, backend, cap)
         frames = layout.frames(q, backend)
-        out = [self._clearance(layout, exact, frames[i], pairs[i]) for i in range(len(q))]
+        # each pair's lower bound; inf where a pair cannot be the closest (a
+        # pair is at most its bodies' excesses farther apart than its spheres)
+        _, _, lower = sphere_checks.run(layout, q, sphere_checks.BOUNDS, backend,
+                                        frames=frames, reach=2 * layout.largest_excess,
+                                        tolerance=BOUND_TOLERANCE)
+        out = [self._clearance(layout, exact, frames[i], lower[i]) for i in range(len(q))]
         return out[0] if single else out
 
     def near_pairs(self, q, scene=None, within=0.0, backend=None):

@@ -10,7 +10,15 @@ quaternions) in chunks of ``CHUNK``, and the spheres are moved by them:
   clearance) and the pair it is of;
 * ``PAIRS``: also each pair's least sphere distance ``(N, P)`` (with a
   ``cap``, ``inf`` for the pairs farther apart than it: the exact clearance
-  needs no more).
+  needs no more);
+* ``BOUNDS``: for the exact clearance, cheaper than ``PAIRS``: each pair's
+  lower bound, at most ``tolerance`` below its least sphere distance, or
+  ``inf`` where the pair cannot be the nearest (above ``cap``, or farther
+  than ``max(d, 0) + reach`` for another pair's ``d``: ``reach`` is the
+  most two bodies' spheres reach beyond them, so the exact distance of that
+  pair is at most that). The compiled walk stops refining a pair once no
+  sphere pair can beat the best by more than the tolerance; numpy computes
+  every pair's least distance (tolerance 0).
 
 The numba backend runs ``compiled.check``; the numpy backend computes the
 same distances here on arrays (every pair's, then the least), so both give
@@ -23,36 +31,43 @@ import numpy as np
 
 from ..algebra.backend import check_backend
 
-ANY, MINIMUM, PAIRS = 0, 1, 2
+ANY, MINIMUM, PAIRS, BOUNDS = 0, 1, 2, 3
 CHUNK = 8192          # configurations per FK call and kernel run
 NUMPY_CHUNK = 64      # configurations per numpy pass (memory)
 
 
-def run(layout, q, mode, backend=None, cap=None):
+def run(layout, q, mode, backend=None, cap=None, frames=None, reach=np.inf,
+        tolerance=0.0):
     """``(best (N,), best pair (N,), pairs (N, P) or None)``; see the module.
-    With ``cap (N,)``, ``PAIRS`` reports ``inf`` for the pairs farther apart."""
+    With ``cap (N,)``, ``PAIRS`` reports ``inf`` for the pairs farther apart;
+    ``frames``: the carriers' poses of ``q``, if already computed."""
     backend = check_backend(backend)
     q = np.asarray(q, dtype=float)
     count = q.shape[0]
     best = np.empty(count)
     best_pair = np.empty(count, dtype=np.int64)
-    pairs = np.empty((count, layout.pair_count)) if mode == PAIRS else None
+    listed = mode in (PAIRS, BOUNDS)
+    pairs = np.empty((count, layout.pair_count)) if listed else None
     step = CHUNK if backend == "numba" else NUMPY_CHUNK
     for start in range(0, count, step):
         stop = min(start + step, count)
-        frames = layout.frames(q[start:stop], backend)
+        chunk = layout.frames(q[start:stop], backend) if frames is None else \
+            frames[start:stop]
         part = None if cap is None else cap[start:stop]
         if backend == "numba":
             from .compiled import check
-            b, p, d = check(frames, layout.arrays(), mode, part)
+            b, p, d = check(chunk, layout.arrays(), mode, part, reach, tolerance)
         else:
-            d = pair_distances(layout, frames)
+            d = pair_distances(layout, chunk)
             if part is not None:
                 d = np.where(d <= part[:, None], d, np.inf)
+            if mode == BOUNDS and d.shape[1]:
+                upper = (np.maximum(d, 0.0) + reach).min(axis=1, keepdims=True)
+                d = np.where(d <= upper, d, np.inf)
             p = np.argmin(d, axis=1) if d.shape[1] else np.full(stop - start, -1)
             b = d[np.arange(stop - start), p] if d.shape[1] else np.full(stop - start, np.inf)
         best[start:stop], best_pair[start:stop] = b, p
-        if mode == PAIRS:
+        if listed:
             pairs[start:stop] = d
     return best, best_pair, pairs
 
