@@ -12,8 +12,9 @@ pieces (``pieces``):
   each way) and no vertex lies beyond the plane of any of its triangles.
   Its triangles are then the boundary of their convex hull, so for a body
   outside the hull the distance to the solid (GJK) *is* the distance to
-  the triangles (what FCL's mesh distance measures): exact, not an
-  approximation;
+  the triangles (what FCL's mesh distance measures), up to where GJK
+  stops: a little above the true distance (seen: 1.7e-6 m at 9 cm; as for
+  FCL's mesh-primitive distances, which are GJK too);
 * any other piece keeps its triangles (a BVH, the exact answer) and, when
   scipy can make it, the convex hull of its vertices: a lower bound on the
   distance to its triangles (they lie in it). It is the answer too where
@@ -37,8 +38,9 @@ import math
 import numpy as np
 
 # Below this distance (m) libccd's GJK between convex pieces agreed with the
-# triangle-triangle distance to 1e-15 m in our measurements; beyond 0.5 m it
-# stopped up to 1e-4 m early. Farther pairs are answered by their triangles.
+# triangle-triangle distance mostly to 1e-15 m, at worst 1.7e-6 m in the
+# tests; beyond 0.5 m it stopped up to 1e-4 m early. Farther pairs are
+# answered by their triangles.
 GJK_EXACT_RANGE = 0.2
 # A GJK point this close (m) to a triangle's plane, and inside its edges by as
 # much, is on the triangle: the distance is then the triangles' to 1e-7 m.
