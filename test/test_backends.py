@@ -248,7 +248,9 @@ def test_numba_missing_is_a_clear_message(monkeypatch):
 
 
 def _python(code, **env):
+    """``code`` in a new interpreter; a variable given as None is unset."""
     environment = dict(os.environ, PYTHONPATH=os.path.join(ROOT, "src"), **env)
+    environment = {k: v for k, v in environment.items() if v is not None}
     return subprocess.run([sys.executable, "-c", code], env=environment,
                           capture_output=True, text=True, timeout=300)
 
@@ -274,7 +276,10 @@ def test_the_environment_variable_forces_either_backend(tmp_path):
 
 def test_compiled_kernels_are_kept_on_disk_keyed_by_their_source(tmp_path):
     cache = tmp_path / "cache"
-    first = _python(PROBE, DQ_FK_BACKEND="numba", DQ_FK_CACHE_DIR=str(cache))
+    # (NUMBA_CACHE_DIR, set to measure an AVX2 machine on another, would
+    # move numba's machine code away from the source it was compiled from)
+    unset = dict(NUMBA_CACHE_DIR=None)
+    first = _python(PROBE, DQ_FK_BACKEND="numba", DQ_FK_CACHE_DIR=str(cache), **unset)
     assert first.returncode == 0, first.stderr
     folder = cache / "kernels"
     sources = sorted(p.name for p in folder.glob("*.py"))
@@ -283,7 +288,7 @@ def test_compiled_kernels_are_kept_on_disk_keyed_by_their_source(tmp_path):
     for name in sources:   # the file name is the hash of what it holds
         text = (folder / name).read_text()
         assert "generated, do not edit" in text
-    second = _python(PROBE, DQ_FK_BACKEND="numba", DQ_FK_CACHE_DIR=str(cache))
+    second = _python(PROBE, DQ_FK_BACKEND="numba", DQ_FK_CACHE_DIR=str(cache), **unset)
     assert second.returncode == 0 and second.stdout == first.stdout, second.stderr
     # the second process loaded what the first compiled: nothing new written
     assert sorted(p.name for p in folder.glob("*.py")) == sources
