@@ -250,10 +250,13 @@ def _joint(element, source, children):
         if limit is None:
             raise InputError(f"{where}: {kind} joint has no <limit>")
         lower, upper = limit.get("lower", 0.0), limit.get("upper", 0.0)
+    # velocity="0" is the placeholder of URDFs that state no speed (urdfdom
+    # requires the attribute), not a joint that cannot move
+    velocity = limit["velocity"] if limit is not None and limit["velocity"] > 0 else math.inf
     mimic = values["mimic"]
     if mimic is not None:
         mimic = (mimic["joint"], mimic.get("multiplier", 1.0), mimic.get("offset", 0.0))
-    return TreeJoint(name, kind, parent, child, pose, axis, lower, upper, mimic)
+    return TreeJoint(name, kind, parent, child, pose, axis, lower, upper, mimic, velocity)
 
 
 def _link_of(element, role, where):

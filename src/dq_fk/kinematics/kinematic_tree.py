@@ -42,6 +42,7 @@ class TreeJoint:
     lower: float = -math.inf
     upper: float = math.inf
     mimic: tuple = None         # (joint mimicked, multiplier, offset)
+    velocity: float = math.inf  # <limit velocity> (rad/s or m/s); inf: none given
 
 
 class KinematicTree:
