@@ -9,41 +9,41 @@ joint_limits:
     has_velocity_limits: true
     max_velocity: 2.0
     has_acceleration_limits: true
-    max_acceleration: 4.0
+    max_acceleration: 6.0
     has_jerk_limits: true
-    max_jerk: 40.0
+    max_jerk: 80.0
   joint_2:
     has_velocity_limits: true
     max_velocity: 2.0
     has_acceleration_limits: true
-    max_acceleration: 4.0
+    max_acceleration: 6.0
     has_jerk_limits: true
-    max_jerk: 40.0
+    max_jerk: 80.0
   joint_3:
     has_velocity_limits: true
     max_velocity: 2.2
     has_acceleration_limits: true
-    max_acceleration: 5.0
+    max_acceleration: 7.0
     has_jerk_limits: true
-    max_jerk: 50.0
+    max_jerk: 100.0
   joint_4:
     has_velocity_limits: true
     max_velocity: 3.5
     has_acceleration_limits: true
-    max_acceleration: 8.0
+    max_acceleration: 10.0
     has_jerk_limits: true
-    max_jerk: 80.0
+    max_jerk: 150.0
   joint_5:
     has_velocity_limits: true
     max_velocity: 3.5
     has_acceleration_limits: true
-    max_acceleration: 8.0
+    max_acceleration: 10.0
     has_jerk_limits: true
-    max_jerk: 80.0
+    max_jerk: 150.0
   joint_6:
     has_velocity_limits: true
     max_velocity: 5.0
     has_acceleration_limits: true
-    max_acceleration: 12.0
+    max_acceleration: 14.0
     has_jerk_limits: true
-    max_jerk: 120.0
+    max_jerk: 200.0

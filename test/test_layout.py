@@ -19,9 +19,10 @@ ALLOWED = {
     "kinematics": {"algebra"},
     "collision": {"algebra", "kinematics"},
     "description": {"algebra", "kinematics", "collision"},
-    "ros": {"algebra", "kinematics", "collision", "description"},
+    "verification": {"algebra", "kinematics", "collision", "description"},
+    "ros": {"algebra", "kinematics", "collision", "description", "verification"},
     "render": {"algebra", "kinematics", "description", "system"},
-    "cli": {"algebra", "kinematics", "collision", "description", "render"},
+    "cli": {"algebra", "kinematics", "collision", "description", "verification", "render"},
 }
 # The top of the package (dq_fk/__init__.py, __main__.py) gathers names.
 TOP = "dq_fk"

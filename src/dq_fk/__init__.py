@@ -26,7 +26,8 @@ The package is in rooms, each importing only the rooms before it:
 ``algebra`` (quaternions, dual quaternions, the paper's types), then
 ``kinematics`` (DH chains, kinematic trees, kernels, trajectories), then
 ``collision`` (geometry, scenes, the fast and the exact collision models), then
-``description`` (files in and out), then ``ros`` (the nodes), ``render``
+``description`` (files in and out), then ``verification`` (a program
+checked before it runs), then ``ros`` (the nodes), ``render``
 (RViz under Xvfb, plots) and ``cli`` (the ``dq-fk`` command); ``system``
 (child processes, /proc) imports nothing of ours. This module gathers the
 public names.
@@ -51,7 +52,9 @@ from .description.dh_yaml import load_dh_table
 from .kinematics.dh_chain import DHChain, DHJoint, ModifiedDHChain
 from .kinematics.dh_convention import h_x, h_z
 from .kinematics.kinematic_tree import KinematicTree
+from .kinematics.joint_limits import JointLimits
 from .kinematics.trajectory import JointTrajectory
+from .verification import verify
 
 __all__ = [
     "IDENTITY", "dq_combined_conjugate", "dq_dual_number_conjugate", "dq_equal",
@@ -68,4 +71,5 @@ __all__ = [
     "load_dh_table",
     "DHChain", "DHJoint", "ModifiedDHChain", "h_x", "h_z",
     "KinematicTree", "JointTrajectory", "CollisionModel", "Scene",
+    "JointLimits", "verify",
 ]

@@ -3,10 +3,12 @@
 ``parser`` holds the arguments, ``commands`` what each command does: read
 the files, call the library, print; ``pose_report`` and ``task_space`` the
 text and JSON the pose, ``ik`` and ``jacobian`` commands print;
-``collision`` the ``collide``, ``srdf`` and ``spheres`` commands. ``main``
+``collision`` the ``collide``, ``srdf`` and ``spheres`` commands, ``verify``
+``dq-fk verify``. ``main``
 turns every ``InputError`` into one line on stderr and exit status 2.
 
-Imports: algebra, kinematics, collision, description and render; never rospy. A new
+Imports: algebra, kinematics, collision, description, verification and
+render; never rospy. A new
 command goes here: its arguments in ``parser`` (or the module of its
 family, like ``task_space``), its body in ``commands``.
 """
@@ -22,7 +24,7 @@ from .parser import EXIT_USAGE, build_parser
 
 # Commands that check thousands of configurations: the compiled backend
 # when numba is there.
-BATCH_COMMANDS = {"srdf"}
+BATCH_COMMANDS = {"srdf", "verify"}
 
 
 def _collision(name):
@@ -30,6 +32,11 @@ def _collision(name):
         from . import collision
         return getattr(collision, name)(args)
     return command
+
+
+def _verify(args):
+    from .verify import command_verify
+    return command_verify(args)
 
 
 def main(argv=None):
@@ -45,7 +52,8 @@ def main(argv=None):
                 "jacobian": commands.command_task_space,
                 "collide": _collision("command_collide"),
                 "srdf": _collision("command_srdf"),
-                "spheres": _collision("command_spheres")}[args.command](args)
+                "spheres": _collision("command_spheres"),
+                "verify": _verify}[args.command](args)
     except InputError as error:
         print(f"dq-fk: error: {one_line(str(error))}", file=sys.stderr)
         return EXIT_USAGE

@@ -44,7 +44,7 @@ def add_parsers(commands, number, count):
                     "the closest pair with its nearest points (m, base frame), and "
                     "every colliding pair with its penetration depth. Exit status "
                     "1 when something collides, 2 for bad input.")
-    _robot(collide)
+    robot_arguments(collide)
     collide.add_argument("--scene", metavar="FILE",
                          help="scene YAML, e.g. config/scenes/lirl15_cell.yaml "
                               "(default: none, self-collision only)")
@@ -63,7 +63,7 @@ def add_parsers(commands, number, count):
                     "default configuration, pairs in collision in at least 95%% of "
                     "the random configurations (Always) or in none (Never). The "
                     "other elements of an SRDF already at --output are kept.")
-    _robot(srdf, srdf=False)
+    robot_arguments(srdf, srdf=False)
     srdf.add_argument("--samples", type=count, default=SAMPLES,
                       help=f"random configurations (default {SAMPLES})")
     srdf.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
@@ -76,7 +76,7 @@ def add_parsers(commands, number, count):
                     "geometry, none reaching more than --excess beyond it, and write "
                     "them as YAML; or, with --check, say whether the spheres of a "
                     "file still enclose the geometry (exit status 1 if not).")
-    _robot(spheres, spheres=False, srdf=False)
+    robot_arguments(spheres, spheres=False, srdf=False)
     spheres.add_argument("--excess", type=number, default=DEFAULT_EXCESS, metavar="M",
                          help=f"most a sphere may reach beyond its link (m, default "
                               f"{DEFAULT_EXCESS:g})")
@@ -90,7 +90,8 @@ def add_parsers(commands, number, count):
                          help="check this sphere file instead of writing one")
 
 
-def _robot(parser, spheres=True, srdf=True):
+def robot_arguments(parser, spheres=True, srdf=True):
+    """``--urdf``, ``--dh``, ``--meshes`` and, if asked, ``--spheres`` and ``--srdf``."""
     parser.add_argument("--urdf", metavar="FILE", help="URDF file; or --dh")
     parser.add_argument("--dh", metavar="FILE", help="DH table (YAML); or --urdf")
     parser.add_argument("--meshes", metavar="URI",

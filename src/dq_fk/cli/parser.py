@@ -192,6 +192,8 @@ def build_parser():
     add_parsers(commands, _number)
     from . import collision
     collision.add_parsers(commands, _number, _count)
+    from . import verify
+    verify.add_parser(commands)
     return parser
 
 

@@ -17,7 +17,9 @@ is right but its nearest points are in the objects' own frames (and, for a
 sphere asked first, in the other order), so they are moved into the world
 and matched to the objects by the one reading that is consistent: the
 points the distance apart, the sphere's point on the sphere. FCL's
-collision test with a half-space works and is used.
+collision test with a half-space works and is used. A sphere's penetration
+of a mesh FCL reports negative (its other pairs positive): depths are
+taken as their size.
 """
 
 import math
@@ -144,9 +146,10 @@ class ExactModel:
                 if not fcl.collide(object_a, object_b, request, result):
                     continue
                 for contact in result.contacts:
-                    if deepest is None or contact.penetration_depth > deepest[0]:
-                        deepest = (float(contact.penetration_depth),
-                                   np.array(contact.pos), np.array(contact.normal))
+                    # (a sphere and a mesh: FCL 0.7 gives the depth negative)
+                    depth = abs(float(contact.penetration_depth))
+                    if deepest is None or depth > deepest[0]:
+                        deepest = (depth, np.array(contact.pos), np.array(contact.normal))
         if deepest is None:
             return None
         bodies = self.placement.bodies

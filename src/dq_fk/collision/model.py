@@ -221,6 +221,38 @@ class CollisionModel:
                 found.append(Clearance(d, (a.name, b.name), np.array([on_a, on_b])))
         return sorted(found, key=lambda c: c.distance)
 
+    def checked_pairs(self, scene=None):
+        """``[(Body, Body)]``: every pair checked in ``scene``
+        (``placement.Body``: carrier link, pose, spheres), in the order of
+        ``pair_bounds``."""
+        return list(self._layout(scene).pair_bodies)
+
+    def pair_bounds(self, q, scene=None, cap=np.inf, backend=None):
+        """``(N, P)``: each checked pair's least sphere distance (m) at each
+        of the configurations ``q (N, n)``, a lower bound on its exact
+        distance; ``cap`` where that is farther (the walk stops there)."""
+        q, _ = self._configurations(q)
+        limit = None if cap == np.inf else np.full(len(q), float(cap))
+        bounds = sphere_checks.run(self._layout(scene), q, sphere_checks.PAIRS, backend,
+                                   cap=limit)[2]
+        return np.minimum(bounds, cap)
+
+    def pair_distances(self, q, pairs, scene=None, backend=None):
+        """``(len(pairs),)``: the exact distance (m; minus the depth where
+        they collide) of the pairs ``pairs`` (indices into ``checked_pairs``)
+        at one configuration."""
+        q = self.tree.check_configuration(q)
+        layout, exact = self._exact(scene)
+        exact.place(layout.frames(q[None], backend)[0])
+        out = np.empty(len(pairs))
+        for k, p in enumerate(pairs):
+            a, b = layout.pair_bodies[p]
+            i, j = exact.body_index(a), exact.body_index(b)
+            # (distance is only defined apart: through a surface it is not signed)
+            contact = exact.collide(i, j)
+            out[k] = -contact.depth if contact is not None else exact.distance(i, j)[0]
+        return out
+
     def distance_jacobian(self, q, scene=None, clearance=None):
         """``d distance / d q (n,)`` of the closest pair at one configuration
         (``clearance``: ``self.clearance(q, scene)``, if already known).

@@ -1,0 +1,74 @@
+"""``dq-fk verify``: check a program or trajectory before it runs.
+
+Collisions along the whole motion (the robot, the scene, what it carries),
+the joints' limits, singularities and the cycle time, as a table or JSON
+(``verification.verify``), and with ``--plot`` a PNG of the clearance and
+of each joint's speed and acceleration against its limits. Exit status 0
+when every check holds, 1 when one fails, 2 for bad input.
+"""
+
+import json
+import os
+
+from ..algebra.errors import InputError
+from ..collision.scene import Scene
+from ..description.collision_files import beside
+from ..description.joint_limits_file import read_joint_limits
+from ..verification import verify
+from ..verification.profile import clearance_profile
+from .collision import load_model, robot_arguments
+
+EXIT_FAILED = 1
+
+
+def add_parser(commands):
+    parser = commands.add_parser(
+        "verify", help="check a program or trajectory: collisions all along, limits, "
+                       "singularities, cycle time",
+        description="Check a robot program (segments:) or joint trajectory (waypoints:, "
+                    "CSV) before it runs: collisions of the robot with itself, the "
+                    "scene and what it carries at every instant (conservative "
+                    "advancement, not only at samples), position, velocity, "
+                    "acceleration and jerk limits, the least singular value of the "
+                    "tool's Jacobian per segment, and the time of each segment. Exit "
+                    "status 0 when every check holds, 1 when one fails, 2 for bad input.")
+    parser.add_argument("program", metavar="FILE",
+                        help="program or trajectory, YAML or CSV")
+    robot_arguments(parser)
+    parser.add_argument("--scene", metavar="FILE",
+                        help="scene YAML (default: none, self-collision only)")
+    parser.add_argument("--limits", metavar="FILE",
+                        help="MoveIt-style joint_limits.yaml (default: <robot>_joint_limits"
+                             ".yaml beside the model, or in ../config; none: the URDF's "
+                             "positions and velocities)")
+    parser.add_argument("--loop", action="store_true",
+                        help="as played in a loop: the end runs into the start")
+    parser.add_argument("--json", action="store_true", help="print JSON")
+    parser.add_argument("--plot", metavar="PNG",
+                        help="also draw the clearance and the joints' speeds and "
+                             "accelerations against their limits")
+    parser.add_argument("--force", action="store_true",
+                        help="overwrite the --plot PNG if it is there already")
+
+
+def command_verify(args):
+    if args.plot and os.path.lexists(args.plot) and not args.force:
+        raise InputError(f"{args.plot}: already there; give --force to overwrite, or "
+                         f"another --plot")
+    model, source, _ = load_model(args)
+    joints = model.tree.commanded_joints
+    limits_file = args.limits or beside(source, f"{model.tree.name}_joint_limits.yaml")
+    limits = read_joint_limits(limits_file, joints) if limits_file else None
+    scene = Scene.from_file(args.scene) if args.scene else None
+    report = verify(args.program, model, scene, limits, loop=args.loop)
+    if args.plot:
+        from ..render.verify_plot import plot_verification
+        times, clearance = clearance_profile(report, model)
+        plot_verification(report, times, clearance, args.plot)
+    if args.json:
+        print(json.dumps(report.as_dict(), indent=2))
+    else:
+        print(report.text())
+        if args.plot:
+            print(f"wrote {args.plot}")
+    return 0 if report.ok else EXIT_FAILED
