@@ -39,6 +39,12 @@
        doc="start the collision monitor (scripts/collision_monitor): clearance, in_collision, the scene, the closest pair and the colliding links in RViz"/>
   <arg name="collision_rate" default="30"
        doc="Hz at which the collision monitor checks the newest joint state"/>
+  <arg name="verify" default="true"
+       doc="the player verifies the trajectory in the scene before it plays (collisions all along, limits) and refuses one that collides or breaks a limit; false: it plays whatever it is given"/>
+  <arg name="limits" default=""
+       doc="MoveIt-style joint_limits.yaml the player checks the trajectory against, such as config/lirl15_joint_limits.yaml (accelerations); '': the URDF's positions and velocities"/>
+  <arg name="allow_violations" default="false"
+       doc="the player plays a trajectory that collides or breaks a limit, with a warning for each problem, instead of refusing it"/>
 
   <param if="$(arg use_sim_time)" name="/use_sim_time" value="true"/>
 
@@ -75,6 +81,9 @@
     <param if="$(eval controller == 'sim')" name="action_ns"
            value="/arm_controller/follow_joint_trajectory"/>
     <param name="exit_when_done" value="false"/>
+    <param if="$(arg verify)" name="scene" value="$(arg scene)"/>
+    <param name="limits" value="$(arg limits)"/>
+    <param name="allow_violations" value="$(arg allow_violations)"/>
   </node>
   <node if="$(eval controller == 'sim' and not gui and not teleop)" name="arm_controller"
         pkg="lirl15" type="trajectory_controller_sim" output="screen"/>

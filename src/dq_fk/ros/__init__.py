@@ -15,9 +15,12 @@ control_msgs is not installed) and its messages; ``trajectory_controller``
 a joint trajectory controller without ROS, which ``trajectory_controller_sim``
 serves as a simulated controller; ``trajectory_execution`` sends the
 player's trajectory to a controller instead of publishing it;
-``bag_tracks`` reads a recorded bag for ``dq-fk plot --bag``.
+``bag_tracks`` reads a recorded bag for ``dq-fk plot --bag``;
+``program_check`` verifies the player's program at load and draws its
+planned path.
 
-Imports: every room below (algebra, kinematics, collision, description), rospy and
+Imports: every room below (algebra, kinematics, collision, description,
+verification), rospy and
 the ROS message packages; importing this package itself imports nothing,
 so the core can be used where rospy is missing. A new node goes here, in
 ``nodes`` or beside it when it is large (``teleop``), with its script in

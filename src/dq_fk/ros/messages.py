@@ -4,10 +4,12 @@ Dual quaternions become ``geometry_msgs/TransformStamped`` with the
 translation of eq. 19 and the rotation of eq. 20 in ROS's ``(x, y, z, w)``
 order; joint values become ``sensor_msgs/JointState``. The tool teleop's
 interactive marker, its twist and the target poses it reads are here too,
-and the collision monitor's markers (a shape, a deleted marker, a line).
+and the collision monitor's markers (a shape, a deleted marker, a line), and
+the player's planned path (a line strip coloured point by point).
 """
 
 from geometry_msgs.msg import Point, Pose, TransformStamped, TwistStamped
+from std_msgs.msg import ColorRGBA
 from sensor_msgs.msg import JointState
 from visualization_msgs.msg import (InteractiveMarker, InteractiveMarkerControl, Marker,
                                     MarkerArray)
@@ -229,4 +231,17 @@ def line_marker(frame, namespace, points, width, rgba, stamp):
     message.points = [Point(*[float(v) for v in p]) for p in points]
     c = message.color
     c.r, c.g, c.b, c.a = rgba
+    return message
+
+
+def path_marker(frame, namespace, points, colours, width, stamp):
+    """A line strip through ``points`` (each 3 floats) in ``frame``, each
+    point its own colour (``colours``: one RGBA each)."""
+    message = _marker(frame, namespace, 0, Marker.ADD, stamp)
+    message.type = Marker.LINE_STRIP
+    message.pose.orientation.w = 1.0
+    message.scale.x = width
+    message.points = [Point(*[float(v) for v in p]) for p in points]
+    message.colors = [ColorRGBA(*[float(v) for v in rgba]) for rgba in colours]
+    message.color.a = 1.0
     return message

@@ -17,6 +17,7 @@ from ..kinematics.trajectory import JointTrajectory
 from .messages import joint_state
 from .nodes import fail_configuration, robot_model
 from .parameters import file_parameter, read_parameter
+from .program_check import check_program, planned_path_publisher
 from .stopping import Publishing
 from .trajectory_execution import EXECUTE_MODES, TrajectoryExecution
 
@@ -36,7 +37,10 @@ class TrajectoryPlayerNode:
     so every frame is published. When the clock jumps back, the trajectory
     starts again. ``~execute`` action or topic sends the trajectory to the
     arm's controller instead (``trajectory_execution``); with
-    ``~exit_when_done`` false the node stays after the result too.
+    ``~exit_when_done`` false the node stays after the result too. Given
+    ``~scene``, the trajectory is verified at load (``program_check``:
+    ``~limits``, ``~allow_violations``, ``~warning_distance``) and its
+    planned tool path published on ``~planned_path``.
     """
 
     def __init__(self):
@@ -54,12 +58,16 @@ class TrajectoryPlayerNode:
             joints = tree.commanded_joints
             self.trajectory = JointTrajectory.from_file(
                 file_parameter("~trajectory", path), joints, interpolation, model=tree)
+            planned = check_program(self.trajectory, self.loop)
             self.execution = (None if execute == "joint_states" else
                               TrajectoryExecution(self.trajectory, joints, execute, self.loop))
         except InputError as error:
             fail_configuration(f"trajectory_player: {error}")
         self.joints = joints
         self.names = [j.name for j in joints]
+        if planned is not None:
+            self.path_publisher = planned_path_publisher()
+            self.path_publisher.publish(planned)
         self.period = 1.0 / rate
         self.shared_params = [description_key]   # for the master watchdog
         # 100 ms of messages: a subscriber stalled for less loses none.

@@ -21,6 +21,6 @@ def clearance_profile(report, model, step=PROFILE_STEP):
         last = k == len(report.stretches) - 1
         inside = np.flatnonzero((times >= start) & ((times <= end) if last else (times < end)))
         if inside.size:
-            found = model.clearance(q[inside], scene)
+            found = model.clearance(q[inside], scene, report.backend)
             clearance[inside] = [c.distance if c.pair is not None else np.nan for c in found]
     return times, clearance

@@ -61,6 +61,7 @@ class Report:
     # what was checked, for a plot: the motion.Motion, [(start, end, scene)]
     motion: object = None
     stretches: list = None
+    backend: str = None             # of the sphere checks
 
     @property
     def contacts(self):

@@ -116,22 +116,22 @@ def _add_weights(tree, weights, joints, reach):
         weights[column[name]] += factor * arm
 
 
-def sweep(model, motion, stretches):
+def sweep(model, motion, stretches, backend=None):
     """The ``Sweep`` of ``motion`` (a ``Motion`` in ``model.tree``'s
     commanded joints) through ``stretches``, ``[(start, end, scene)]``
-    (``CollisionModel.scenes_along``)."""
+    (``CollisionModel.scenes_along``); ``backend``: of the sphere checks."""
     found = Sweep([], [], 0, 0)
     for start, end, scene in stretches:
         start, end = max(start, motion.start), min(end, motion.end)
         if end < start:
             continue
-        _Stretch(model, motion, scene, start, end, found).run()
+        _Stretch(model, motion, scene, start, end, found, backend).run()
     found.contacts.sort(key=lambda c: c.start)
     return found
 
 
 class _Stretch:
-    def __init__(self, model, motion, scene, start, end, found):
+    def __init__(self, model, motion, scene, start, end, found, backend):
         self.model, self.motion, self.scene, self.found = model, motion, scene, found
         self.start, self.end = start, end
         count = max(2, int(np.ceil((end - start) / GRID_STEP - 1e-9)) + 1)
@@ -139,7 +139,8 @@ class _Stretch:
         self.pairs = model.checked_pairs(scene)
         self.weights = np.array([pair_weights(model.tree, a, b) for a, b in self.pairs])
         q = motion.at(self.grid)
-        self.bounds = model.pair_bounds(q, scene, SPHERE_CAP) if self.pairs else np.zeros((count, 0))
+        self.bounds = model.pair_bounds(q, scene, SPHERE_CAP, backend) if self.pairs \
+            else np.zeros((count, 0))
         found.sphere_checks += count
         # each pair's motion budget used since the start, on the grid (G, P)
         self.used = motion.travel(self.grid) @ self.weights.T

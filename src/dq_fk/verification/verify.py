@@ -40,9 +40,11 @@ SINGULAR_WARNING = 0.05     # least singular value of the tool's Jacobian
 SINGULAR_STEP = 0.02        # s between the instants of the singularity check
 
 
-def verify(program_or_trajectory, model, scene=None, limits=None, loop=False):
+def verify(program_or_trajectory, model, scene=None, limits=None, loop=False,
+           backend=None):
     """The ``Report`` of a program or trajectory on ``model`` (see the
-    module); ``loop``: as played over and over (its end runs into its start)."""
+    module); ``loop``: as played over and over (its end runs into its
+    start); ``backend``: of the sphere checks, as for the kinematics."""
     started = time.perf_counter()
     collision = model if isinstance(model, CollisionModel) else None
     kinematics = collision.tree if collision else model
@@ -69,15 +71,15 @@ def verify(program_or_trajectory, model, scene=None, limits=None, loop=False):
     report = Report(trajectory.source, getattr(kinematics, "name", ""),
                     None if scene is None else scene.source, motion.duration,
                     segments_of(trajectory), limits)
-    report.motion = motion
+    report.motion, report.backend = motion, backend
     report.violations = check_limits(motion, limits)
     _singularities(report, kinematics, motion)
     if collision is not None:
         stretches = collision.scenes_along(scene if scene is not None else Scene(
             source="no scene"), trajectory)
         report.stretches = stretches
-        report.sweep = sweep(collision, motion, stretches)
-        _clearances(report, collision, motion)
+        report.sweep = sweep(collision, motion, stretches, backend)
+        _clearances(report, collision, motion, backend)
     report.seconds = time.perf_counter() - started
     return report
 
@@ -98,7 +100,7 @@ def _singularities(report, kinematics, motion):
         segment.near_singularity = bool(least[k] < SINGULAR_WARNING)
 
 
-def _clearances(report, model, motion):
+def _clearances(report, model, motion, backend):
     """Each segment's least exact clearance: of the pairs' exact distances
     checked in it, and the exact clearance where its spheres come nearest."""
     found = report.sweep
@@ -116,7 +118,7 @@ def _clearances(report, model, motion):
             if inside.size:
                 g = inside[int(np.argmin(least[inside]))]
                 if least[g] < best[0]:
-                    exact = model.clearance(motion.at([times[g]])[0], scene)
+                    exact = model.clearance(motion.at([times[g]])[0], scene, backend)
                     found.exact_checks += 1
                     if exact.pair is not None and exact.distance < best[0]:
                         best = (exact.distance, float(times[g]), exact.pair)

@@ -1,0 +1,80 @@
+"""The trajectory player's check of its program at load (``verify``), and the
+planned tool path it publishes.
+
+Given ``~scene`` (a scene file), the player verifies the program in it
+before it plays or sends a single point: collisions all along, the limits
+(``~limits``: a MoveIt-style joint_limits.yaml; default: the URDF's
+positions and velocities), as played (looping or once). A program that
+collides or breaks a limit is refused, one line naming the segment and the
+time, and the node ends with a configuration error (exit 2), unless
+``~allow_violations`` is true: then each problem is a warning and it plays.
+It publishes ``~planned_path`` (``visualization_msgs/Marker``, latched):
+the tool's path as a line strip coloured by the clearance, green, orange
+within ``~warning_distance`` (0.05 m), red where it collides or breaks a
+limit.
+"""
+
+import numpy as np
+import rospy
+from visualization_msgs.msg import Marker
+
+from ..algebra.dual_quaternion import position
+from ..algebra.errors import InputError
+from ..description.joint_limits_file import read_joint_limits
+from ..kinematics.tool_model import ToolModel
+from ..verification import verify
+from ..verification.profile import clearance_profile
+from .collision_monitor import DEFAULT_WARNING
+from .collision_node import (CLEAR_RGBA, COLLIDING_RGBA, COLLISION_BACKEND, WARNED_RGBA,
+                             collision_from_parameters)
+from .messages import path_marker
+from .parameters import file_parameter, read_parameter
+
+PATH_WIDTH = 0.006
+
+
+def check_program(trajectory, loop):
+    """Verify ``trajectory`` if ``~scene`` is set: the ``Marker`` of its
+    planned path, or None without a scene; ``InputError`` if refused."""
+    if not read_parameter("~scene", "", str):
+        return None
+    allow = read_parameter("~allow_violations", False, bool)
+    warning = read_parameter("~warning_distance", DEFAULT_WARNING, float, minimum=0)
+    model, scene, _, _ = collision_from_parameters("trajectory_player")
+    joints = model.tree.commanded_joints
+    path = read_parameter("~limits", "", str)
+    limits = read_joint_limits(file_parameter("~limits", path), joints) if path else None
+    report = verify(trajectory, model, scene, limits, loop=loop, backend=COLLISION_BACKEND)
+    problems = [line for line in report.text().splitlines()
+                if line.startswith(("COLLISION", "LIMIT"))]
+    if problems and not allow:
+        more = f" (and {len(problems) - 1} more)" if len(problems) > 1 else ""
+        raise InputError(f"{trajectory.source}: refused: {problems[0]}{more}; "
+                         f"_allow_violations:=true plays it anyway")
+    for line in problems:
+        rospy.logwarn(f"trajectory_player: {trajectory.source}: {line}")
+    least = report.clearance
+    rospy.loginfo(f"trajectory_player: verified in {scene.source}: "
+                  f"{'ok' if report.ok else 'NOT OK'}, least clearance "
+                  f"{1000 * least.clearance:.1f} mm at {least.clearance_time:.3f} s "
+                  f"({least.label}), cycle {report.duration:.3f} s")
+    return _path(report, model, warning)
+
+
+def _path(report, model, warning):
+    times, clearance = clearance_profile(report, model)
+    tool = ToolModel(model.tree)
+    points = position(tool.pose(report.motion.at(times)))
+    bad = np.zeros(len(times), dtype=bool)
+    for start, end in [(c.start, c.end) for c in report.contacts] + \
+            [(v.start, v.end) for v in report.violations]:
+        bad |= (times >= start - 1e-9) & (times <= end + 1e-9)
+        bad[np.argmin(np.abs(times - start))] = True   # (an instant between samples)
+    colours = [COLLIDING_RGBA if b or d <= 0 else WARNED_RGBA if d < warning else CLEAR_RGBA
+               for b, d in zip(bad, clearance)]
+    return path_marker(model.tree.root, "planned_path", points, colours, PATH_WIDTH,
+                       rospy.Time.now())
+
+
+def planned_path_publisher():
+    return rospy.Publisher("~planned_path", Marker, queue_size=1, latch=True)
