@@ -10,6 +10,7 @@ import json
 import math
 import os
 
+import numpy as np
 import pytest
 import yaml
 
@@ -148,3 +149,20 @@ def test_a_program_of_another_robot(capsys, tmp_path):
         {"time_from_start": 1.0, "positions": [0.1, 0.2]}]}))
     status, _, err = run(capsys, "verify", str(program), "--urdf", URDF)
     assert status == 2 and str(program) in err and "shoulder" in err, err
+
+
+def _red_pixels(path):
+    from matplotlib import image
+    rgb = (image.imread(path)[:, :, :3] * 255).round()
+    # matplotlib's tab:red, (214, 39, 40), as the path's points are drawn
+    return int(np.sum(np.all(np.abs(rgb - (214, 39, 40)) <= 6, axis=2)))
+
+
+def test_plot_colours_the_path_red_where_verify_finds_the_post(capsys, tmp_path):
+    blocked, clean = tmp_path / "blocked.png", tmp_path / "clean.png"
+    for scene, output in ((BLOCKED, blocked), (CELL, clean)):
+        status, _, err = run(capsys, "plot", "--dh", DH, "-t", PROGRAM, "--scene", scene,
+                             "-o", str(output))
+        assert status == 0 and not err
+    # the end marker is red too, in both: the path's red points are the difference
+    assert _red_pixels(blocked) > _red_pixels(clean) + 50

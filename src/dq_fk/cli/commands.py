@@ -161,7 +161,14 @@ def command_plot(args):
     if args.bag:
         return _plot_tracking(args, chain, output)
     trajectory = JointTrajectory.from_file(args.trajectory, chain.joints, model=chain)
-    summary = plot_trajectory(chain, trajectory, output, samples=args.samples)
+    states = None
+    if args.scene:
+        from .verify import path_states_of
+        states = path_states_of(args, trajectory)
+    elif args.limits:
+        raise InputError("--limits: goes with --scene")
+    summary = plot_trajectory(chain, trajectory, output, samples=args.samples,
+                              states=states)
     low, high = summary["lower"], summary["upper"]
     print(f"wrote {output}: {summary['samples']} samples over "
           f"{trajectory.duration:g} s, tool path {summary['length']:.3f} m, "

@@ -137,6 +137,10 @@ def build_parser():
                         help="frames per second of the video (default 10, at most 30)")
     render.add_argument("--video", choices=("gif", "mp4", "none"), default="gif",
                         help="animated GIF (default), MP4 (needs ffmpeg), or none")
+    render.add_argument("--scene", metavar="FILE", default="",
+                        help="draw the planned tool path coloured as dq-fk verify finds "
+                             "it in this scene (green clear, orange within 5 cm, red in "
+                             "collision or beyond a limit); the trajectory plays anyway")
     camera = render.add_argument_group(
         "camera", "RViz's Orbit view; defaults from --rvizconfig. The camera "
                   "sits at FOCAL + DISTANCE * (cos YAW cos PITCH, sin YAW cos "
@@ -188,6 +192,14 @@ def build_parser():
                            f"(default {DEFAULT_SAMPLES})")
     plot.add_argument("--force", action="store_true",
                       help="overwrite the output PNG if it is there already")
+    plot.add_argument("--scene", metavar="FILE",
+                      help="colour the tool path as dq-fk verify finds it in this scene "
+                           "(green clear, orange within 5 cm, red in collision or beyond "
+                           "a limit); the meshes are the DH table's (meshes/ beside its "
+                           "folder)")
+    plot.add_argument("--limits", metavar="FILE",
+                      help="with --scene: MoveIt-style joint_limits.yaml (default: "
+                           "<robot>_joint_limits.yaml beside the table, or in ../config)")
     from .task_space import add_parsers
     add_parsers(commands, _number)
     from . import collision

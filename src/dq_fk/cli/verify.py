@@ -7,15 +7,20 @@ of each joint's speed and acceleration against its limits. Exit status 0
 when every check holds, 1 when one fails, 2 for bad input.
 """
 
+import argparse
 import json
 import os
 
+import numpy as np
+
+from ..algebra.backend import numba_available
 from ..algebra.errors import InputError
 from ..collision.scene import Scene
 from ..description.collision_files import beside
 from ..description.joint_limits_file import read_joint_limits
 from ..verification import verify
-from ..verification.profile import clearance_profile
+from ..render.verify_plot import WARNING_DISTANCE
+from ..verification.profile import clearance_profile, path_states
 from .collision import load_model, robot_arguments
 
 EXIT_FAILED = 1
@@ -51,14 +56,35 @@ def add_parser(commands):
                         help="overwrite the --plot PNG if it is there already")
 
 
+def path_states_of(args, trajectory):
+    """For ``dq-fk plot --scene``: the states of the sample times (clear,
+    near, bad) of ``trajectory`` verified on ``args.dh``'s model."""
+    model, _, _ = load_model(argparse.Namespace(urdf=None, dh=args.dh, meshes=None,
+                                                spheres=None, srdf=None))
+    limits = _limits(args.limits, args.dh, model)
+    # (thousands of sphere checks: compiled where numba is, as dq-fk verify)
+    backend = "numba" if numba_available() else None
+    report = verify(trajectory, model, Scene.from_file(args.scene), limits, backend=backend)
+    profile_times, clearance = clearance_profile(report, model,
+                                                 scene_within=WARNING_DISTANCE)
+
+    def states(times):
+        return path_states(report, times, np.interp(times, profile_times, clearance),
+                           WARNING_DISTANCE)
+    return states
+
+
+def _limits(given, source, model):
+    path = given or beside(source, f"{model.tree.name}_joint_limits.yaml")
+    return read_joint_limits(path, model.tree.commanded_joints) if path else None
+
+
 def command_verify(args):
     if args.plot and os.path.lexists(args.plot) and not args.force:
         raise InputError(f"{args.plot}: already there; give --force to overwrite, or "
                          f"another --plot")
     model, source, _ = load_model(args)
-    joints = model.tree.commanded_joints
-    limits_file = args.limits or beside(source, f"{model.tree.name}_joint_limits.yaml")
-    limits = read_joint_limits(limits_file, joints) if limits_file else None
+    limits = _limits(args.limits, source, model)
     scene = Scene.from_file(args.scene) if args.scene else None
     report = verify(args.program, model, scene, limits, loop=args.loop)
     if args.plot:

@@ -53,6 +53,7 @@ class RenderJob:
     timeout: float = STARTUP_TIMEOUT
     tf: bool = False
     force: bool = False           # overwrite pictures already in the output folder
+    scene: str = ""               # a scene file: the planned path drawn, coloured
 
 
 def package_path(path):
@@ -96,7 +97,8 @@ def job_from_arguments(args):
         trajectory=trajectory, output=args.output, name=name,
         model=package_path(args.model), dh=package_path(args.dh) if args.dh else "",
         rvizconfig=rvizconfig, size=size, fps=fps, video=args.video, view=view,
-        timeout=timeout, tf=args.tf, force=args.force)
+        timeout=timeout, tf=args.tf, force=args.force,
+        scene=package_path(args.scene) if args.scene else "")
 
 
 def output_paths(job):
@@ -175,7 +177,8 @@ def run_render(job, progress=None):
                 save_image(initial, paths["initial"])
                 progress(f"wrote {paths['initial']} (the first configuration)")
                 frames = record(scene, job.trajectory, trajectory.duration, job.fps,
-                                progress, keep_frames=job.video != "none")
+                                progress, keep_frames=job.video != "none",
+                                obstacles=job.scene)
                 final = scene.wait_for(robot_visible, SCENE_TIMEOUT, "the last frame")
                 save_image(final, paths["trail"])
                 progress(f"wrote {paths['trail']} (the end-effector trail)")
@@ -208,10 +211,13 @@ def tool_path(tree, trajectory, times):
     return q, position(tree.fk(q)[:, tree.link_index(tool)])
 
 
-def record(scene, trajectory_path, duration, fps, progress, keep_frames=True):
+def record(scene, trajectory_path, duration, fps, progress, keep_frames=True,
+           obstacles=""):
     """Play the trajectory once and take a screenshot every ``1/fps`` s, from
-    the player's start until ``HOLD_SECONDS`` after it has finished."""
-    player = scene.play(trajectory_path)
+    the player's start until ``HOLD_SECONDS`` after it has finished;
+    ``obstacles``: a scene file the player verifies it in (its planned path
+    drawn)."""
+    player = scene.play(trajectory_path, obstacles=obstacles)
     frames, period = [], 1.0 / fps
     start = time.monotonic()
     deadline = start + duration + SCENE_TIMEOUT

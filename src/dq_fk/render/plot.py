@@ -38,6 +38,10 @@ DEFAULT_SAMPLES = 500
 MAX_SAMPLES = 100_000
 FIGURE_SIZE = (12.0, 8.0)     # inches
 DPI = 100
+# the colours of the states of ``plot_trajectory``'s path: as the planned
+# path in RViz (the collision monitor's green, orange and red)
+STATE_COLOURS = ((0, "tab:green", "clear"), (1, "tab:orange", "near"),
+                 (2, "tab:red", "collision or limit"))
 # Roll and yaw are undefined this close (rad) to pitch +-90 degrees.
 GIMBAL_LOCK = np.radians(1.0)
 
@@ -72,12 +76,15 @@ def unwrapped_rpy(quaternions):
 
 
 def plot_trajectory(chain, trajectory, output, samples=DEFAULT_SAMPLES,
-                    title=None):
+                    title=None, states=None):
     """Draw the tool path of ``trajectory`` and write it as a PNG to ``output``.
 
     Returns a dict with the sample count, the path length (m) and the
     position range, for the command's summary line, and the quaternions
-    drawn (``(T, 4)``, signs as printed).
+    drawn (``(T, 4)``, signs as printed). ``states``, if given, colours the
+    path instead of time: a function of the sample times giving each one's
+    state (0 clear, 1 near, 2 in collision or breaking a limit, as
+    ``dq-fk verify`` finds it), green, orange and red.
     """
     from matplotlib.figure import Figure    # Agg: no display needed
 
@@ -95,8 +102,15 @@ def plot_trajectory(chain, trajectory, output, samples=DEFAULT_SAMPLES,
     grid = figure.add_gridspec(3, 2, width_ratios=(1.15, 1.0))
 
     path = figure.add_subplot(grid[:, 0], projection="3d")
-    points = path.scatter(xyz[:, 0], xyz[:, 1], xyz[:, 2], c=times, s=4,
-                          cmap="viridis", depthshade=False)
+    if states is None:
+        points = path.scatter(xyz[:, 0], xyz[:, 1], xyz[:, 2], c=times, s=4,
+                              cmap="viridis", depthshade=False)
+    else:
+        state = states(times)
+        for value, colour, label in STATE_COLOURS:
+            here = state == value
+            path.scatter(xyz[here, 0], xyz[here, 1], xyz[here, 2], color=colour, s=4,
+                         depthshade=False, label=f"{label} ({int(here.sum())})")
     path.plot(xyz[:, 0], xyz[:, 1], xyz[:, 2], color="0.6", linewidth=0.6)
     path.scatter(*xyz[0], color="tab:green", s=60, marker="o", label="start")
     path.scatter(*xyz[-1], color="tab:red", s=60, marker="X", label="end")
@@ -108,8 +122,9 @@ def plot_trajectory(chain, trajectory, output, samples=DEFAULT_SAMPLES,
     path.set_zlabel("z (m)")
     path.set_title("tool position in the base frame")
     path.legend(loc="upper left", fontsize="small")
-    colour_bar = figure.colorbar(points, ax=path, shrink=0.6, pad=0.08)
-    colour_bar.set_label("time (s)")
+    if states is None:
+        colour_bar = figure.colorbar(points, ax=path, shrink=0.6, pad=0.08)
+        colour_bar.set_label("time (s)")
 
     panels = [
         (xyz, ("x", "y", "z"), "position (m)"),

@@ -249,17 +249,26 @@ class Scene:
                                    "joint_state_publisher", "__name:=hold_configuration"])
         self.children.remember()
 
-    def play(self, trajectory_path, rate=100.0):
+    def play(self, trajectory_path, rate=100.0, obstacles=""):
         """Start trajectory_player on a file, once; returns its process.
 
         The held configuration stays on until the player is registered (its
         first point is that configuration), so RViz never goes without joint
         states while the player starts; then the holder is killed at once.
+        With ``obstacles`` (a scene file) the player verifies the trajectory
+        in it and draws its planned path, coloured, and plays it whatever it
+        finds; the SRDF is the one beside the model, if there is one.
         """
         self.master.set_param("/trajectory_player/trajectory",
                               os.path.abspath(trajectory_path))
         self.master.set_param("/trajectory_player/loop", False)
         self.master.set_param("/trajectory_player/rate", float(rate))
+        if obstacles:
+            self.master.set_param("/trajectory_player/scene", os.path.abspath(obstacles))
+            self.master.set_param("/trajectory_player/allow_violations", True)
+            srdf = os.path.splitext(self.model)[0] + ".srdf"
+            if os.path.isfile(srdf):
+                self.master.set_param("/trajectory_player/srdf", srdf)
         holder = self.driver
         self.driver = self._start(
             "trajectory_player", ["rosrun", "lirl15", "trajectory_player",

@@ -10,11 +10,10 @@ time, and the node ends with a configuration error (exit 2), unless
 ``~allow_violations`` is true: then each problem is a warning and it plays.
 It publishes ``~planned_path`` (``visualization_msgs/Marker``, latched):
 the tool's path as a line strip coloured by the clearance, green, orange
-within ``~warning_distance`` (0.05 m), red where it collides or breaks a
-limit.
+within ``~warning_distance`` (0.05 m) of the scene, red where it collides
+(with the scene or itself) or breaks a limit.
 """
 
-import numpy as np
 import rospy
 from visualization_msgs.msg import Marker
 
@@ -23,7 +22,7 @@ from ..algebra.errors import InputError
 from ..description.joint_limits_file import read_joint_limits
 from ..kinematics.tool_model import ToolModel
 from ..verification import verify
-from ..verification.profile import clearance_profile
+from ..verification.profile import BAD, CLEAR, NEAR, clearance_profile, path_states
 from .collision_monitor import DEFAULT_WARNING
 from .collision_node import (CLEAR_RGBA, COLLIDING_RGBA, COLLISION_BACKEND, WARNED_RGBA,
                              collision_from_parameters)
@@ -62,16 +61,11 @@ def check_program(trajectory, loop):
 
 
 def _path(report, model, warning):
-    times, clearance = clearance_profile(report, model)
+    times, clearance = clearance_profile(report, model, scene_within=warning)
     tool = ToolModel(model.tree)
     points = position(tool.pose(report.motion.at(times)))
-    bad = np.zeros(len(times), dtype=bool)
-    for start, end in [(c.start, c.end) for c in report.contacts] + \
-            [(v.start, v.end) for v in report.violations]:
-        bad |= (times >= start - 1e-9) & (times <= end + 1e-9)
-        bad[np.argmin(np.abs(times - start))] = True   # (an instant between samples)
-    colours = [COLLIDING_RGBA if b or d <= 0 else WARNED_RGBA if d < warning else CLEAR_RGBA
-               for b, d in zip(bad, clearance)]
+    rgba = {CLEAR: CLEAR_RGBA, NEAR: WARNED_RGBA, BAD: COLLIDING_RGBA}
+    colours = [rgba[s] for s in path_states(report, times, clearance, warning)]
     return path_marker(model.tree.root, "planned_path", points, colours, PATH_WIDTH,
                        rospy.Time.now())
 
