@@ -37,6 +37,8 @@
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
+  <!-- from PyPI, no rosdep key (tools/requirements.txt): toppra==0.6.10, the
+       time-optimal timing of programs (timing: optimal, speed: max) -->
   <exec_depend>python3-pil</exec_depend>
   <exec_depend>rviz</exec_depend>
   <exec_depend>joint_state_publisher</exec_depend>

@@ -39,7 +39,8 @@ task-space moves, like a robot program (``kinematics.task_space``)::
       - detach: {object: part}                # ... to here (no time)
 
 The first segment is a ``move_joint`` without a duration: where the program
-starts. Every other segment takes a ``duration`` (s, from a millisecond to a
+starts (``timing``, ``scale`` and ``speed: max``, for moves as fast as the
+joint limits allow: ``program_timing_fields``). Every other segment takes a ``duration`` (s, from a millisecond to a
 day), or for ``move_linear`` and ``move_circular`` a ``speed`` (the file's
 length unit per second, along the path, on average; 1 um/s to 10 m/s). Poses are of the tool (a DH table's tool, or
 ``tool_frame``) in the robot's base frame: ``position`` in the file's length
@@ -65,13 +66,15 @@ import re
 import numpy as np
 
 from ..algebra.errors import InputError, listed, shown
-from ..kinematics import file_readers, program_events, task_space
+from ..kinematics import file_readers, program_events, program_segments, task_space
 from ..kinematics.kinematic_tree import KinematicTree
 from ..kinematics.trajectory import INTERPOLATIONS, JointTrajectory
 from .dh_urdf_names import TOOL_LINK
 from .files import (ANGLE_UNITS, LENGTH_UNITS, MIB, FieldReader, read_text,
                     read_yaml)
 from .pose_fields import POSE_FIELDS, read_pose
+from .program_timing_fields import (MOVE_FIELDS, TOP_FIELDS, check_timing_limits,
+                                    read_move_timing, read_program_timing)
 
 # The largest trajectory files read, which bounds the time a read takes:
 # libyaml, within files.MAX_YAML_NODES, about 0.45 MB/s of waypoints
@@ -90,10 +93,11 @@ _UNITS_BY_JOINT_TYPE = {"revolute": ANGLE_UNITS, "continuous": ANGLE_UNITS,
 LIMIT_SLACK = 1e-9
 
 _TOP_FIELDS = {"joint_names", "units", "interpolation", "waypoints"}
-_PROGRAM_FIELDS = {"joint_names", "units", "interpolation", "tool_frame", "segments"}
-_SEGMENT_FIELDS = {"move_joint": {"positions", "duration"},
-                   "move_linear": POSE_FIELDS | {"duration", "speed"},
-                   "move_circular": POSE_FIELDS | {"via", "duration", "speed"},
+_PROGRAM_FIELDS = {"joint_names", "units", "interpolation", "tool_frame",
+                   "segments"} | TOP_FIELDS
+_SEGMENT_FIELDS = {"move_joint": {"positions", "duration"} | MOVE_FIELDS,
+                   "move_linear": POSE_FIELDS | {"duration", "speed"} | MOVE_FIELDS,
+                   "move_circular": POSE_FIELDS | {"via", "duration", "speed"} | MOVE_FIELDS,
                    "wait": {"duration"},
                    "attach": {"object", "link"},
                    "detach": {"object"}}
@@ -103,7 +107,7 @@ SPEEDS = (task_space.MIN_SPEED, task_space.MAX_SPEED)             # m/s
 _HEADER_CELL = re.compile(r"^\s*([^\s\[\]]+)\s*\[\s*([^\s\[\]]+)\s*\]\s*$")
 
 
-def read_trajectory(path, joints, interpolation=None, model=None):
+def read_trajectory(path, joints, interpolation=None, model=None, limits=None):
     """The ``JointTrajectory`` in a YAML or CSV file, checked against the robot.
 
     ``joints`` are the robot's commandable joints: objects with ``name``,
@@ -111,7 +115,8 @@ def read_trajectory(path, joints, interpolation=None, model=None):
     (rad or m), such as ``DHChain.joints``. The file's values are converted
     by joint type and must lie within the limits. ``interpolation``, if
     given, overrides the file's. A program (``segments``) becomes a
-    ``SampledTrajectory``; its task-space moves need ``model``.
+    ``SampledTrajectory``; its task-space moves need ``model``, its moves
+    as fast as the limits allow (``program_timing_fields``) ``limits``.
     """
     reader = FieldReader(path)
     extension = os.path.splitext(str(path))[1].lower()
@@ -119,7 +124,7 @@ def read_trajectory(path, joints, interpolation=None, model=None):
         document = read_yaml(reader.path, MAX_YAML_BYTES,
                              "YAML trajectory (write a longer one as CSV)")
         if isinstance(document, dict) and "segments" in document:
-            return _read_program(reader, document, joints, interpolation, model)
+            return _read_program(reader, document, joints, interpolation, model, limits)
         columns, units, times, values, in_file = _parse_yaml(reader, document,
                                                              joints)
     elif extension == ".csv":
@@ -275,7 +280,7 @@ def _check_limits(reader, columns, units, scales, values, rows=None):
                                    f"limit {joint.upper / scale:.10g} {unit}")
 
 
-def _read_program(reader, document, joints, interpolation, model):
+def _read_program(reader, document, joints, interpolation, model, limits):
     """The ``SampledTrajectory`` of a program of segments."""
     content = reader.mapping(document, "top level", _PROGRAM_FIELDS,
                              required=("joint_names", "units", "segments"))
@@ -292,23 +297,27 @@ def _read_program(reader, document, joints, interpolation, model):
     if not isinstance(raw, list) or not raw:
         reader.fail("segments", f"expected a non-empty list, got {shown(raw)}")
     scales = [_UNITS_BY_JOINT_TYPE[j.type][u] for j, u in zip(columns, column_units)]
-    segments = [_segment(reader, item, k, columns, column_units, scales, units)
+    timing = read_program_timing(reader, content)
+    segments = [_segment(reader, item, k, columns, column_units, scales, units, timing)
                 for k, item in enumerate(raw)]
     first = segments[0]
-    if not isinstance(first, task_space.MoveJoint) or first.duration is not None:
+    if not isinstance(first, program_segments.MoveJoint) or first.duration is not None:
         reader.fail("segments[0]", "expected the start: a move_joint without a "
                                    "duration, like {move_joint: {positions: [...]}}")
     for segment in segments[1:]:
-        if isinstance(segment, task_space.MoveJoint) and segment.duration is None:
+        if isinstance(segment, program_segments.MoveJoint) and \
+                segment.duration is None and segment.fastest is None:
             reader.fail(segment.label, "duration: missing (only segments[0], the "
                                        "start, has none)")
+    limits = check_timing_limits(reader, segments[1:], timing[0], limits,
+                                 [j.name for j in joints])
     return task_space.sample_program(
         joints, first.positions, segments[1:],
         interpolation or content.get("interpolation") or "quintic", reader.path,
-        model, link)
+        model, link, limits=limits)
 
 
-def _segment(reader, raw, k, columns, column_units, scales, units):
+def _segment(reader, raw, k, columns, column_units, scales, units, timing):
     field = f"segments[{k}]"
     if not isinstance(raw, dict) or len(raw) != 1:
         reader.fail(field, f"expected one of {', '.join(_SEGMENT_FIELDS)} with its "
@@ -326,28 +335,37 @@ def _segment(reader, raw, k, columns, column_units, scales, units):
             return program_events.Attach(label, names["object"], names["link"])
         return program_events.Detach(label, names["object"])
     body = reader.mapping(body, where, _SEGMENT_FIELDS[kind])
+    fastest = None
+    if kind != "wait":
+        fastest, body = read_move_timing(reader, body, where, timing, start=k == 0)
     duration = _bounded(reader, body, "duration", where, DURATIONS, "s")
     if kind == "move_joint":
         row = reader.numbers(body.get("positions"), f"{where}.positions", len(columns))
         _check_limits(reader, columns, column_units, scales, [row], [where])
-        return task_space.MoveJoint(label, {j.name: v * scale for j, v, scale
-                                            in zip(columns, row, scales)}, duration)
+        if "speed" in body:
+            reader.fail(f"{where}.speed", f"{shown(body['speed'])}: a joint move takes "
+                                          f"a duration, or speed: max")
+        return program_segments.MoveJoint(label, {j.name: v * scale for j, v, scale
+                                                  in zip(columns, row, scales)},
+                                          duration, fastest)
     if kind == "wait":
         if duration is None:
             reader.fail(f"{where}.duration", "missing")
-        return task_space.Wait(label, duration)
+        return program_segments.Wait(label, duration)
     speed = _bounded(reader, body, "speed", where, SPEEDS, f"{units[1]}/s",
                      LENGTH_UNITS[units[1]])
-    if (duration is None) == (speed is None):
+    if duration is not None and speed is not None or \
+            duration is None and speed is None and fastest is None:
         reader.fail(where, "give a duration (s) or a speed, one of them")
     position, rotation = read_pose(reader, body, where, units)
     if kind == "move_linear":
-        return task_space.MoveLinear(label, position, rotation, duration, speed)
+        return program_segments.MoveLinear(label, position, rotation, duration, speed,
+                                           fastest)
     via = reader.mapping(body.get("via"), f"{where}.via", POSE_FIELDS,
                          required=("position",))
     via_position, via_rotation = read_pose(reader, via, f"{where}.via", units)
-    return task_space.MoveCircular(label, via_position, via_rotation, position,
-                                   rotation, duration, speed)
+    return program_segments.MoveCircular(label, via_position, via_rotation, position,
+                                         rotation, duration, speed, fastest)
 
 
 def _bounded(reader, body, key, where, bounds, unit, scale=1.0):

@@ -28,10 +28,14 @@ and the time, where the pose is out of reach (a position beyond the tool's
 singularity than ``SINGULAR_BELOW`` (the Jacobian's smallest singular
 value), makes a joint jump (another configuration of the arm), or moves
 too fast for its knots (``tool_model``).
+
+A move that goes as fast as the limits allow (``fastest``) is sampled at
+constant path speed over a nominal duration (its own, or its path at
+``NOMINAL_SPEED``), then retimed within the joint ``limits``
+(``program_timing``).
 """
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -40,6 +44,8 @@ from ..algebra.errors import InputError, one_line
 from ..algebra.quaternion import quat_conjugate, quat_multiply
 from .jacobians import smallest_singular_value
 from .program_events import EVENTS, Carried
+from .program_segments import TASK_MOVES, MoveCircular, MoveJoint, MoveLinear, Wait
+from .program_timing import retime_program
 from .task_paths import ArcPath, LinePath
 from .tool_model import ToolModel
 from .trajectory import SampledTrajectory, held_value, time_law
@@ -64,50 +70,22 @@ JUMP = 0.2
 PATH_TOLERANCE = 1e-9
 KNOT_TOLERANCE = 1e-11
 REFINEMENTS = 3
+# How fast a move that is retimed is sampled when it gives no duration or
+# speed: its path's knots then lie as densely as at these speeds.
+NOMINAL_SPEED = 0.25       # m/s of the tool
+NOMINAL_JOINT_SPEED = 1.0  # rad/s (m/s) of the joint that moves most
+NOMINAL_SHORTEST = 0.2     # s
 
 
-@dataclass
-class MoveJoint:
-    label: str
-    positions: dict          # joint name -> rad or m
-    duration: float
-
-
-@dataclass
-class MoveLinear:
-    label: str
-    position: np.ndarray      # m, base frame
-    rotation: np.ndarray      # unit quaternion (w, x, y, z), or None: keep it
-    duration: float = None
-    speed: float = None       # m/s
-
-
-@dataclass
-class MoveCircular:
-    label: str
-    via: np.ndarray
-    via_rotation: np.ndarray  # or None: ScLERP straight from start to end
-    position: np.ndarray
-    rotation: np.ndarray
-    duration: float = None
-    speed: float = None
-
-
-@dataclass
-class Wait:
-    label: str
-    duration: float
-
-
-TASK_MOVES = (MoveLinear, MoveCircular)
 
 
 def sample_program(joints, start, segments, interpolation, source, model=None,
-                   link=None, rate=RATE):
+                   link=None, rate=RATE, limits=None):
     """The ``SampledTrajectory`` of a program for the robot's ``joints``.
 
     ``start``: ``{joint name: value}`` (the others at ``held_value``);
-    ``model``: the robot's kinematics, needed by task-space moves.
+    ``model``: the robot's kinematics, needed by task-space moves;
+    ``limits``: the joints' ``JointLimits``, needed by moves ``fastest``.
     """
     names = [j.name for j in joints]
     tool = None
@@ -129,7 +107,10 @@ def sample_program(joints, start, segments, interpolation, source, model=None,
     sampler.begin(q)
     for segment in segments:
         sampler.segment(segment)
-    return sampler.trajectory()
+    fastest = {s.label: s.fastest for s in segments if getattr(s, "fastest", None)}
+    if not fastest:
+        return sampler.trajectory()
+    return retime_program(sampler.trajectory(), fastest, limits)
 
 
 class _Sampler:
@@ -140,6 +121,7 @@ class _Sampler:
         self.order = None if tool is None else \
             [self.names.index(n) for n in tool.joint_names]
         self.interpolation, self.source, self.rate = interpolation, source, rate
+        self.law = interpolation   # the time law of the segment being sampled
         self.times, self.positions, self.arrivals, self.departures = [], [], [], []
         self.labels = []
         self.carried = Carried()
@@ -153,23 +135,32 @@ class _Sampler:
         for segment in segments:
             if isinstance(segment, EVENTS):   # (attach, detach: no motion)
                 continue
+            step = None
             if isinstance(segment, MoveJoint):
-                q = np.array([segment.positions.get(n, v) for n, v in zip(self.names, q)])
-                start = None
+                target = np.array([segment.positions.get(n, v)
+                                   for n, v in zip(self.names, q)])
+                q, step, start = target, target - q, None
             path = None
             if isinstance(segment, TASK_MOVES):
                 if start is None:
                     start = self.tool.pose(q[self.order])
                 path = self._path(segment, start, t)
                 start = dq_from_rotation_translation(start[:4], segment.position)
-            duration = self._duration(segment, path, t)
+            duration = self._duration(segment, path, t, step)
             knots += self._knots(segment, duration)
             self._budget(segment, t, knots, have=0)
             t += duration
 
-    def _duration(self, segment, path, t0):
+    def _duration(self, segment, path, t0, step=None):
+        """The segment's duration (s), or a move's nominal one when it goes
+        as fast as the limits allow and gives none; ``step``: a joint
+        move's change of the joint values."""
         if segment.duration is not None:
             return segment.duration
+        if getattr(segment, "fastest", None) and getattr(segment, "speed", None) is None:
+            nominal = (np.max(np.abs(step)) / NOMINAL_JOINT_SPEED if path is None
+                       else path.length / NOMINAL_SPEED)
+            return max(float(nominal), NOMINAL_SHORTEST)
         if path.length < 1e-12:
             raise self._error(segment, t0, "the tool does not move: give a "
                                            "duration instead of a speed")
@@ -210,14 +201,18 @@ class _Sampler:
                 raise self._error(segment, self.times[-1], str(error)) from None
             return
         t0, q0 = self.times[-1], self.positions[-1]
-        path = None
+        # A move retimed afterwards is sampled at constant path speed.
+        self.law = "linear" if getattr(segment, "fastest", None) else self.interpolation
+        path = q1 = None
         if isinstance(segment, TASK_MOVES):
             path = self._path(segment, self.tool.pose(q0[self.order]), t0)
-        duration = self._duration(segment, path, t0)
+        if isinstance(segment, MoveJoint):
+            q1 = np.array([segment.positions.get(n, v) for n, v in zip(self.names, q0)])
+        duration = self._duration(segment, path, t0, None if q1 is None else q1 - q0)
         count = self._knots(segment, duration)
         self._budget(segment, t0, count)   # (before ceil, which fails on inf)
         count = max(1, math.ceil(count - 1e-9))
-        s0, ds0 = time_law(np.zeros(1), self.interpolation)
+        s0, ds0 = time_law(np.zeros(1), self.law)
         if isinstance(segment, Wait):
             u = np.ones(1)
             values = q0[None].copy()
@@ -225,8 +220,7 @@ class _Sampler:
             leaving = np.zeros_like(q0)
         elif isinstance(segment, MoveJoint):
             u = np.arange(1, count + 1) / count
-            s, ds = time_law(u, self.interpolation)
-            q1 = np.array([segment.positions.get(n, v) for n, v in zip(self.names, q0)])
+            s, ds = time_law(u, self.law)
             values = q0 + (q1 - q0) * s[:, None]
             velocities = (q1 - q0) * ds[:, None] / duration
             leaving = (q1 - q0) * ds0[0] / duration
@@ -297,7 +291,7 @@ class _Sampler:
 
     def _guide(self, segment, path, t0, duration, q, velocity, u):
         values, velocities = [], []
-        s, _ = time_law(u, self.interpolation)
+        s, _ = time_law(u, self.law)
         t_previous = t0
         for k in range(len(u)):
             t = t0 + duration * u[k]
@@ -319,7 +313,7 @@ class _Sampler:
         return np.array(values), np.array(velocities)
 
     def _solve_all(self, segment, path, t0, duration, u, seeds):
-        s, _ = time_law(u, self.interpolation)
+        s, _ = time_law(u, self.law)
         targets = path.pose(s)
         result = self.tool.ik(targets, q0=seeds, seeds=1,
                               position_tolerance=KNOT_TOLERANCE,
@@ -374,7 +368,7 @@ class _Sampler:
         """Joint velocities ``(K, n)`` giving the tool the path's twist at
         ``u`` (least squares, in the tool model's joint order; ``jacobian``:
         the tool's at the knots)."""
-        s, ds = time_law(u, self.interpolation)
+        s, ds = time_law(u, self.law)
         twists = path.rate(s) * (ds / duration)[:, None]
         return (np.linalg.pinv(jacobian) @ twists[:, :, None])[:, :, 0]
 
@@ -386,7 +380,7 @@ class _Sampler:
         step = duration / len(u)
         middle = 0.5 * (knots[:-1] + knots[1:]) + step / 8 * (starts - velocities)
         poses = self.tool.pose(middle[:, self.order])
-        s, _ = time_law(u - 0.5 / len(u), self.interpolation)
+        s, _ = time_law(u - 0.5 / len(u), self.law)
         expected = path.pose(s)
         position_error = np.linalg.norm(position(poses) - position(expected), axis=1)
         relative = quat_multiply(quat_conjugate(poses[:, :4]), expected[:, :4])

@@ -97,7 +97,7 @@ class JointTrajectory:
         self.positions.flags.writeable = False
 
     @classmethod
-    def from_file(cls, path, joints, interpolation=None, model=None):
+    def from_file(cls, path, joints, interpolation=None, model=None, limits=None):
         """The trajectory in a YAML or CSV file, checked against the robot.
 
         ``joints`` are the robot's commandable joints: objects with ``name``,
@@ -107,8 +107,11 @@ class JointTrajectory:
         ``interpolation``, if given, overrides the file's. A program of
         task-space moves (``move_linear``, ``move_circular``) needs the
         robot's kinematics, ``model`` (a ``DHChain`` or ``KinematicTree``
-        with those joints), and becomes a ``SampledTrajectory``. Read by
-        ``dq_fk.description.trajectory_files``.
+        with those joints), and becomes a ``SampledTrajectory``. A program
+        with moves as fast as the limits allow (``timing: optimal``,
+        ``speed: max``) needs the joints' ``limits`` (a ``JointLimits``
+        with accelerations; ``dq_fk.description.read_joint_limits``). Read
+        by ``dq_fk.description.trajectory_files``.
         """
         try:
             joints = list(joints)
@@ -121,7 +124,8 @@ class JointTrajectory:
         if model is not None and not (hasattr(model, "ik") and hasattr(model, "fk")):
             raise InputError(f"{path}: model: expected the robot's kinematics (a "
                              f"DHChain or KinematicTree), got {shown(model)}")
-        return file_readers.read("trajectory", path, joints, interpolation, model)
+        return file_readers.read("trajectory", path, joints, interpolation, model,
+                                 limits)
 
     @property
     def duration(self):
