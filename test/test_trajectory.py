@@ -20,10 +20,13 @@ import pytest
 
 from dq_fk import DHChain, DHJoint, InputError, position
 from dq_fk import JointTrajectory
+from dq_fk.description.joint_limits_file import read_joint_limits
 from dq_fk.kinematics.trajectory import SampledTrajectory
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 LIRL15 = DHChain.from_yaml(os.path.join(ROOT, "config", "lirl15_dh.yaml"))
+LIRL15_LIMITS = read_joint_limits(os.path.join(ROOT, "config", "lirl15_joint_limits.yaml"),
+                                  LIRL15.joints)
 SHIPPED = sorted(glob.glob(os.path.join(ROOT, "config", "trajectories", "*")))
 
 # A two-joint robot with both joint types, limits +-90 deg and 0..500 mm.
@@ -294,8 +297,10 @@ def test_there_are_shipped_trajectories():
 
 @pytest.mark.parametrize("path", SHIPPED, ids=os.path.basename)
 def test_shipped_trajectory_loads_and_stays_sane(path):
-    # (programs of task-space moves need the kinematics; the others ignore it)
-    trajectory = JointTrajectory.from_file(path, LIRL15.joints, model=LIRL15)
+    # (programs of task-space moves need the kinematics, programs as fast as
+    # the limits allow the limits; the others ignore both)
+    trajectory = JointTrajectory.from_file(path, LIRL15.joints, model=LIRL15,
+                                           limits=LIRL15_LIMITS)
     assert trajectory.joint_names == LIRL15.joint_names
     t = np.linspace(0, trajectory.duration, 20_001)
     q = trajectory.sample(t)[0]
