@@ -16,6 +16,7 @@ import numpy as np
 from ..algebra.errors import InputError, shown
 from ..description.dh_yaml import load_dh_table
 from ..description.files import write_atomically
+from ..description.joint_limits_file import limits_for
 from ..description.model_check import compare
 from ..description.urdf_from_dh import generator_tolerance, urdf_from_dh
 from ..kinematics.dh_convention import REVOLUTE
@@ -160,7 +161,9 @@ def command_plot(args):
     chain = load_dh_table(args.dh)
     if args.bag:
         return _plot_tracking(args, chain, output)
-    trajectory = JointTrajectory.from_file(args.trajectory, chain.joints, model=chain)
+    limits = limits_for(args.limits, chain.name, chain.joints, [args.dh, args.trajectory])
+    trajectory = JointTrajectory.from_file(args.trajectory, chain.joints, model=chain,
+                                           limits=limits)
     summary = plot_trajectory(chain, trajectory, output, samples=args.samples)
     low, high = summary["lower"], summary["upper"]
     print(f"wrote {output}: {summary['samples']} samples over "

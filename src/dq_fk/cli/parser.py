@@ -188,6 +188,11 @@ def build_parser():
                            f"(default {DEFAULT_SAMPLES})")
     plot.add_argument("--force", action="store_true",
                       help="overwrite the output PNG if it is there already")
+    plot.add_argument("--limits", metavar="FILE",
+                      help="joint limits, a MoveIt-style joint_limits.yaml, for a "
+                           "program with timing: optimal or speed: max (default: "
+                           "<robot>_joint_limits.yaml beside the DH table or the "
+                           "trajectory, or in ../config)")
     from .task_space import add_parsers
     add_parsers(commands, _number)
     from . import collision

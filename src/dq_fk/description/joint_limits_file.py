@@ -16,9 +16,17 @@ URDF's positions, ``has_effort_limits`` / ``max_effort`` and the top-level
 are read and not used. A limit counts only where its ``has_..._limits`` is
 true, as in MoveIt. Values are radians and metres (MoveIt's files have no
 units). Every problem is an ``InputError`` naming the file and the field.
+
+``limits_for(given, robot, joints, near)``: the limits of the command line
+and the nodes: the file given, or ``<robot>_joint_limits.yaml`` found
+beside one of the files ``near`` (the model, the program) or in
+``../config`` of its folder, as the collision files are found.
 """
 
+import os
+
 from ..kinematics.joint_limits import JointLimits
+from .collision_files import beside
 from .files import MIB, FieldReader, read_yaml
 
 MAX_LIMITS_BYTES = 1 * MIB
@@ -66,3 +74,15 @@ def read_joint_limits(path, joints):
                     values[key] = value
         overrides[name] = values
     return JointLimits.of(joints, overrides, reader.path)
+
+
+def limits_for(given, robot, joints, near=()):
+    """The ``JointLimits`` of ``joints`` from the file ``given``, else from
+    ``<robot>_joint_limits.yaml`` beside a file of ``near`` or in
+    ``../config`` of its folder (a program in ``config/trajectories``:
+    ``config``); None if no file is given or found."""
+    name = f"{robot}_joint_limits.yaml"
+    for path in near:
+        folder = os.path.dirname(os.path.abspath(path))
+        given = given or beside(path, name) or beside(folder, name)
+    return read_joint_limits(given, joints) if given else None

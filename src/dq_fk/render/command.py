@@ -128,13 +128,16 @@ def check_output_folder(folder, paths, force):
 
 def run_render(job, progress=None):
     """Run the render; returns ``{kind: path}`` of the files written."""
+    from ..description.joint_limits_file import limits_for
     from ..kinematics.kinematic_tree import KinematicTree
     from ..kinematics.trajectory import JointTrajectory
 
     progress = progress or Progress()
     tree = KinematicTree.from_file(job.model, check_meshes=True)
     joints = tree.commanded_joints
-    trajectory = JointTrajectory.from_file(job.trajectory, joints, model=tree)
+    # (the player finds the same limits beside the trajectory: docs/timing.md)
+    limits = limits_for(None, tree.name, joints, [job.model, job.trajectory])
+    trajectory = JointTrajectory.from_file(job.trajectory, joints, model=tree, limits=limits)
     if job.dh:
         from ..description.dh_yaml import load_dh_table
         load_dh_table(job.dh)

@@ -13,6 +13,7 @@ import rospy
 from sensor_msgs.msg import JointState
 
 from ..algebra.errors import InputError
+from ..description.joint_limits_file import limits_for
 from ..kinematics.trajectory import JointTrajectory
 from .messages import joint_state
 from .nodes import fail_configuration, robot_model
@@ -45,6 +46,7 @@ class TrajectoryPlayerNode:
             rate = read_parameter("~rate", 100.0, float, above=0)
             self.loop = read_parameter("~loop", False, bool)
             interpolation = read_parameter("~interpolation", "", str) or None
+            limits_path = read_parameter("~limits", "", str)
             self.subscribers = read_parameter("~subscribers", 1, int, minimum=0)
             self.exit_when_done = read_parameter("~exit_when_done", True, bool)
             execute = read_parameter("~execute", "joint_states", str, choices=EXECUTE_MODES)
@@ -52,8 +54,12 @@ class TrajectoryPlayerNode:
                 raise InputError("parameter ~trajectory (a trajectory file) is not set")
             description_key, tree = robot_model("trajectory_player")
             joints = tree.commanded_joints
-            self.trajectory = JointTrajectory.from_file(
-                file_parameter("~trajectory", path), joints, interpolation, model=tree)
+            trajectory_file = file_parameter("~trajectory", path)
+            limits = limits_for(file_parameter("~limits", limits_path) if limits_path
+                                else None, tree.name, joints, [trajectory_file])
+            self.trajectory = JointTrajectory.from_file(trajectory_file, joints,
+                                                        interpolation, model=tree,
+                                                        limits=limits)
             self.execution = (None if execute == "joint_states" else
                               TrajectoryExecution(self.trajectory, joints, execute, self.loop))
         except InputError as error:
