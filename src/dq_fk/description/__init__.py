@@ -7,7 +7,8 @@ URDF reading (``urdf_reader``: the kinematics, as urdfdom reads them; the
 XML and its numbers in ``urdf_xml``; the elements that do not affect
 kinematics, looked over for warnings, in ``urdf_other_elements``),
 trajectory files (``trajectory_files``; the pose fields that programs
-and scenes share in ``pose_fields``), the collision room's files
+and scenes share in ``pose_fields``; a program's timing fields in
+``program_timing_fields``), joint limits files (``joint_limits_file``), the collision room's files
 (``urdf_collisions``: a URDF's ``<collision>`` elements; ``mesh_files``;
 ``sphere_files``; ``scene_files``; ``srdf``; ``collision_files`` puts a
 ``CollisionModel`` together from them), the

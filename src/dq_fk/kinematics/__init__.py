@@ -5,11 +5,14 @@ Holds the DH conventions (``dh_convention``, defined once), DH chains
 kernels generated per model behind their forward kinematics and Jacobians
 (``kernels/``, ``jacobians``), inverse kinematics (``inverse_kinematics``),
 joint-space trajectories as sampled in time (``trajectory``), robot
-programs (``task_space``, with ``program_events``: attach and detach), and
+programs (``task_space``, with ``program_segments``: the moves, and
+``program_events``: attach and detach), their moves made as fast as the
+joint limits allow (``joint_limits``; ``program_timing`` on
+``retiming``: TOPP-RA, toppra from PyPI, imported only when asked), and
 trajectories as a joint trajectory controller takes and interpolates them
 (``trajectory_points``, ``joint_splines``).
 
-Imports: ``dq_fk.algebra`` and numpy, nothing else of ours. Kinematics knows
+Imports: ``dq_fk.algebra``, numpy (and toppra), nothing else of ours. Kinematics knows
 no file format: ``dq_fk.description`` reads the files and plugs its readers
 into ``file_readers``, so ``DHChain.from_yaml`` and
 ``KinematicTree.from_file`` work without an import upwards. A new model, a
