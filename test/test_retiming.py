@@ -335,11 +335,12 @@ def test_scale_slows_the_fastest_timing_by_exactly_its_inverse(chain, limits, tm
     assert np.max(np.abs(velocity) / limits.velocity) <= 0.5 * (1 + LIMIT_SLACK)
     assert np.max(np.abs(acceleration) / limits.acceleration) <= 0.25 * (1 + LIMIT_SLACK)
     # a move's own scale overrides the program's
-    mixed = load(chain, program(tmp_path, "timing: optimal\nscale: 0.5\nsegments:\n" + moves.replace(
-        "rpy: [180, 0, 0]}", "rpy: [180, 0, 0], scale: 1}"), "c.yaml"), limits)
+    own = moves.replace("rpy: [180, 0, 0]}", "rpy: [180, 0, 0], scale: 1}")
+    mixed = load(chain, program(tmp_path, "timing: optimal\nscale: 0.5\nsegments:\n" + own,
+                                "c.yaml"), limits)
+    expected = full.segments[:1] + half.segments[1:]
     assert [t1 - t0 for _, t0, t1 in mixed.segments] == pytest.approx(
-        [full.segments[0][2] - full.segments[0][1]] + [h1 - h0 for _, h0, h1 in half.segments[1:]],
-        rel=1e-12)
+        [t1 - t0 for _, t0, t1 in expected], rel=1e-12)
 
 
 def test_speed_max_on_one_segment_leaves_the_others_alone(chain, limits, tmp_path):
@@ -347,10 +348,11 @@ def test_speed_max_on_one_segment_leaves_the_others_alone(chain, limits, tmp_pat
               + "  - move_linear: {position: [0.9, -0.3, 0.35], rpy: [180, 0, 0], duration: 2.5}\n")
     after = ("  - wait: {duration: 0.5}\n"
              "  - move_linear: {position: [0.9, -0.3, 0.25], duration: 1}\n")
-    given = load(chain, program(tmp_path, before + "  - move_linear: {position: [0.9, -0.3, 0.10],"
-                                " duration: 1}\n" + after, "given.yaml"))
-    fastest = load(chain, program(tmp_path, before + "  - move_linear: {position: [0.9, -0.3, 0.10],"
-                                  " speed: max}\n" + after, "fastest.yaml"), limits)
+    down = "  - move_linear: {position: [0.9, -0.3, 0.10], "
+    given = load(chain, program(tmp_path, before + down + "duration: 1}\n" + after,
+                                "given.yaml"))
+    fastest = load(chain, program(tmp_path, before + down + "speed: max}\n" + after,
+                                  "fastest.yaml"), limits)
     labels = [s[0] for s in given.segments]
     assert labels == [s[0] for s in fastest.segments]
     first, middle = labels[0], labels[1]

@@ -3,12 +3,13 @@ and acceleration limits, by TOPP-RA (``toppra``, PyPI).
 
 The path is the played curve itself: ``HermitePath`` gives toppra the cubic
 Hermite pieces between a ``SampledTrajectory``'s knots, with the knots'
-times as the path parameter ``s``, so the retimed motion passes through
-exactly the points the untimed one passes through. toppra finds the path
-speed ``ds/dt`` at the knots from rest to rest, the path acceleration
-constant between them. The result is again knots for cubic Hermite
-playback, ``KNOTS_BETWEEN`` per interval of the path's: the joint values
-``q(s)`` and velocities ``q'(s) ds/dt`` at their times.
+times as the path parameter ``s``. toppra finds the path speed ``ds/dt``
+at the knots from rest to rest, the path acceleration constant between
+them; a grid point is added where the motion switches from its hardest
+acceleration to its hardest braking inside an interval (``_switches``).
+The result is again knots for cubic Hermite playback, ``KNOTS_BETWEEN``
+per interval of the path's: the joint values ``q(s)``, exactly on the
+untimed curve, and the velocities ``q'(s) ds/dt`` at their times.
 
 toppra holds the limits at the grid points; the played cubics can pass
 them a little in between. ``fastest`` therefore measures the played
@@ -38,8 +39,8 @@ KNOTS_BETWEEN = 8
 # lose precision on shorter intervals.
 SPLIT_FROM = 0.01
 
-# toppra logs each parametrization at INFO and a failure as a warning; a
-# failure is raised here instead.
+# toppra logs each parametrization at INFO and a failure as a warning; the
+# caller reports a failure instead.
 logging.getLogger("toppra").setLevel(logging.ERROR)
 
 

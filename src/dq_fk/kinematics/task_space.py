@@ -77,8 +77,6 @@ NOMINAL_JOINT_SPEED = 1.0  # rad/s (m/s) of the joint that moves most
 NOMINAL_SHORTEST = 0.2     # s
 
 
-
-
 def sample_program(joints, start, segments, interpolation, source, model=None,
                    link=None, rate=RATE, limits=None):
     """The ``SampledTrajectory`` of a program for the robot's ``joints``.
