@@ -1,6 +1,7 @@
 """Fuzzing the programs of task-space moves (seeded, as test/test_fuzz_files.py).
 
-The shipped programs (config/trajectories/*_program.yaml), with bytes,
+The shipped programs (config/trajectories/*_program.yaml, and
+pick_and_place_optimal.yaml, loaded with LIRL15's joint limits), with bytes,
 tokens and YAML structure mutated by test/test_fuzz_files.py's strategies,
 loaded against LIRL15 with its kinematics. Every load ends within the
 watchdog in one ``InputError`` line naming the file, or in a trajectory
@@ -15,13 +16,17 @@ import numpy as np
 from hypothesis import given, strategies as st
 
 from dq_fk import JointTrajectory
+from dq_fk.description.joint_limits_file import read_joint_limits
 from dq_fk.description.trajectory_files import LIMIT_SLACK
 from test_fuzz_files import (LIRL15, YAML_NASTY, byte_mutations, folder,  # noqa: F401
                              fuzz, outcome, target, token_mutations,
                              yaml_tree_mutations)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-PROGRAMS = sorted(glob.glob(os.path.join(ROOT, "config", "trajectories", "*_program.yaml")))
+PROGRAMS = sorted(glob.glob(os.path.join(ROOT, "config", "trajectories", "*_program.yaml"))
+                  + [os.path.join(ROOT, "config", "trajectories", "pick_and_place_optimal.yaml")])
+LIMITS = read_joint_limits(os.path.join(ROOT, "config", "lirl15_joint_limits.yaml"),
+                           LIRL15.joints)
 
 
 def _read(path):
@@ -33,7 +38,7 @@ ORIGINALS = {path: _read(path) for path in PROGRAMS}
 
 
 def load_program(path):
-    return JointTrajectory.from_file(path, LIRL15.joints, model=LIRL15)
+    return JointTrajectory.from_file(path, LIRL15.joints, model=LIRL15, limits=LIMITS)
 
 
 def check_program(path, data):
@@ -81,6 +86,6 @@ def test_programs_with_mutated_structure(folder, case):   # noqa: F811
 
 
 def test_the_original_programs_load_and_pass_the_checks(folder):   # noqa: F811
-    assert len(PROGRAMS) == 2
+    assert len(PROGRAMS) == 3
     for path in PROGRAMS:
         assert check_program(target(folder, path), ORIGINALS[path]) is not None

@@ -390,6 +390,12 @@ MOVE = "  - move_joint: {positions: [10, 0, 0, 0, 90, 0]"
     ("", MOVE + ", duration: 1, speed: max}\n", True, "segments[1].move_joint",
      "speed: max or a duration, not both"),
     ("", MOVE + ", speed: 2}\n", True, "segments[1].move_joint.speed", "speed: max"),
+    ("timing: optimal\nscale: .nan\n", MOVE + "}\n", True, "scale", "not finite"),
+    ("timing: optimal\nscale: true\n", MOVE + "}\n", True, "scale", "expected a number"),
+    ("", "  - wait: {duration: 1, speed: max}\n", True, "segments[1].wait",
+     "unknown field(s) speed"),
+    ("", "  - move_linear: {position: [0.9, -0.3, 0.35], speed: MAX}\n", True,
+     "segments[1].move_linear.speed", "expected a number"),
 ])
 def test_bad_timing_gets_one_clear_error(chain, limits, tmp_path, top, move, with_limits,
                                          field, words):
