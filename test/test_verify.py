@@ -17,6 +17,7 @@ from collision_oracle import (CELL, ROOT, CellOracle, LINKS, link_frames, link_m
                               transformed)
 
 from dq_fk import CollisionModel, JointTrajectory, Scene
+from dq_fk.description.joint_limits_file import read_joint_limits
 from dq_fk.verification import verify
 
 fcl = pytest.importorskip("fcl")
@@ -61,11 +62,16 @@ def _first_contact(oracle, trajectory, model, times, pairs):
 
 
 @pytest.mark.parametrize("name,loop", [("pick_and_place_program.yaml", False),
+                                       ("pick_and_place_optimal.yaml", False),
                                        ("pick_and_place.yaml", False),
                                        ("circle_program.yaml", True),
                                        ("wave.yaml", False)])
 def test_the_shipped_programs_are_clean_in_the_cell(model, name, loop):
-    report = verify(os.path.join(TRAJECTORIES, name), model, CELL, LIMITS, loop=loop)
+    limits = read_joint_limits(LIMITS, model.tree.commanded_joints)
+    trajectory = JointTrajectory.from_file(os.path.join(TRAJECTORIES, name),
+                                           model.tree.commanded_joints, model=model.tree,
+                                           limits=limits)
+    report = verify(trajectory, model, CELL, limits, loop=loop)
     assert report.ok, report.text()
     assert report.clearance.clearance > 0.0
 
@@ -212,3 +218,23 @@ def test_the_same_report_from_a_loaded_trajectory_and_a_scene_object(model):
     by_file = verify(path, model, CELL, LIMITS)
     assert by_object.as_dict()["clearance"] == by_file.as_dict()["clearance"]
     assert by_object.ok and by_file.ok
+
+
+def test_a_jerk_limit_is_broken_where_the_quintic_starts_and_ends(model, tmp_path):
+    # the third derivative of the quintic law, 60 - 360 u + 360 u^2: 60
+    # delta / T^3 at both ends, -30 delta / T^3 at the middle
+    delta, duration = 0.5, 1.0
+    limits = tmp_path / "limits.yaml"
+    limits.write_text(yaml.safe_dump({"joint_limits": {"joint_2": {
+        "has_jerk_limits": True, "max_jerk": 10.0}}}))
+    path = _program(tmp_path, [{"move_joint": {"positions": [0, 0, 0, 0, 90, 0]}},
+                               {"move_joint": {"positions": [0, math.degrees(delta), 0, 0,
+                                                             90, 0], "duration": duration}}])
+    report = verify(path, model, limits=str(limits))
+    jerks = [v for v in report.violations if v.kind == "jerk"]
+    assert [v.joint for v in jerks] == ["joint_2"] * 3
+    # (the program plays cubics through knots 10 ms apart: a jerk each)
+    assert [v.time for v in jerks] == pytest.approx([0.0, 0.5, 1.0], abs=0.01 + SAMPLING)
+    peak = 60 * delta / duration ** 3
+    assert [v.value for v in jerks] == pytest.approx([peak, -peak / 2, peak], rel=2e-2)
+    assert report.violations == jerks

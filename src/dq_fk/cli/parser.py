@@ -198,8 +198,10 @@ def build_parser():
                            "a limit); the meshes are the DH table's (meshes/ beside its "
                            "folder)")
     plot.add_argument("--limits", metavar="FILE",
-                      help="with --scene: MoveIt-style joint_limits.yaml (default: "
-                           "<robot>_joint_limits.yaml beside the table, or in ../config)")
+                      help="joint limits, a MoveIt-style joint_limits.yaml: what a "
+                           "program with timing: optimal or speed: max is timed within, "
+                           "and --scene checks against (default: <robot>_joint_limits"
+                           ".yaml beside the DH table or the trajectory, or in ../config)")
     from .task_space import add_parsers
     add_parsers(commands, _number)
     from . import collision

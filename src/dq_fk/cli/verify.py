@@ -16,8 +16,8 @@ import numpy as np
 from ..algebra.backend import numba_available
 from ..algebra.errors import InputError
 from ..collision.scene import Scene
-from ..description.collision_files import beside
-from ..description.joint_limits_file import read_joint_limits
+from ..kinematics.trajectory import JointTrajectory
+from ..description.joint_limits_file import limits_for
 from ..verification import verify
 from ..render.verify_plot import WARNING_DISTANCE
 from ..verification.profile import clearance_profile, path_states
@@ -56,12 +56,12 @@ def add_parser(commands):
                         help="overwrite the --plot PNG if it is there already")
 
 
-def path_states_of(args, trajectory):
+def path_states_of(args, trajectory, limits):
     """For ``dq-fk plot --scene``: the states of the sample times (clear,
-    near, bad) of ``trajectory`` verified on ``args.dh``'s model."""
+    near, bad) of ``trajectory`` verified on ``args.dh``'s model within
+    ``limits`` (None: the model's)."""
     model, _, _ = load_model(argparse.Namespace(urdf=None, dh=args.dh, meshes=None,
                                                 spheres=None, srdf=None))
-    limits = _limits(args.limits, args.dh, model)
     # (thousands of sphere checks: compiled where numba is, as dq-fk verify)
     backend = "numba" if numba_available() else None
     report = verify(trajectory, model, Scene.from_file(args.scene), limits, backend=backend)
@@ -74,19 +74,17 @@ def path_states_of(args, trajectory):
     return states
 
 
-def _limits(given, source, model):
-    path = given or beside(source, f"{model.tree.name}_joint_limits.yaml")
-    return read_joint_limits(path, model.tree.commanded_joints) if path else None
-
-
 def command_verify(args):
     if args.plot and os.path.lexists(args.plot) and not args.force:
         raise InputError(f"{args.plot}: already there; give --force to overwrite, or "
                          f"another --plot")
     model, source, _ = load_model(args)
-    limits = _limits(args.limits, source, model)
+    limits = limits_for(args.limits, model.tree.name, model.tree.commanded_joints,
+                        [source, args.program])
     scene = Scene.from_file(args.scene) if args.scene else None
-    report = verify(args.program, model, scene, limits, loop=args.loop)
+    trajectory = JointTrajectory.from_file(args.program, model.tree.commanded_joints,
+                                           model=model.tree, limits=limits)
+    report = verify(trajectory, model, scene, limits, loop=args.loop)
     if args.plot:
         from ..render.verify_plot import plot_verification
         times, clearance = clearance_profile(report, model)

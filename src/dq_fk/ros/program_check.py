@@ -4,7 +4,10 @@ planned tool path it publishes.
 Given ``~scene`` (a scene file), the player verifies the program in it
 before it plays or sends a single point: collisions all along, the limits
 (``~limits``: a MoveIt-style joint_limits.yaml; default: the URDF's
-positions and velocities), as played (looping or once). A program that
+positions and velocities; a program with ``timing: optimal`` is timed
+within the ``<robot>_joint_limits.yaml`` found beside it even so, and a
+waypoint trajectory of linear segments, whose velocity steps break any
+acceleration limit, still plays), as played (looping or once). A program that
 collides or breaks a limit is refused, one line naming the segment and the
 time, and the node ends with a configuration error (exit 2), unless
 ``~allow_violations`` is true: then each problem is a warning and it plays.
@@ -19,7 +22,6 @@ from visualization_msgs.msg import Marker
 
 from ..algebra.dual_quaternion import position
 from ..algebra.errors import InputError
-from ..description.joint_limits_file import read_joint_limits
 from ..kinematics.tool_model import ToolModel
 from ..verification import verify
 from ..verification.profile import BAD, CLEAR, NEAR, clearance_profile, path_states
@@ -27,22 +29,20 @@ from .collision_monitor import DEFAULT_WARNING
 from .collision_node import (CLEAR_RGBA, COLLIDING_RGBA, COLLISION_BACKEND, WARNED_RGBA,
                              collision_from_parameters)
 from .messages import path_marker
-from .parameters import file_parameter, read_parameter
+from .parameters import read_parameter
 
 PATH_WIDTH = 0.006
 
 
-def check_program(trajectory, loop):
-    """Verify ``trajectory`` if ``~scene`` is set: the ``Marker`` of its
-    planned path, or None without a scene; ``InputError`` if refused."""
+def check_program(trajectory, loop, limits):
+    """Verify ``trajectory`` if ``~scene`` is set, within ``limits`` (the
+    ``~limits`` file's; None: the URDF's): the ``Marker`` of its planned
+    path, or None without a scene; ``InputError`` if refused."""
     if not read_parameter("~scene", "", str):
         return None
     allow = read_parameter("~allow_violations", False, bool)
     warning = read_parameter("~warning_distance", DEFAULT_WARNING, float, minimum=0)
     model, scene, _, _ = collision_from_parameters("trajectory_player")
-    joints = model.tree.commanded_joints
-    path = read_parameter("~limits", "", str)
-    limits = read_joint_limits(file_parameter("~limits", path), joints) if path else None
     report = verify(trajectory, model, scene, limits, loop=loop, backend=COLLISION_BACKEND)
     problems = [line for line in report.text().splitlines()
                 if line.startswith(("COLLISION", "LIMIT"))]
