@@ -235,6 +235,10 @@ def test_a_jerk_limit_is_broken_where_the_quintic_starts_and_ends(model, tmp_pat
     assert [v.joint for v in jerks] == ["joint_2"] * 3
     # (the program plays cubics through knots 10 ms apart: a jerk each)
     assert [v.time for v in jerks] == pytest.approx([0.0, 0.5, 1.0], abs=0.01 + SAMPLING)
-    peak = 60 * delta / duration ** 3
-    assert [v.value for v in jerks] == pytest.approx([peak, -peak / 2, peak], rel=2e-2)
+    # a cubic's jerk is constant: each knot interval's is the law's mean over
+    # it, at the ends of the segment 60 - 180 h + 120 h^2 (h = 0.01 / T)
+    h = 0.01 / duration
+    end = (60 - 180 * h + 120 * h * h) * delta / duration ** 3
+    assert [v.value for v in jerks] == pytest.approx(
+        [end, -30 * delta / duration ** 3, end], rel=1e-3)
     assert report.violations == jerks
