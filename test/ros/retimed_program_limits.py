@@ -15,6 +15,7 @@ of one would be no test of optimal timing).
 
 import os
 import sys
+import time
 import unittest
 
 import numpy as np
@@ -30,7 +31,10 @@ from ros_test_tools import wait_for  # noqa: E402
 LIMITS_FILE = os.path.join(os.path.dirname(os.path.dirname(HERE)), "config",
                            "lirl15_joint_limits.yaml")
 NAMES = [f"joint_{i}" for i in range(1, 7)]
-DURATION = 6.8279     # s: the program's cycle, a little less (docs/timing.md)
+# s: the program's cycle (5.88 s, docs/timing.md), a little less: what must
+# have been played; then the player is silent (played once)
+AT_LEAST = 5.8
+QUIET = 1.0           # s without a message: the program has been played
 SLACK = 1e-6          # relative
 
 
@@ -45,11 +49,17 @@ class RetimedProgramLimits(unittest.TestCase):
         messages = []
         rospy.Subscriber("/joint_states", JointState, messages.append, queue_size=2000)
         # (the player starts when this node subscribes, and stops at the end)
-        wait_for(lambda: len(messages) > 2 and (messages[-1].header.stamp
-                                                - messages[0].header.stamp).to_sec()
-                 >= DURATION - 0.01, "the whole program on /joint_states", DURATION + 60)
+        heard = []
+        rospy.Subscriber("/joint_states", JointState,
+                         lambda _: heard.append(time.monotonic()), queue_size=2000)
+        wait_for(lambda: len(heard) > 2 and time.monotonic() - heard[-1] > QUIET,
+                 "the whole program on /joint_states", 90)
+        self.assertGreaterEqual((messages[-1].header.stamp
+                                 - messages[0].header.stamp).to_sec(), AT_LEAST)
         order = [list(messages[0].name).index(n) for n in NAMES]
-        t = np.array([m.header.stamp.to_sec() for m in messages])
+        # (from the first stamp, in exact nanoseconds: epoch seconds as floats
+        # are 2e-7 s apart, 2e-5 of a 10 ms step)
+        t = np.array([(m.header.stamp - messages[0].header.stamp).to_sec() for m in messages])
         q = np.array([m.position for m in messages])[:, order]
         sent = np.array([m.velocity for m in messages])[:, order]
         self.assertTrue(np.all(np.diff(t) > 0), "stamps one after another")
