@@ -14,7 +14,8 @@ import numpy as np
 from ..algebra.checks import as_array, joint_values
 from ..algebra.dual_quaternion import IDENTITY, dq_multiply
 from ..algebra.errors import InputError
-from . import file_readers, inverse_kinematics, jacobians
+from . import (closed_form_arms, closed_form_ik, file_readers, inverse_kinematics,
+               jacobians)
 from .dh_convention import (AXIS_VECTORS, JOINT_TYPES, MODIFIED, REVOLUTE,
                             SCREW_ELEMENTS, STANDARD, moved, row_screws,
                             screw)
@@ -231,15 +232,49 @@ class DHChain:
         """The geometric Jacobian's smallest singular value: 0 at a singularity."""
         return jacobians.smallest_singular_value(self.jacobian(q, backend=backend))
 
-    def ik(self, target, q0=None, **options):
+    def ik(self, target, q0=None, configuration=None, **options):
         """Joint values that put the tool at ``target`` (an ``IKResult``).
 
         ``target``: a unit dual quaternion ``(8,)`` or ``(N, 8)``, or a pair
         ``(position (3,), quaternion (w, x, y, z))``, batched alike. ``q0``:
         the first seed (default: the middle of the limits). ``options``: see
-        ``inverse_kinematics.solve``.
+        ``inverse_kinematics.solve``. A chain with a closed form
+        (``closed_form``) answers by it, with the solution nearest ``q0``
+        (in ``configuration``: shoulder, elbow, wrist, turns, as
+        ``arm_configurations`` defines them), unless ``seeds`` is given:
+        then it searches numerically from ``q0`` (``closed_form_ik.routes``).
         """
+        if configuration is not None or closed_form_ik.routes(self.closed_form, options):
+            return closed_form_ik.solve(self._require_closed_form(), target, q0,
+                                        configuration, **options)
         return inverse_kinematics.solve(self.ik_problem(), target, q0, **options)
+
+    @property
+    def closed_form(self):
+        """The chain's ``closed_form_ik.ClosedForm``, or None: a 6R arm with a
+        spherical wrist or a UR-like one (``closed_form_arms``)."""
+        if not hasattr(self, "_closed_form"):
+            try:
+                self._closed_form = closed_form_ik.ClosedForm(self)
+            except closed_form_arms.NoClosedForm as why:
+                self._closed_form, self._no_closed_form = None, why
+        return self._closed_form
+
+    def ik_all(self, target, q0=None, respect_limits=True, backend=None):
+        """Every solution of ``target`` (as ``ik`` takes it) within the limits,
+        each turn of a joint that has more: ``closed_form_ik.IKSolutions``.
+        ``q0`` gives free joints their values at a singularity. A chain
+        without a closed form raises ``NoClosedForm`` saying why."""
+        goal = inverse_kinematics.target_poses(target)
+        prefer = None if q0 is None else self.check_configuration(q0)
+        return self._require_closed_form().all(goal.reshape(-1, 8), prefer,
+                                               respect_limits, backend)
+
+    def _require_closed_form(self):
+        if self.closed_form is None:
+            raise closed_form_arms.NoClosedForm(
+                f"{self.name or 'this chain'}: {self._no_closed_form}")
+        return self._closed_form
 
     def _matrix(self, output, q, backend):
         out = self._kernels.call(output, q, self.check_configuration, backend)

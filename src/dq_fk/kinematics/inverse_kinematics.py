@@ -93,8 +93,9 @@ class IKResult:
 
     ``q`` joint values (rad, m), ``status`` one of converged, limited,
     unreachable, ``pose`` the tool pose at ``q``, ``position_error`` (m)
-    and ``rotation_error`` (rad) from it to the target, ``seeds`` tried and
-    ``iterations`` made (all targets together).
+    and ``rotation_error`` (rad) from it to the target, ``seeds`` tried (1
+    where the closed form solved it) and ``iterations`` made (all targets
+    together).
     """
 
     q: np.ndarray
@@ -201,17 +202,8 @@ def solve(problem, target, q0=None, position_tolerance=POSITION_TOLERANCE,
     count, dof = goal.shape[0], len(problem.joint_names)
     lower, upper = (problem.lower, problem.upper) if respect_limits else \
         (np.full(dof, -np.inf), np.full(dof, np.inf))
-    for name, value in (("seeds", seeds), ("max_iterations", max_iterations)):
-        if not isinstance(value, numbers.Integral) or isinstance(value, bool) or \
-                value < 1:
-            raise InputError(f"{name}: expected a whole number, at least 1, got "
-                             f"{shown(value)}")
-    for name, value in (("position_tolerance", position_tolerance),
-                        ("rotation_tolerance", rotation_tolerance)):
-        if not isinstance(value, numbers.Real) or isinstance(value, bool) or \
-                not 0 < value < math.inf:
-            raise InputError(f"{name}: expected a positive number, got {shown(value)}")
-    start = np.broadcast_to(_first_seed(problem, q0, lower, upper, targets.shape[:-1]),
+    check_options(position_tolerance, rotation_tolerance, seeds, max_iterations)
+    start = np.broadcast_to(first_seed(problem, q0, lower, upper, targets.shape[:-1]),
                             (count, dof))
     tolerances = (position_tolerance, rotation_tolerance)
     solver = _Solver(problem, goal, lower, upper, tolerances, max_iterations, backend)
@@ -248,7 +240,24 @@ def solve(problem, target, q0=None, position_tolerance=POSITION_TOLERANCE,
                     solver.iterations)
 
 
-def _first_seed(problem, q0, lower, upper, batch_shape):
+def check_options(position_tolerance=POSITION_TOLERANCE,
+                  rotation_tolerance=ROTATION_TOLERANCE, seeds=SEEDS,
+                  max_iterations=MAX_ITERATIONS):
+    """``InputError`` naming the first option that is not as ``solve`` takes it."""
+    for name, value in (("seeds", seeds), ("max_iterations", max_iterations)):
+        if not isinstance(value, numbers.Integral) or isinstance(value, bool) or \
+                value < 1:
+            raise InputError(f"{name}: expected a whole number, at least 1, got "
+                             f"{shown(value)}")
+    for name, value in (("position_tolerance", position_tolerance),
+                        ("rotation_tolerance", rotation_tolerance)):
+        if not isinstance(value, numbers.Real) or isinstance(value, bool) or \
+                not 0 < value < math.inf:
+            raise InputError(f"{name}: expected a positive number, got {shown(value)}")
+
+
+def first_seed(problem, q0, lower, upper, batch_shape):
+    """``q0`` (default: the middle of the limits) clipped into them, ``(1 or N, n)``."""
     if q0 is None:
         bounded = np.isfinite(lower) & np.isfinite(upper)
         middle = 0.5 * (np.where(bounded, lower, 0.0) + np.where(bounded, upper, 0.0))

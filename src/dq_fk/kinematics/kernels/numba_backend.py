@@ -109,7 +109,7 @@ def render_numba(program, name):
     if trig is None:   # compute the trigonometry in the compiled loop
         trig = (np.zeros((0, len(program.inputs))), np.zeros(0)), None
     source = _module_source(program, name, trig)
-    module = _load(source, name)
+    module = load(source, name)
     return CompiledKernels(module.single, getattr(module, "single_tuple", None),
                            module.angles, module.batch, len(trig[0][1]),
                            program.outputs, source)
@@ -178,7 +178,7 @@ def _module_source(program, name, trig):
             f"{angles}\n\n{batch}")
 
 
-def _load(source, name):
+def load(source, name):
     """The module of ``source``, from a file in the cache folder named by its hash.
 
     numba caches the machine code of a function defined in a file (next to

@@ -1,0 +1,252 @@
+"""Every inverse-kinematics solution of an arm with a closed form.
+
+``ClosedForm(chain)`` holds what ``closed_form_arms`` read from the table;
+``all(targets)`` runs the kernel (``kernels.closed_form_kernel``, compiled
+when the numba backend runs) on every target: up to 8 solutions each, one
+per shoulder, elbow and wrist, with the joint values in ``(-pi, pi]``. Each
+is checked by the table's forward kinematics: position within
+``CHECK_POSITION`` and rotation within ``CHECK_ROTATION`` of the target, or
+it is repaired (a few damped least-squares steps from it, checked again)
+or dropped. Then every turn of every joint that fits its limits is added:
+a joint with a range beyond +-pi gives one solution per turn.
+
+At a singularity with infinitely many solutions (joint 1 free with the
+wrist centre on its axis, joints 4 and 6 in line) the free joint takes the
+value preferred (``q0``'s, else 0) and one solution is returned; where two
+branches meet (the elbow stretched) they are one solution. Such solutions
+are marked (``arm_configurations.SINGULAR``). No solution holds NaN.
+"""
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..algebra.backend import check_backend
+from ..algebra.dual_quaternion import dq_multiply, dq_quaternion_conjugate
+from . import arm_configurations, closed_form_arms, inverse_kinematics
+from .arm_configurations import Configuration
+from .kernels import closed_form_kernel as kernel
+
+CHECK_POSITION = 1e-12   # m
+CHECK_ROTATION = 1e-12   # rad
+REPAIR_TOLERANCE = 2e-13  # m and rad, what a repair aims at (then checked)
+MOST = 8                 # solutions per target before the turns
+# What ``inverse_kinematics.solve`` takes besides those ``solve`` names.
+NUMERICAL_OPTIONS = ("position_tolerance", "rotation_tolerance", "seeds",
+                     "max_iterations", "seed")
+
+
+@dataclass(frozen=True)
+class IKSolution:
+    """One solution: ``q`` (rad), its ``configuration``, the ``singular``
+    names (shoulder, elbow, wrist) it is within ``SINGULAR`` of, and its
+    forward kinematics' ``position_error`` (m) and ``rotation_error`` (rad)
+    from the target."""
+
+    q: np.ndarray
+    configuration: Configuration
+    singular: tuple
+    position_error: float
+    rotation_error: float
+
+
+class IKSolutions:
+    """The solutions of one target or a batch: arrays over all solutions,
+    ``target`` the index of the target each solves (0 for one target).
+    Iterating (or indexing) gives ``IKSolution``s; ``for_target(i)`` the
+    solutions of target ``i``."""
+
+    def __init__(self, q, code, errors, target, count):
+        self.q, self.code, self.target = q, code, target
+        self.position_error, self.rotation_error = errors[:, 0], errors[:, 1]
+        self.targets = count
+
+    def __len__(self):
+        return len(self.q)
+
+    def __getitem__(self, index):
+        q = self.q[index]
+        return IKSolution(q.copy(), Configuration.of_code(int(self.code[index]),
+                                                          arm_configurations.turns_of(q)),
+                          arm_configurations.singular_names(int(self.code[index])),
+                          float(self.position_error[index]),
+                          float(self.rotation_error[index]))
+
+    def __iter__(self):
+        return (self[i] for i in range(len(self)))
+
+    def for_target(self, index):
+        rows = self.target == index
+        return IKSolutions(self.q[rows], self.code[rows],
+                           np.column_stack([self.position_error[rows],
+                                            self.rotation_error[rows]]),
+                           np.zeros(int(rows.sum()), dtype=int), 1)
+
+
+class ClosedForm:
+    """The closed-form solver of a chain (``closed_form_arms.recognise``)."""
+
+    def __init__(self, chain):
+        self.kind, self.geometry = closed_form_arms.recognise(chain)
+        self.chain = chain
+        self.lower, self.upper = chain.lower_limits, chain.upper_limits
+
+    def raw(self, goal, prefer, backend=None):
+        """The kernel on targets ``goal (N, 8)`` (unit), free angles from
+        ``prefer (N, 6)``: ``(q (N, 8, 6), code (N, 8), errors (N, 8, 2),
+        count (N,))``."""
+        count = len(goal)
+        out = (np.zeros((count, MOST, 6)), np.zeros((count, MOST), dtype=np.int64),
+               np.zeros((count, MOST, 2)), np.zeros(count, dtype=np.int64))
+        if check_backend(backend) == "numba":
+            from .kernels.closed_form_numba import compiled   # (numba only when it runs)
+            compiled().solve_batch(self.geometry, prefer, goal, *out)
+        else:
+            kernel.solve_batch(self.geometry, prefer, goal, *out)
+        return out
+
+    def all(self, goal, prefer=None, respect_limits=True, backend=None):
+        """``IKSolutions`` of the targets ``goal (N, 8)``: every solution
+        within the limits and every turn of it (``respect_limits=False``:
+        the solutions in ``(-pi, pi]`` alone)."""
+        prefer = np.zeros((len(goal), 6)) if prefer is None else \
+            np.ascontiguousarray(np.broadcast_to(prefer, (len(goal), 6)), dtype=float)
+        q, code, errors, count = self.raw(np.ascontiguousarray(goal), prefer, backend)
+        kept = np.arange(MOST)[None, :] < count[:, None]
+        target = np.nonzero(kept)[0]
+        q, code, errors = q[kept], code[kept], errors[kept]
+        failed = np.flatnonzero((errors[:, 0] > CHECK_POSITION) |
+                                (errors[:, 1] > CHECK_ROTATION))
+        if failed.size:
+            q[failed], errors[failed] = self._repair(goal[target[failed]], q[failed],
+                                                     backend)
+            good = (errors[:, 0] <= CHECK_POSITION) & (errors[:, 1] <= CHECK_ROTATION)
+            q, code, errors, target = q[good], code[good], errors[good], target[good]
+        if respect_limits:
+            q, rows = every_turn(q, self.lower, self.upper)
+            code, errors, target = code[rows], errors[rows], target[rows]
+        return IKSolutions(q, code, errors, target, len(goal))
+
+    def _repair(self, goal, q, backend):
+        """``q`` moved onto ``goal`` by damped least squares, and the errors."""
+        result = inverse_kinematics.solve(
+            self.chain.ik_problem(), goal, q, position_tolerance=REPAIR_TOLERANCE,
+            rotation_tolerance=REPAIR_TOLERANCE, seeds=1, respect_limits=False,
+            backend=backend)
+        reached = self.chain.fk(result.q, backend=backend)
+        _, position, rotation = inverse_kinematics.pose_errors(
+            dq_multiply(dq_quaternion_conjugate(reached), goal))
+        wrapped = result.q - 2 * math.pi * arm_configurations.turns_of(result.q)
+        return wrapped, np.column_stack([position, rotation])
+
+
+def every_turn(q, lower, upper):
+    """Every ``q + 2 pi k`` (whole ``k`` per joint) within the limits, for
+    each row of ``q (M, n)``: ``(values (K, n), row of q of each (K,))``,
+    each row's turns in increasing order, the last joint fastest."""
+    low = np.ceil((lower - q) / (2 * math.pi))
+    high = np.floor((upper - q) / (2 * math.pi))
+    # (a value within the limits whose turn rounds out of them stays)
+    inside = (q >= lower) & (q <= upper)
+    low = np.where(inside, np.minimum(low, 0), low)
+    high = np.where(inside, np.maximum(high, 0), high)
+    counts = np.maximum(high - low + 1, 0).astype(int)
+    rows = np.arange(len(q))
+    turns = np.zeros((len(q), 0))
+    for joint in range(q.shape[1]):
+        c = counts[rows, joint]
+        repeat = np.repeat(np.arange(len(rows)), c)
+        offset = np.arange(len(repeat)) - np.repeat(np.cumsum(c) - c, c)
+        turns = np.column_stack([turns[repeat], low[rows[repeat], joint] + offset])
+        rows = rows[repeat]
+    return q[rows] + 2 * math.pi * turns, rows
+
+
+def routes(closed_form, options):
+    """Does ``chain.ik`` with these ``options`` go to the closed form? Not
+    when the caller asks for seeds (a search from ``q0``: the program
+    sampler's knots follow the knot before this way) or for tolerances
+    finer than the check's."""
+    return closed_form is not None and "seeds" not in options and \
+        options.get("position_tolerance", CHECK_POSITION) >= CHECK_POSITION and \
+        options.get("rotation_tolerance", CHECK_ROTATION) >= CHECK_ROTATION
+
+
+def solve(closed_form, target, q0=None, configuration=None, respect_limits=True,
+          backend=None, **options):
+    """``chain.ik`` by the closed form: an ``IKResult``, per target the
+    solution nearest ``q0`` (Euclidean, in joint space; default: the middle
+    of the limits) of those in ``configuration`` (any labels of
+    ``arm_configurations.wanted``; default: all).
+
+    A target without such a solution within the limits: with a
+    configuration, ``limited`` (that configuration reaches it beyond the
+    limits) or ``unreachable`` (it does not), ``q`` then the first seed;
+    without, the numerical search decides (``inverse_kinematics.solve``
+    with ``options``), as for any other model.
+    """
+    unknown = sorted(set(options) - set(NUMERICAL_OPTIONS))
+    if unknown:
+        raise TypeError(f"ik() got an unexpected keyword argument {unknown[0]!r}")
+    inverse_kinematics.check_options(**{k: v for k, v in options.items() if k != "seed"})
+    problem = closed_form.chain.ik_problem()
+    targets = inverse_kinematics.target_poses(target)
+    goal = targets.reshape(-1, 8)
+    lower, upper = (problem.lower, problem.upper) if respect_limits else \
+        (np.full(6, -np.inf), np.full(6, np.inf))
+    start = np.broadcast_to(inverse_kinematics.first_seed(
+        problem, q0, lower, upper, targets.shape[:-1]), (len(goal), 6))
+    asked = {} if configuration is None else arm_configurations.wanted(configuration, 6)
+    solutions = closed_form.all(goal, start, respect_limits, backend)
+    chosen = nearest(solutions, start, asked)
+    found = chosen >= 0
+    q = start.copy()
+    q[found] = solutions.q[chosen[found]]
+    status = np.where(found, inverse_kinematics.CONVERGED, "").astype(object)
+    seeds, iterations = np.ones(len(goal), dtype=int), 0
+    missing = np.flatnonzero(~found)
+    if missing.size and asked:
+        free = closed_form.all(goal[missing], start[missing], False, backend)
+        beyond = nearest(free, start[missing], {k: v for k, v in asked.items()
+                                                if k != "turns"}) >= 0
+        status[missing] = np.where(beyond, inverse_kinematics.LIMITED,
+                                   inverse_kinematics.UNREACHABLE)
+    elif missing.size:
+        numeric = inverse_kinematics.solve(problem, goal[missing], start[missing],
+                                           respect_limits=respect_limits,
+                                           backend=backend, **options)
+        q[missing], status[missing] = numeric.q, numeric.status
+        seeds[missing], iterations = numeric.seeds, numeric.iterations
+    reached = closed_form.chain.fk(q, backend=backend)
+    _, position, rotation = inverse_kinematics.pose_errors(
+        dq_multiply(dq_quaternion_conjugate(reached), goal))
+    if targets.ndim == 1:
+        return inverse_kinematics.IKResult(q[0], str(status[0]), reached[0],
+                                           float(position[0]), float(rotation[0]),
+                                           int(seeds[0]), iterations)
+    shape = targets.shape[:-1]
+    return inverse_kinematics.IKResult(q.reshape(shape + (6,)),
+                                       status.reshape(shape).astype(str),
+                                       reached.reshape(shape + (8,)),
+                                       position.reshape(shape), rotation.reshape(shape),
+                                       seeds.reshape(shape), iterations)
+
+
+def nearest(solutions, start, asked):
+    """Per target the index into ``solutions`` of the one nearest its row
+    of ``start`` among those with the labels ``asked``; -1 where none."""
+    fits = np.ones(len(solutions), dtype=bool)
+    for name, value in asked.items():
+        if name == "turns":
+            fits &= np.all(arm_configurations.turns_of(solutions.q) == value, axis=1)
+        else:
+            bit = arm_configurations.BITS[name]
+            fits &= (solutions.code & bit != 0) == (value != arm_configurations.CHOICES[name][0])
+    rows = np.flatnonzero(fits)
+    distance = np.linalg.norm(solutions.q[rows] - start[solutions.target[rows]], axis=1)
+    order = rows[np.lexsort((distance, solutions.target[rows]))]
+    chosen = np.full(len(start), -1)
+    first = np.unique(solutions.target[order], return_index=True)
+    chosen[first[0]] = order[first[1]]
+    return chosen

@@ -1,0 +1,307 @@
+"""The closed-form inverse kinematics of one pose, on floats.
+
+Plain Python on ``math``: ``closed_form_numba`` compiles these same
+functions (every call between them a compiled call), and without numba they
+run as they are. ``closed_form_arms`` describes what the geometry array
+``g`` holds and derives the formulas; here they are only computed.
+
+An arm in canonical form is ``M = Rz(f1) X1 Z2 X2 Z3 X3 Z4 X4 Z5 X5
+Rz(f6)``: ``fi = theta_i + q_i``, ``Zi = Rz(fi) Tz(di)``, ``Xi = Tx(ai)
+Rx(alpha_i)``, ``M`` the target with the base and tool folded off. A
+rotation is a tuple of 9 floats, row by row.
+"""
+
+import math
+
+# g: the geometry array (closed_form_arms.GEOMETRY_FIELDS, in this order)
+KIND, SIGMA1, A1, A2, A3, B3, EPS2, KAPPA, LATERAL, D5 = range(10)
+SIGMA4, SIGMA5, THETA, COS_ALPHA, SIN_ALPHA, A, D = 10, 11, 12, 18, 24, 30, 36
+BASE_INV, TOOL, TOOL_INV = 42, 54, 66
+SIZE = 78
+SPHERICAL, UR = 0.0, 1.0
+# out_code bits: the configuration and the singularities within SINGULAR
+BACK, DOWN, FLIP = 1, 2, 4
+SHOULDER_SINGULAR, ELBOW_SINGULAR, WRIST_SINGULAR = 8, 16, 32
+SINGULAR = 1e-9      # m (the wrist point from the shoulder's plane), |sin|
+FREE = 1e-13         # below this an angle is free: the preferred one is taken
+ELBOW_SLACK = 1e-12  # |cos| beyond 1 by this much is rounding, not out of reach
+SAME = 1e-9          # rad: two candidates this close are one solution
+TWO_PI = 2.0 * math.pi
+
+
+def mul(a, b):
+    return (a[0] * b[0] + a[1] * b[3] + a[2] * b[6], a[0] * b[1] + a[1] * b[4] + a[2] * b[7],
+            a[0] * b[2] + a[1] * b[5] + a[2] * b[8], a[3] * b[0] + a[4] * b[3] + a[5] * b[6],
+            a[3] * b[1] + a[4] * b[4] + a[5] * b[7], a[3] * b[2] + a[4] * b[5] + a[5] * b[8],
+            a[6] * b[0] + a[7] * b[3] + a[8] * b[6], a[6] * b[1] + a[7] * b[4] + a[8] * b[7],
+            a[6] * b[2] + a[7] * b[5] + a[8] * b[8])
+
+
+def transpose(a):
+    return (a[0], a[3], a[6], a[1], a[4], a[7], a[2], a[5], a[8])
+
+
+def apply(a, x, y, z):
+    return (a[0] * x + a[1] * y + a[2] * z, a[3] * x + a[4] * y + a[5] * z,
+            a[6] * x + a[7] * y + a[8] * z)
+
+
+def rz(c, s):
+    return (c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0)
+
+
+def rx(c, s):
+    return (1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c)
+
+
+def stored(g, at):
+    """The rotation and translation stored at ``g[at:at + 12]``."""
+    return ((g[at], g[at + 1], g[at + 2], g[at + 3], g[at + 4], g[at + 5], g[at + 6],
+             g[at + 7], g[at + 8]), g[at + 9], g[at + 10], g[at + 11])
+
+
+def compose(ra, ax, ay, az, rb, bx, by, bz):
+    """``(ra, a) (rb, b)``: rotation and translation."""
+    x, y, z = apply(ra, bx, by, bz)
+    return mul(ra, rb), x + ax, y + ay, z + az
+
+
+def pose_of(dq):
+    """Rotation and translation of a unit dual quaternion."""
+    w, x, y, z = dq[0], dq[1], dq[2], dq[3]
+    r = (1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - w * z), 2.0 * (x * z + w * y),
+         2.0 * (x * y + w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x),
+         2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y))
+    d0, d1, d2, d3 = dq[4], dq[5], dq[6], dq[7]
+    # t = 2 vec(d r*)
+    return (r, 2.0 * (w * d1 - d0 * x + y * d3 - z * d2),
+            2.0 * (w * d2 - d0 * y + z * d1 - x * d3),
+            2.0 * (w * d3 - d0 * z + x * d2 - y * d1))
+
+
+def wrap(angle):
+    """``angle`` in (-pi, pi]."""
+    return angle - TWO_PI * math.ceil((angle - math.pi) / TWO_PI)
+
+
+def link(g, i, phi):
+    """Rotation and translation of ``Z_i X_i`` (joint ``i`` from 0) at ``phi``."""
+    c, s = math.cos(phi), math.sin(phi)
+    ca, sa = g[COS_ALPHA + i], g[SIN_ALPHA + i]
+    a, d = g[A + i], g[D + i]
+    return (c, -s * ca, s * sa, s, c * ca, -c * sa, 0.0, sa, ca), a * c, a * s, d
+
+
+def canonical_fk(g, q):
+    """``M`` at the joint values ``q``."""
+    r, x, y, z = link(g, 0, g[THETA] + q[0])
+    for i in range(1, 6):
+        rb, bx, by, bz = link(g, i, g[THETA + i] + q[i])
+        r, x, y, z = compose(r, x, y, z, rb, bx, by, bz)
+    return r, x, y, z
+
+
+def shoulder(g, prefer, px, py, branch):
+    """``(ok, f1, r)`` of a shoulder branch (+1 front, -1 back).
+
+    The wrist point's lateral offset from the arm plane is fixed
+    (``LATERAL``): ``rho sin(f1 - atan2(py, px)) = sigma1 LATERAL``; ``r``
+    is its distance along DH x1 from joint 1's axis.
+    """
+    w = g[LATERAL]
+    rho2 = px * px + py * py
+    r2 = rho2 - w * w
+    if r2 < -2.0 * SINGULAR * abs(w):
+        return False, 0.0, 0.0
+    r = branch * math.sqrt(max(r2, 0.0))
+    if math.sqrt(rho2) < FREE:
+        return True, g[THETA] + prefer[0], r
+    return True, math.atan2(py, px) - math.atan2(-g[SIGMA1] * w, r), r
+
+
+def arm_plane(g, f1, px, py, pz):
+    """A point in base'' coordinates in frame 1's coordinates: ``(x, y)``
+    in the plane of joint 2, the third along its axis."""
+    c, s = math.cos(f1), math.sin(f1)
+    return c * px + s * py - g[A1], g[SIGMA1] * pz, -g[SIGMA1] * (-s * px + c * py)
+
+
+def elbow(g, x, y, branch):
+    """``(ok, f2, gamma, sin)`` of an elbow branch (+1, -1) putting the arm's
+    point at ``(x, y)`` in the plane of joint 2: link ``A2``, then the vector
+    ``(A3, B3)`` turned by ``gamma``; ``sin`` of the angle between them."""
+    a2, a3, b3 = g[A2], g[A3], g[B3]
+    length = math.sqrt(a3 * a3 + b3 * b3)
+    c = (x * x + y * y - a2 * a2 - length * length) / (2.0 * a2 * length)
+    if abs(c) > 1.0 + ELBOW_SLACK:
+        return False, 0.0, 0.0, 0.0
+    c = min(1.0, max(-1.0, c))
+    s = branch * math.sqrt(max(0.0, 1.0 - c * c))
+    f2 = math.atan2(y, x) - math.atan2(length * s, a2 + length * c)
+    return True, f2, math.atan2(s, c) - math.atan2(b3, a3), s
+
+
+def wrist(g, rw, branch, prefer4):
+    """``(f4, f5, f6, sin f5)`` of ``rw = Rz(f4) Rx(alpha4) Rz(f5) Rx(alpha5)
+    Rz(f6)``, a wrist branch (+1, -1)."""
+    sigma4, sigma5 = g[SIGMA4], g[SIGMA5]
+    h = math.sqrt(rw[2] * rw[2] + rw[5] * rw[5])
+    c5 = -sigma4 * sigma5 * rw[8]
+    if h < FREE:
+        f4, s5 = prefer4, 0.0
+    else:
+        s5 = branch * h
+        k = sigma5 * s5
+        f4 = math.atan2(k * rw[5], k * rw[2])
+    f5 = math.atan2(s5, c5)
+    q = mul(mul(rz(math.cos(f4), math.sin(f4)), rx(g[COS_ALPHA + 3], g[SIN_ALPHA + 3])),
+            mul(rz(math.cos(f5), math.sin(f5)), rx(g[COS_ALPHA + 4], g[SIN_ALPHA + 4])))
+    # rw e_x against q e_x and q e_y: Rz(f6) = q^T rw
+    f6 = math.atan2(q[1] * rw[0] + q[4] * rw[3] + q[7] * rw[6],
+                    q[0] * rw[0] + q[3] * rw[3] + q[6] * rw[6])
+    return f4, f5, f6, s5
+
+
+def to_frame3(g, f):
+    """Rotation of frame 3 (after X3) in base'' at ``f1, f2, f3``."""
+    r = mul(rz(math.cos(f[0]), math.sin(f[0])), rx(g[COS_ALPHA], g[SIN_ALPHA]))
+    r = mul(r, mul(rz(math.cos(f[1]), math.sin(f[1])), rx(g[COS_ALPHA + 1], g[SIN_ALPHA + 1])))
+    return mul(r, mul(rz(math.cos(f[2]), math.sin(f[2])), rx(g[COS_ALPHA + 2], g[SIN_ALPHA + 2])))
+
+
+def keep(g, f, r, x, y, sin_elbow, s5, target, out_q, out_code, out_error, count):
+    """Write the solution of the angles ``f`` into row ``count`` unless an
+    earlier row is the same; the new count. ``r`` and ``(x, y)`` are the
+    wrist point's offsets (``shoulder``, ``arm_plane``) that label it."""
+    q = (wrap(f[0] - g[THETA]), wrap(f[1] - g[THETA + 1]), wrap(f[2] - g[THETA + 2]),
+         wrap(f[3] - g[THETA + 3]), wrap(f[4] - g[THETA + 4]), wrap(f[5] - g[THETA + 5]))
+    for k in range(count):
+        same = True
+        for i in range(6):
+            if abs(wrap(out_q[k, i] - q[i])) > SAME:
+                same = False
+        if same:
+            return count
+    rm, mx, my, mz = canonical_fk(g, q)
+    rt, tx, ty, tz = stored(g, TOOL)
+    r_fk, px, py, pz = compose(rm, mx, my, mz, rt, tx, ty, tz)
+    rg, gx, gy, gz = target
+    chord = 0.0
+    for i in range(9):
+        chord += (r_fk[i] - rg[i]) ** 2
+    out_error[count, 0] = math.sqrt((px - gx) ** 2 + (py - gy) ** 2 + (pz - gz) ** 2)
+    out_error[count, 1] = 2.0 * math.asin(min(1.0, math.sqrt(chord) / (2.0 * math.sqrt(2.0))))
+    side = 1.0 if r >= 0.0 else -1.0
+    plane_turn = g[SIGMA1] * g[A2] * (x * math.sin(f[1]) - y * math.cos(f[1]))
+    code = 0
+    if side < 0.0:
+        code |= BACK
+    if side * plane_turn < 0.0:
+        code |= DOWN
+    if -g[SIGMA4] * g[SIGMA5] * s5 < 0.0:
+        code |= FLIP
+    if abs(r) < SINGULAR:
+        code |= SHOULDER_SINGULAR
+    if abs(sin_elbow) < SINGULAR:
+        code |= ELBOW_SINGULAR
+    if abs(s5) < SINGULAR:
+        code |= WRIST_SINGULAR
+    for i in range(6):
+        out_q[count, i] = q[i]
+    out_code[count] = code
+    return count + 1
+
+
+def solve(g, prefer, dq, out_q, out_code, out_error):
+    """Every solution of the pose ``dq`` (8,) into ``out_q (8, 6)``, their
+    codes (``BACK``...) and FK errors (m, rad) ``out_error (8, 2)``: the count.
+    Where a joint's angle is free (a singularity), it is ``prefer``'s."""
+    rt, tx, ty, tz = pose_of(dq)
+    rb, bx, by, bz = stored(g, BASE_INV)
+    target = compose(rb, bx, by, bz, rt, tx, ty, tz)
+    ri, ix, iy, iz = stored(g, TOOL_INV)
+    rm, mx, my, mz = compose(target[0], target[1], target[2], target[3], ri, ix, iy, iz)
+    count = 0
+    for side in (1.0, -1.0):
+        ok, f1, r = shoulder(g, prefer, mx, my, side)
+        if not ok:
+            continue
+        if g[KIND] == SPHERICAL:
+            count = spherical(g, prefer, f1, r, rm, mx, my, mz, target, out_q,
+                              out_code, out_error, count)
+        else:
+            count = offset_wrist(g, prefer, f1, r, rm, mx, my, mz, target, out_q,
+                                 out_code, out_error, count)
+        if r == 0.0:
+            break
+    return count
+
+
+def spherical(g, prefer, f1, r, rm, mx, my, mz, target, out_q, out_code, out_error,
+              count):
+    """The solutions with joint 1 at ``f1`` of an arm whose wrist centre is
+    ``M``'s origin: joints 2 and 3 place it, 4 to 6 turn the rest."""
+    x, y, _ = arm_plane(g, f1, mx, my, mz)
+    for up in (1.0, -1.0):
+        ok, f2, gamma, sin_elbow = elbow(g, x, y, up)
+        if not ok:
+            continue
+        f3 = g[EPS2] * gamma
+        rw = mul(transpose(to_frame3(g, (f1, f2, f3))), rm)
+        for noflip in (1.0, -1.0):
+            f4, f5, f6, s5 = wrist(g, rw, noflip, g[THETA + 3] + prefer[3])
+            count = keep(g, (f1, f2, f3, f4, f5, f6), r, x, y, sin_elbow, s5, target,
+                         out_q, out_code, out_error, count)
+            if s5 == 0.0:
+                break
+        if sin_elbow == 0.0:
+            break
+    return count
+
+
+def offset_wrist(g, prefer, f1, r, rm, mx, my, mz, target, out_q, out_code, out_error,
+                 count):
+    """The solutions with joint 1 at ``f1`` of a UR-like arm (joints 2, 3, 4
+    parallel; ``M``'s origin on the axes of joints 5 and 6): joint 5 from
+    the tool axis against joint 2's axis ``n``, joint 6 from ``n`` in the
+    tool frame, then the planar arm from the pose of frame 4."""
+    c1, s1 = math.cos(f1), math.sin(f1)
+    sigma1, kappa = g[SIGMA1], g[KAPPA]
+    nx, ny = sigma1 * s1, -sigma1 * c1
+    c5 = -g[SIGMA4] * g[SIGMA5] * kappa * (nx * rm[2] + ny * rm[5])
+    h = math.sqrt((c1 * rm[2] + s1 * rm[5]) ** 2 + rm[8] ** 2)
+    for noflip in (1.0, -1.0):
+        if h < FREE:
+            s5, f6 = 0.0, g[THETA + 5] + prefer[5]
+        else:
+            s5 = noflip * h
+            k = g[SIGMA4] * kappa * s5
+            f6 = math.atan2(-k * (rm[1] * nx + rm[4] * ny), k * (rm[0] * nx + rm[3] * ny))
+        f5 = math.atan2(s5, c5)
+        # frame 4 before X4: M Rz(-f6) X5^-1 Z5^-1 X4^-1
+        r4 = mul(mul(rm, rz(math.cos(f6), -math.sin(f6))),
+                 rx(g[COS_ALPHA + 4], -g[SIN_ALPHA + 4]))
+        px, py, pz = apply(r4, 0.0, 0.0, -g[D5])
+        r4 = mul(mul(r4, rz(math.cos(f5), -math.sin(f5))),
+                 rx(g[COS_ALPHA + 3], -g[SIN_ALPHA + 3]))
+        x, y, _ = arm_plane(g, f1, px + mx, py + my, pz + mz)
+        # its x axis in the plane of joint 2: the sum of the planar angles
+        total = math.atan2(sigma1 * r4[6], c1 * r4[0] + s1 * r4[3])
+        for up in (1.0, -1.0):
+            ok, f2, gamma, sin_elbow = elbow(g, x, y, up)
+            if not ok:
+                continue
+            f = (f1, f2, g[EPS2] * gamma, kappa * (total - f2 - gamma), f5, f6)
+            count = keep(g, f, r, x, y, sin_elbow, s5, target, out_q, out_code,
+                         out_error, count)
+            if sin_elbow == 0.0:
+                break
+        if s5 == 0.0:
+            break
+    return count
+
+
+def solve_batch(g, prefer, dqs, out_q, out_code, out_error, out_count):
+    """``solve`` for every row of ``dqs (N, 8)`` and ``prefer (N, 6)``."""
+    for n in range(dqs.shape[0]):
+        out_count[n] = solve(g, prefer[n], dqs[n], out_q[n], out_code[n], out_error[n])
