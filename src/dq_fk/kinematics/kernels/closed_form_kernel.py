@@ -24,6 +24,10 @@ BACK, DOWN, FLIP = 1, 2, 4
 SHOULDER_SINGULAR, ELBOW_SINGULAR, WRIST_SINGULAR = 8, 16, 32
 SINGULAR = 1e-9      # m (the wrist point from the shoulder's plane), |sin|
 FREE = 1e-13         # below this an angle is free: the preferred one is taken
+# A sine (or r / LATERAL) from sqrt(1 - c^2) is the root of c's rounding,
+# ~1e-8 where the branches meet: below this they are one, at sin 0, which
+# moves the arm by ~sin^2 (under 1e-14 m).
+STRETCHED = 1e-7
 ELBOW_SLACK = 1e-12  # |cos| beyond 1 by this much is rounding, not out of reach
 SAME = 1e-9          # rad: two candidates this close are one solution
 TWO_PI = 2.0 * math.pi
@@ -114,6 +118,8 @@ def shoulder(g, prefer, px, py, branch):
     if r2 < -2.0 * SINGULAR * abs(w):
         return False, 0.0, 0.0
     r = branch * math.sqrt(max(r2, 0.0))
+    if abs(r) < STRETCHED * abs(w):
+        r = 0.0
     if math.sqrt(rho2) < FREE:
         return True, g[THETA] + prefer[0], r
     return True, math.atan2(py, px) - math.atan2(-g[SIGMA1] * w, r), r
@@ -137,6 +143,8 @@ def elbow(g, x, y, branch):
         return False, 0.0, 0.0, 0.0
     c = min(1.0, max(-1.0, c))
     s = branch * math.sqrt(max(0.0, 1.0 - c * c))
+    if abs(s) < STRETCHED:
+        s = 0.0
     f2 = math.atan2(y, x) - math.atan2(length * s, a2 + length * c)
     return True, f2, math.atan2(s, c) - math.atan2(b3, a3), s
 
