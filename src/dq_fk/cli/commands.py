@@ -185,10 +185,12 @@ def command_task_space(args):
     """dq-fk ik and dq-fk jacobian (``task_space``)."""
     from . import task_space as report
     model = report.Model(args.dh, args.urdf, args.link)
-    record, text, warnings, status = (
-        report.ik_report(model, args.pose, args.rpy, args.seed, args.deg)
-        if args.command == "ik" else
-        report.jacobian_report(model, args.q, args.frame, args.deg))
+    if args.command == "jacobian":
+        outcome = report.jacobian_report(model, args.q, args.frame, args.deg)
+    else:
+        outcome = (report.ik_all_report if args.all else report.ik_report)(
+            model, args.pose, args.rpy, args.seed, args.deg)
+    record, text, warnings, status = outcome
     for warning in warnings:
         print(f"dq-fk: warning: {warning}", file=sys.stderr)
     # (allow_nan=False: never Infinity or NaN, which are not JSON)

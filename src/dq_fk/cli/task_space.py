@@ -14,6 +14,7 @@ import numpy as np
 
 from ..algebra.errors import InputError
 from ..algebra.quaternion import quat_from_rpy
+from ..kinematics.closed_form_arms import NoClosedForm
 from ..kinematics.inverse_kinematics import target_poses
 from ..kinematics.kinematic_tree import ROTATING_TYPES, KinematicTree
 from ..kinematics.task_space import SINGULAR_BELOW
@@ -100,6 +101,9 @@ def add_parsers(commands, number):
             task.add_argument("--seed", nargs="+", type=number, metavar="Q",
                               help="joint values to start from (default: the "
                                    "middle of the limits)")
+            task.add_argument("--all", action="store_true",
+                              help="every solution with its configuration (a DH "
+                                   "table with a closed form)")
         else:
             task.add_argument("--q", nargs="+", type=number, required=True,
                               metavar="Q", help="joint values: rad (deg with --deg) or m")
@@ -129,6 +133,39 @@ def ik_report(model, pose, rpy=None, seed=None, degrees=False):
                       format_pose(record["reached"])])
     return record, text, limit_warnings(model.joints, result.q, degrees), \
         0 if result.success else 1
+
+
+def ik_all_report(model, pose, rpy=None, seed=None, degrees=False):
+    """``(record, text, warnings, exit status)`` of every solution (``--all``):
+    0 with at least one, 1 with none."""
+    if isinstance(model.model, KinematicTree):
+        raise InputError("--all: lists the closed-form solutions of a DH table "
+                         "(--dh), not of a URDF")
+    position, quaternion = target_of(pose, rpy, degrees)
+    q0 = None if seed is None else model.values(seed, "--seed", degrees)
+    try:
+        solutions = model.model.ik_all((position, quaternion), q0)
+        target = target_poses((position, quaternion))
+    except NoClosedForm as error:
+        raise InputError(f"--all: {error}") from None
+    except InputError as error:
+        raise InputError(f"--pose: {error}") from None
+    listed = [dict(q=s.q.tolist(), configuration=s.configuration.as_dict(),
+                   singular=list(s.singular), position_error=s.position_error,
+                   rotation_error=s.rotation_error) for s in solutions]
+    record = dict(model.head(), closed_form=model.model.closed_form.kind,
+                  count=len(listed), solutions=listed,
+                  target=pose_record("target", target))
+    lines = [f"{model.model.name} ({model.source}), {model.link}: {len(listed)} "
+             f"solution(s) within the limits (closed form, "
+             f"{model.model.closed_form.kind} wrist)"]
+    for k, solution in enumerate(solutions, 1):
+        singular = f", singular: {', '.join(solution.singular)}" if solution.singular else ""
+        lines += [f"{k}: {solution.configuration}{singular} (position error "
+                  f"{solution.position_error:.3g} m, rotation error "
+                  f"{solution.rotation_error:.3g} rad)",
+                  _joint_values("  q", model, solution.q)]
+    return record, "\n".join(lines), [], 0 if listed else 1
 
 
 def jacobian_report(model, q, frame="base", degrees=False):

@@ -1,0 +1,68 @@
+"""dq-fk ik --all as a user runs it: every solution, judged by the matrix oracle."""
+
+import json
+import os
+
+import numpy as np
+import pytest
+
+from oracle import LIRL15_ROWS, chain_matrices, quaternion_of_matrix
+from test_cli_task_space import LIRL15, LIRL15_URDF, dq_fk, strict_json
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+PANDA = os.path.join(ROOT, "test", "config", "panda_mdh.yaml")
+LIMITS = np.array([2.967, 2.705, 2.618, 3.316, 2.182, 6.283])
+
+
+def tool(q):
+    return chain_matrices(LIRL15_ROWS, q)[-1]
+
+
+def test_all_lists_every_solution_with_its_configuration_in_json_and_text():
+    q = np.radians([20, 35, -10, 40, 50, -30])
+    m = tool(q)
+    pose = [*m[:3, 3], *quaternion_of_matrix(m[:3, :3])]
+    result = dq_fk("ik", "--dh", LIRL15, "--pose", *pose, "--all", "--json")
+    assert result.returncode == 0, result.stderr
+    data = strict_json(result.stdout)
+    assert data["closed_form"] == "spherical" and data["count"] == len(data["solutions"])
+    configurations = set()
+    for solution in data["solutions"]:
+        reached = tool(np.array(solution["q"]))
+        assert np.linalg.norm(reached[:3, 3] - m[:3, 3]) <= 1e-12 + 1e-13
+        assert np.linalg.norm(reached[:3, :3] - m[:3, :3]) <= 3e-12
+        assert set(solution["configuration"]) == {"shoulder", "elbow", "wrist", "turns"}
+        configurations.add(json.dumps(solution["configuration"], sort_keys=True))
+    assert len(configurations) == data["count"]       # each solution its own
+    assert min(np.abs(np.array(s["q"]) - q).max() for s in data["solutions"]) < 1e-9
+    text = dq_fk("ik", "--dh", LIRL15, "--pose", *pose, "--all")
+    assert text.returncode == 0
+    lines = text.stdout.splitlines()
+    assert lines[0].endswith(f"{data['count']} solution(s) within the limits (closed "
+                             f"form, spherical wrist)")
+    first = data["solutions"][0]["configuration"]
+    assert lines[1].startswith(f"1: {first['shoulder']} {first['elbow']} {first['wrist']} "
+                               f"turns {first['turns']}")
+
+
+def test_all_of_an_unreachable_pose_lists_none_and_exits_1():
+    result = dq_fk("ik", "--dh", LIRL15, "--pose", 5, 0, 0.5, "--rpy", 180, 0, 0, "--deg",
+                   "--all")
+    assert result.returncode == 1
+    assert "0 solution(s) within the limits" in result.stdout
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--dh", PANDA, "--pose", 0.5, 0, 0.5, "--rpy", 180, 0, 0],
+     "--all: panda_mdh: 7 joints: the closed form needs six revolute joints"),
+    (["--urdf", LIRL15_URDF, "--pose", 0.5, 0, 0.5, "--rpy", 180, 0, 0],
+     "--all: lists the closed-form solutions of a DH table (--dh), not of a URDF"),
+    (["--dh", LIRL15, "--pose", 0.5, 0, 0.5, 1, 1, 0, 0],
+     "--pose: target quaternion: not a unit quaternion"),
+])
+def test_all_without_a_closed_form_or_with_bad_input_exits_2_with_one_line(args, message):
+    result = dq_fk("ik", *args, "--all")
+    assert result.returncode == 2
+    assert result.stdout == ""
+    assert result.stderr.startswith("dq-fk: error: ") and message in result.stderr
+    assert result.stderr.count("\n") == 1
