@@ -11,7 +11,6 @@ from test_cli_task_space import LIRL15, LIRL15_URDF, dq_fk, strict_json
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 PANDA = os.path.join(ROOT, "test", "config", "panda_mdh.yaml")
-LIMITS = np.array([2.967, 2.705, 2.618, 3.316, 2.182, 6.283])
 
 
 def tool(q):
