@@ -8,7 +8,11 @@ run as they are. ``closed_form_arms`` describes what the geometry array
 An arm in canonical form is ``M = Rz(f1) X1 Z2 X2 Z3 X3 Z4 X4 Z5 X5
 Rz(f6)``: ``fi = theta_i + q_i``, ``Zi = Rz(fi) Tz(di)``, ``Xi = Tx(ai)
 Rx(alpha_i)``, ``M`` the target with the base and tool folded off. A
-rotation is a tuple of 9 floats, row by row.
+rotation is a tuple of 9 floats, row by row. Angles are carried as their
+cosine and sine, each pair made of a normalised vector of the geometry
+(no trigonometric call on the way, where the cost is); ``atan2`` gives
+the joint values at the end, and the FK check runs on the same pairs
+(``cos(atan2(s, c))`` is ``c`` to an ulp).
 """
 
 import math
@@ -88,25 +92,36 @@ def wrap(angle):
     return angle - TWO_PI * math.ceil((angle - math.pi) / TWO_PI)
 
 
-def link(g, i, phi):
-    """Rotation and translation of ``Z_i X_i`` (joint ``i`` from 0) at ``phi``."""
-    c, s = math.cos(phi), math.sin(phi)
+def unit(x, y):
+    """``(x, y)`` normalised: the cosine and sine of its direction."""
+    n = math.sqrt(x * x + y * y)
+    return x / n, y / n
+
+
+def minus(c1, s1, c2, s2):
+    """Cosine and sine of the difference of two angles."""
+    return c1 * c2 + s1 * s2, s1 * c2 - c1 * s2
+
+
+def link(g, i, c, s):
+    """Rotation and translation of ``Z_i X_i`` (joint ``i`` from 0) at
+    ``cos fi = c``, ``sin fi = s``."""
     ca, sa = g[COS_ALPHA + i], g[SIN_ALPHA + i]
     a, d = g[A + i], g[D + i]
     return (c, -s * ca, s * sa, s, c * ca, -c * sa, 0.0, sa, ca), a * c, a * s, d
 
 
-def canonical_fk(g, q):
-    """``M`` at the joint values ``q``."""
-    r, x, y, z = link(g, 0, g[THETA] + q[0])
+def canonical_fk(g, cs):
+    """``M`` at the angles whose cosines and sines are ``cs`` (c1, s1, ... s6)."""
+    r, x, y, z = link(g, 0, cs[0], cs[1])
     for i in range(1, 6):
-        rb, bx, by, bz = link(g, i, g[THETA + i] + q[i])
+        rb, bx, by, bz = link(g, i, cs[2 * i], cs[2 * i + 1])
         r, x, y, z = compose(r, x, y, z, rb, bx, by, bz)
     return r, x, y, z
 
 
 def shoulder(g, prefer, px, py, branch):
-    """``(ok, f1, r)`` of a shoulder branch (+1 front, -1 back).
+    """``(ok, cos f1, sin f1, r)`` of a shoulder branch (+1 front, -1 back).
 
     The wrist point's lateral offset from the arm plane is fixed
     (``LATERAL``): ``rho sin(f1 - atan2(py, px)) = sigma1 LATERAL``; ``r``
@@ -116,73 +131,88 @@ def shoulder(g, prefer, px, py, branch):
     rho2 = px * px + py * py
     r2 = rho2 - w * w
     if r2 < -2.0 * SINGULAR * abs(w):
-        return False, 0.0, 0.0
+        return False, 1.0, 0.0, 0.0
     r = branch * math.sqrt(max(r2, 0.0))
     if abs(r) < STRETCHED * abs(w):
         r = 0.0
     if math.sqrt(rho2) < FREE:
-        return True, g[THETA] + prefer[0], r
-    return True, math.atan2(py, px) - math.atan2(-g[SIGMA1] * w, r), r
+        f1 = g[THETA] + prefer[0]
+        return True, math.cos(f1), math.sin(f1), r
+    c_to, s_to = unit(px, py)
+    c_off, s_off = unit(r, -g[SIGMA1] * w)
+    c1, s1 = minus(c_to, s_to, c_off, s_off)
+    return True, c1, s1, r
 
 
-def arm_plane(g, f1, px, py, pz):
+def arm_plane(g, c1, s1, px, py, pz):
     """A point in base'' coordinates in frame 1's coordinates: ``(x, y)``
     in the plane of joint 2, the third along its axis."""
-    c, s = math.cos(f1), math.sin(f1)
-    return c * px + s * py - g[A1], g[SIGMA1] * pz, -g[SIGMA1] * (-s * px + c * py)
+    return c1 * px + s1 * py - g[A1], g[SIGMA1] * pz, -g[SIGMA1] * (-s1 * px + c1 * py)
 
 
 def elbow(g, x, y, branch):
-    """``(ok, f2, gamma, sin)`` of an elbow branch (+1, -1) putting the arm's
-    point at ``(x, y)`` in the plane of joint 2: link ``A2``, then the vector
-    ``(A3, B3)`` turned by ``gamma``; ``sin`` of the angle between them."""
+    """``(ok, cos f2, sin f2, cos gamma, sin gamma, sin)`` of an elbow branch
+    (+1, -1) putting the arm's point at ``(x, y)`` in the plane of joint 2:
+    link ``A2``, then the vector ``(A3, B3)`` turned by ``gamma``; ``sin``
+    of the angle between the two links."""
     a2, a3, b3 = g[A2], g[A3], g[B3]
     length = math.sqrt(a3 * a3 + b3 * b3)
     c = (x * x + y * y - a2 * a2 - length * length) / (2.0 * a2 * length)
     if abs(c) > 1.0 + ELBOW_SLACK:
-        return False, 0.0, 0.0, 0.0
+        return False, 1.0, 0.0, 1.0, 0.0, 0.0
     c = min(1.0, max(-1.0, c))
     s = branch * math.sqrt(max(0.0, 1.0 - c * c))
     if abs(s) < STRETCHED:
         s = 0.0
-    f2 = math.atan2(y, x) - math.atan2(length * s, a2 + length * c)
-    return True, f2, math.atan2(s, c) - math.atan2(b3, a3), s
+    if x * x + y * y < FREE * FREE:       # the point on joint 2's axis
+        c_to, s_to = 1.0, 0.0
+    else:
+        c_to, s_to = unit(x, y)
+    c_off, s_off = unit(a2 + length * c, length * s)
+    c2, s2 = minus(c_to, s_to, c_off, s_off)
+    cg, sg = minus(c, s, a3 / length, b3 / length)
+    return True, c2, s2, cg, sg, s
 
 
 def wrist(g, rw, branch, prefer4):
-    """``(f4, f5, f6, sin f5)`` of ``rw = Rz(f4) Rx(alpha4) Rz(f5) Rx(alpha5)
-    Rz(f6)``, a wrist branch (+1, -1)."""
+    """Cosines and sines of ``f4, f5, f6`` of ``rw = Rz(f4) Rx(alpha4)
+    Rz(f5) Rx(alpha5) Rz(f6)``, a wrist branch (+1, -1)."""
     sigma4, sigma5 = g[SIGMA4], g[SIGMA5]
     h = math.sqrt(rw[2] * rw[2] + rw[5] * rw[5])
     c5 = -sigma4 * sigma5 * rw[8]
     if h < FREE:
-        f4, s5 = prefer4, 0.0
+        c4, s4 = math.cos(prefer4), math.sin(prefer4)
+        c5, s5 = (1.0 if c5 >= 0.0 else -1.0), 0.0
     else:
-        s5 = branch * h
-        k = sigma5 * s5
-        f4 = math.atan2(k * rw[5], k * rw[2])
-    f5 = math.atan2(s5, c5)
-    q = mul(mul(rz(math.cos(f4), math.sin(f4)), rx(g[COS_ALPHA + 3], g[SIN_ALPHA + 3])),
-            mul(rz(math.cos(f5), math.sin(f5)), rx(g[COS_ALPHA + 4], g[SIN_ALPHA + 4])))
+        k = sigma5 * branch / h
+        c4, s4 = k * rw[2], k * rw[5]
+        c5, s5 = unit(c5, branch * h)
+    q = mul(mul(rz(c4, s4), rx(g[COS_ALPHA + 3], g[SIN_ALPHA + 3])),
+            mul(rz(c5, s5), rx(g[COS_ALPHA + 4], g[SIN_ALPHA + 4])))
     # rw e_x against q e_x and q e_y: Rz(f6) = q^T rw
-    f6 = math.atan2(q[1] * rw[0] + q[4] * rw[3] + q[7] * rw[6],
-                    q[0] * rw[0] + q[3] * rw[3] + q[6] * rw[6])
-    return f4, f5, f6, s5
+    c6, s6 = unit(q[0] * rw[0] + q[3] * rw[3] + q[6] * rw[6],
+                  q[1] * rw[0] + q[4] * rw[3] + q[7] * rw[6])
+    return c4, s4, c5, s5, c6, s6
 
 
-def to_frame3(g, f):
-    """Rotation of frame 3 (after X3) in base'' at ``f1, f2, f3``."""
-    r = mul(rz(math.cos(f[0]), math.sin(f[0])), rx(g[COS_ALPHA], g[SIN_ALPHA]))
-    r = mul(r, mul(rz(math.cos(f[1]), math.sin(f[1])), rx(g[COS_ALPHA + 1], g[SIN_ALPHA + 1])))
-    return mul(r, mul(rz(math.cos(f[2]), math.sin(f[2])), rx(g[COS_ALPHA + 2], g[SIN_ALPHA + 2])))
+def to_frame3(g, c1, s1, c2, s2, c3, s3):
+    """Rotation of frame 3 (after X3) in base''."""
+    r = mul(rz(c1, s1), rx(g[COS_ALPHA], g[SIN_ALPHA]))
+    r = mul(r, mul(rz(c2, s2), rx(g[COS_ALPHA + 1], g[SIN_ALPHA + 1])))
+    return mul(r, mul(rz(c3, s3), rx(g[COS_ALPHA + 2], g[SIN_ALPHA + 2])))
 
 
-def keep(g, f, r, x, y, sin_elbow, s5, target, out_q, out_code, out_error, count):
-    """Write the solution of the angles ``f`` into row ``count`` unless an
-    earlier row is the same; the new count. ``r`` and ``(x, y)`` are the
-    wrist point's offsets (``shoulder``, ``arm_plane``) that label it."""
-    q = (wrap(f[0] - g[THETA]), wrap(f[1] - g[THETA + 1]), wrap(f[2] - g[THETA + 2]),
-         wrap(f[3] - g[THETA + 3]), wrap(f[4] - g[THETA + 4]), wrap(f[5] - g[THETA + 5]))
+def keep(g, cs, r, x, y, sin_elbow, target, out_q, out_code, out_error, count):
+    """Write the solution of the angles ``cs`` (cosine, sine of each) into
+    row ``count`` unless an earlier row is the same; the new count. ``r``
+    and ``(x, y)`` are the wrist point's offsets (``shoulder``,
+    ``arm_plane``) that label it."""
+    q = (wrap(math.atan2(cs[1], cs[0]) - g[THETA]),
+         wrap(math.atan2(cs[3], cs[2]) - g[THETA + 1]),
+         wrap(math.atan2(cs[5], cs[4]) - g[THETA + 2]),
+         wrap(math.atan2(cs[7], cs[6]) - g[THETA + 3]),
+         wrap(math.atan2(cs[9], cs[8]) - g[THETA + 4]),
+         wrap(math.atan2(cs[11], cs[10]) - g[THETA + 5]))
     for k in range(count):
         same = True
         for i in range(6):
@@ -190,7 +220,7 @@ def keep(g, f, r, x, y, sin_elbow, s5, target, out_q, out_code, out_error, count
                 same = False
         if same:
             return count
-    rm, mx, my, mz = canonical_fk(g, q)
+    rm, mx, my, mz = canonical_fk(g, cs)
     rt, tx, ty, tz = stored(g, TOOL)
     r_fk, px, py, pz = compose(rm, mx, my, mz, rt, tx, ty, tz)
     rg, gx, gy, gz = target
@@ -200,7 +230,8 @@ def keep(g, f, r, x, y, sin_elbow, s5, target, out_q, out_code, out_error, count
     out_error[count, 0] = math.sqrt((px - gx) ** 2 + (py - gy) ** 2 + (pz - gz) ** 2)
     out_error[count, 1] = 2.0 * math.asin(min(1.0, math.sqrt(chord) / (2.0 * math.sqrt(2.0))))
     side = 1.0 if r >= 0.0 else -1.0
-    plane_turn = g[SIGMA1] * g[A2] * (x * math.sin(f[1]) - y * math.cos(f[1]))
+    plane_turn = g[SIGMA1] * g[A2] * (x * cs[3] - y * cs[2])
+    s5 = cs[9]
     code = 0
     if side < 0.0:
         code |= BACK
@@ -231,35 +262,35 @@ def solve(g, prefer, dq, out_q, out_code, out_error):
     rm, mx, my, mz = compose(target[0], target[1], target[2], target[3], ri, ix, iy, iz)
     count = 0
     for side in (1.0, -1.0):
-        ok, f1, r = shoulder(g, prefer, mx, my, side)
+        ok, c1, s1, r = shoulder(g, prefer, mx, my, side)
         if not ok:
             continue
         if g[KIND] == SPHERICAL:
-            count = spherical(g, prefer, f1, r, rm, mx, my, mz, target, out_q,
+            count = spherical(g, prefer, c1, s1, r, rm, mx, my, mz, target, out_q,
                               out_code, out_error, count)
         else:
-            count = offset_wrist(g, prefer, f1, r, rm, mx, my, mz, target, out_q,
+            count = offset_wrist(g, prefer, c1, s1, r, rm, mx, my, mz, target, out_q,
                                  out_code, out_error, count)
         if r == 0.0:
             break
     return count
 
 
-def spherical(g, prefer, f1, r, rm, mx, my, mz, target, out_q, out_code, out_error,
-              count):
-    """The solutions with joint 1 at ``f1`` of an arm whose wrist centre is
-    ``M``'s origin: joints 2 and 3 place it, 4 to 6 turn the rest."""
-    x, y, _ = arm_plane(g, f1, mx, my, mz)
+def spherical(g, prefer, c1, s1, r, rm, mx, my, mz, target, out_q, out_code,
+              out_error, count):
+    """The solutions with joint 1 at ``(c1, s1)`` of an arm whose wrist
+    centre is ``M``'s origin: joints 2 and 3 place it, 4 to 6 turn the rest."""
+    x, y, _ = arm_plane(g, c1, s1, mx, my, mz)
     for up in (1.0, -1.0):
-        ok, f2, gamma, sin_elbow = elbow(g, x, y, up)
+        ok, c2, s2, cg, sg, sin_elbow = elbow(g, x, y, up)
         if not ok:
             continue
-        f3 = g[EPS2] * gamma
-        rw = mul(transpose(to_frame3(g, (f1, f2, f3))), rm)
+        c3, s3 = cg, g[EPS2] * sg
+        rw = mul(transpose(to_frame3(g, c1, s1, c2, s2, c3, s3)), rm)
         for noflip in (1.0, -1.0):
-            f4, f5, f6, s5 = wrist(g, rw, noflip, g[THETA + 3] + prefer[3])
-            count = keep(g, (f1, f2, f3, f4, f5, f6), r, x, y, sin_elbow, s5, target,
-                         out_q, out_code, out_error, count)
+            c4, s4, c5, s5, c6, s6 = wrist(g, rw, noflip, g[THETA + 3] + prefer[3])
+            count = keep(g, (c1, s1, c2, s2, c3, s3, c4, s4, c5, s5, c6, s6), r, x, y,
+                         sin_elbow, target, out_q, out_code, out_error, count)
             if s5 == 0.0:
                 break
         if sin_elbow == 0.0:
@@ -267,41 +298,41 @@ def spherical(g, prefer, f1, r, rm, mx, my, mz, target, out_q, out_code, out_err
     return count
 
 
-def offset_wrist(g, prefer, f1, r, rm, mx, my, mz, target, out_q, out_code, out_error,
-                 count):
-    """The solutions with joint 1 at ``f1`` of a UR-like arm (joints 2, 3, 4
-    parallel; ``M``'s origin on the axes of joints 5 and 6): joint 5 from
-    the tool axis against joint 2's axis ``n``, joint 6 from ``n`` in the
-    tool frame, then the planar arm from the pose of frame 4."""
-    c1, s1 = math.cos(f1), math.sin(f1)
+def offset_wrist(g, prefer, c1, s1, r, rm, mx, my, mz, target, out_q, out_code,
+                 out_error, count):
+    """The solutions with joint 1 at ``(c1, s1)`` of a UR-like arm (joints 2,
+    3, 4 parallel; ``M``'s origin on the axes of joints 5 and 6): joint 5
+    from the tool axis against joint 2's axis ``n``, joint 6 from ``n`` in
+    the tool frame, then the planar arm from the pose of frame 4."""
     sigma1, kappa = g[SIGMA1], g[KAPPA]
     nx, ny = sigma1 * s1, -sigma1 * c1
-    c5 = -g[SIGMA4] * g[SIGMA5] * kappa * (nx * rm[2] + ny * rm[5])
+    c5_all = -g[SIGMA4] * g[SIGMA5] * kappa * (nx * rm[2] + ny * rm[5])
     h = math.sqrt((c1 * rm[2] + s1 * rm[5]) ** 2 + rm[8] ** 2)
     for noflip in (1.0, -1.0):
         if h < FREE:
-            s5, f6 = 0.0, g[THETA + 5] + prefer[5]
+            c5, s5 = (1.0 if c5_all >= 0.0 else -1.0), 0.0
+            f6 = g[THETA + 5] + prefer[5]
+            c6, s6 = math.cos(f6), math.sin(f6)
         else:
-            s5 = noflip * h
-            k = g[SIGMA4] * kappa * s5
-            f6 = math.atan2(-k * (rm[1] * nx + rm[4] * ny), k * (rm[0] * nx + rm[3] * ny))
-        f5 = math.atan2(s5, c5)
+            c5, s5 = unit(c5_all, noflip * h)
+            k = g[SIGMA4] * kappa * noflip
+            c6, s6 = unit(k * (rm[0] * nx + rm[3] * ny), -k * (rm[1] * nx + rm[4] * ny))
         # frame 4 before X4: M Rz(-f6) X5^-1 Z5^-1 X4^-1
-        r4 = mul(mul(rm, rz(math.cos(f6), -math.sin(f6))),
-                 rx(g[COS_ALPHA + 4], -g[SIN_ALPHA + 4]))
+        r4 = mul(mul(rm, rz(c6, -s6)), rx(g[COS_ALPHA + 4], -g[SIN_ALPHA + 4]))
         px, py, pz = apply(r4, 0.0, 0.0, -g[D5])
-        r4 = mul(mul(r4, rz(math.cos(f5), -math.sin(f5))),
-                 rx(g[COS_ALPHA + 3], -g[SIN_ALPHA + 3]))
-        x, y, _ = arm_plane(g, f1, px + mx, py + my, pz + mz)
+        r4 = mul(mul(r4, rz(c5, -s5)), rx(g[COS_ALPHA + 3], -g[SIN_ALPHA + 3]))
+        x, y, _ = arm_plane(g, c1, s1, px + mx, py + my, pz + mz)
         # its x axis in the plane of joint 2: the sum of the planar angles
-        total = math.atan2(sigma1 * r4[6], c1 * r4[0] + s1 * r4[3])
+        c_sum, s_sum = unit(c1 * r4[0] + s1 * r4[3], sigma1 * r4[6])
         for up in (1.0, -1.0):
-            ok, f2, gamma, sin_elbow = elbow(g, x, y, up)
+            ok, c2, s2, cg, sg, sin_elbow = elbow(g, x, y, up)
             if not ok:
                 continue
-            f = (f1, f2, g[EPS2] * gamma, kappa * (total - f2 - gamma), f5, f6)
-            count = keep(g, f, r, x, y, sin_elbow, s5, target, out_q, out_code,
-                         out_error, count)
+            c4, s4 = minus(c_sum, s_sum, c2, s2)
+            c4, s4 = minus(c4, s4, cg, sg)
+            cs = (c1, s1, c2, s2, cg, g[EPS2] * sg, c4, kappa * s4, c5, s5, c6, s6)
+            count = keep(g, cs, r, x, y, sin_elbow, target, out_q, out_code, out_error,
+                         count)
             if sin_elbow == 0.0:
                 break
         if s5 == 0.0:
