@@ -7,8 +7,9 @@ per shoulder, elbow and wrist, with the joint values in ``(-pi, pi]``. Each
 is checked by the table's forward kinematics: position within
 ``CHECK_POSITION`` and rotation within ``CHECK_ROTATION`` of the target, or
 it is repaired (a few damped least-squares steps from it, checked again)
-or dropped. Then every turn of every joint that fits its limits is added:
-a joint with a range beyond +-pi gives one solution per turn.
+or dropped. Then every turn of every joint that fits its limits is added
+(``kernel.every_turn``): a joint with a range beyond +-pi gives one
+solution per turn.
 
 At a singularity with infinitely many solutions (joint 1 free with the
 wrist centre on its axis, joints 4 and 6 in line) the free joint takes the
@@ -92,6 +93,18 @@ class ClosedForm:
         self.chain = chain
         self.lower, self.upper = chain.lower_limits, chain.upper_limits
 
+    def goal(self, target, backend=None):
+        """``target`` as unit dual quaternions ``(N, 8)``
+        (``inverse_kinematics.target_poses``; one float array ``(8,)`` by the
+        kernel's ``unit_target``, faster)."""
+        if type(target) is np.ndarray and target.shape == (8,) and \
+                target.dtype == np.float64:
+            out = np.empty((1, 8))
+            if _module(backend).unit_target(target, inverse_kinematics.UNIT_SLACK,
+                                            inverse_kinematics.MAX_TARGET_DISTANCE, out[0]):
+                return out
+        return inverse_kinematics.target_poses(target).reshape(-1, 8)
+
     def raw(self, goal, prefer, backend=None):
         """The kernel on targets ``goal (N, 8)`` (unit), free angles from
         ``prefer (N, 6)``: ``(q (N, 8, 6), code (N, 8), errors (N, 8, 2),
@@ -99,11 +112,7 @@ class ClosedForm:
         count = len(goal)
         out = (np.zeros((count, MOST, 6)), np.zeros((count, MOST), dtype=np.int64),
                np.zeros((count, MOST, 2)), np.zeros(count, dtype=np.int64))
-        if check_backend(backend) == "numba":
-            from .kernels.closed_form_numba import compiled   # (numba only when it runs)
-            compiled().solve_batch(self.geometry, prefer, goal, *out)
-        else:
-            kernel.solve_batch(self.geometry, prefer, goal, *out)
+        _module(backend).solve_batch(self.geometry, prefer, goal, *out)
         return out
 
     def all(self, goal, prefer=None, respect_limits=True, backend=None):
@@ -113,18 +122,23 @@ class ClosedForm:
         prefer = np.zeros((len(goal), 6)) if prefer is None else \
             np.ascontiguousarray(np.broadcast_to(prefer, (len(goal), 6)), dtype=float)
         q, code, errors, count = self.raw(np.ascontiguousarray(goal), prefer, backend)
-        kept = np.arange(MOST)[None, :] < count[:, None]
-        target = np.nonzero(kept)[0]
-        q, code, errors = q[kept], code[kept], errors[kept]
-        failed = np.flatnonzero((errors[:, 0] > CHECK_POSITION) |
-                                (errors[:, 1] > CHECK_ROTATION))
-        if failed.size:
+        if len(goal) == 1:
+            q, code, errors = q[0, :count[0]], code[0, :count[0]], errors[0, :count[0]]
+            target = np.zeros(count[0], dtype=int)
+        else:
+            kept = np.arange(MOST)[None, :] < count[:, None]
+            target = np.nonzero(kept)[0]
+            q, code, errors = q[kept], code[kept], errors[kept]
+        if len(q) and (errors[:, 0].max() > CHECK_POSITION or
+                       errors[:, 1].max() > CHECK_ROTATION):
+            failed = np.flatnonzero((errors[:, 0] > CHECK_POSITION) |
+                                    (errors[:, 1] > CHECK_ROTATION))
             q[failed], errors[failed] = self._repair(goal[target[failed]], q[failed],
                                                      backend)
             good = (errors[:, 0] <= CHECK_POSITION) & (errors[:, 1] <= CHECK_ROTATION)
             q, code, errors, target = q[good], code[good], errors[good], target[good]
         if respect_limits:
-            q, rows = every_turn(q, self.lower, self.upper)
+            q, rows = _module(backend).every_turn(q, self.lower, self.upper)
             code, errors, target = code[rows], errors[rows], target[rows]
         return IKSolutions(q, code, errors, target, len(goal))
 
@@ -141,26 +155,12 @@ class ClosedForm:
         return wrapped, np.column_stack([position, rotation])
 
 
-def every_turn(q, lower, upper):
-    """Every ``q + 2 pi k`` (whole ``k`` per joint) within the limits, for
-    each row of ``q (M, n)``: ``(values (K, n), row of q of each (K,))``,
-    each row's turns in increasing order, the last joint fastest."""
-    low = np.ceil((lower - q) / (2 * math.pi))
-    high = np.floor((upper - q) / (2 * math.pi))
-    # (a value within the limits whose turn rounds out of them stays)
-    inside = (q >= lower) & (q <= upper)
-    low = np.where(inside, np.minimum(low, 0), low)
-    high = np.where(inside, np.maximum(high, 0), high)
-    counts = np.maximum(high - low + 1, 0).astype(int)
-    rows = np.arange(len(q))
-    turns = np.zeros((len(q), 0))
-    for joint in range(q.shape[1]):
-        c = counts[rows, joint]
-        repeat = np.repeat(np.arange(len(rows)), c)
-        offset = np.arange(len(repeat)) - np.repeat(np.cumsum(c) - c, c)
-        turns = np.column_stack([turns[repeat], low[rows[repeat], joint] + offset])
-        rows = rows[repeat]
-    return q[rows] + 2 * math.pi * turns, rows
+def _module(backend):
+    """The kernel's module: compiled for the numba backend, else as written."""
+    if check_backend(backend) == "numba":
+        from .kernels.closed_form_numba import compiled   # (numba only when it runs)
+        return compiled()
+    return kernel
 
 
 def routes(closed_form, options):

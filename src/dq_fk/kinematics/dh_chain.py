@@ -265,10 +265,10 @@ class DHChain:
         each turn of a joint that has more: ``closed_form_ik.IKSolutions``.
         ``q0`` gives free joints their values at a singularity. A chain
         without a closed form raises ``NoClosedForm`` saying why."""
-        goal = inverse_kinematics.target_poses(target)
+        closed_form = self._require_closed_form()
         prefer = None if q0 is None else self.check_configuration(q0)
-        return self._require_closed_form().all(goal.reshape(-1, 8), prefer,
-                                               respect_limits, backend)
+        return closed_form.all(closed_form.goal(target, backend), prefer, respect_limits,
+                               backend)
 
     def _require_closed_form(self):
         if self.closed_form is None:
