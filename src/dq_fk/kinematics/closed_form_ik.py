@@ -8,7 +8,7 @@ is checked by the table's forward kinematics: position within
 ``CHECK_POSITION`` and rotation within ``CHECK_ROTATION`` of the target, or
 it is repaired (a few damped least-squares steps from it, checked again)
 or dropped. Then every turn of every joint that fits its limits is added
-(``kernel.every_turn``): a joint with a range beyond +-pi gives one
+(``closed_form_io.every_turn``): a joint with a range beyond +-pi gives one
 solution per turn.
 
 At a singularity with infinitely many solutions (joint 1 free with the
@@ -27,6 +27,7 @@ from ..algebra.backend import check_backend
 from ..algebra.dual_quaternion import dq_multiply, dq_quaternion_conjugate
 from . import arm_configurations, closed_form_arms, inverse_kinematics
 from .arm_configurations import Configuration
+from .kernels import closed_form_io
 from .kernels import closed_form_kernel as kernel
 
 CHECK_POSITION = 1e-12   # m
@@ -96,11 +97,11 @@ class ClosedForm:
     def goal(self, target, backend=None):
         """``target`` as unit dual quaternions ``(N, 8)``
         (``inverse_kinematics.target_poses``; one float array ``(8,)`` by the
-        kernel's ``unit_target``, faster)."""
+        ``closed_form_io.unit_target``, faster)."""
         if type(target) is np.ndarray and target.shape == (8,) and \
                 target.dtype == np.float64:
             out = np.empty((1, 8))
-            if _module(backend).unit_target(target, inverse_kinematics.UNIT_SLACK,
+            if _module(backend, closed_form_io).unit_target(target, inverse_kinematics.UNIT_SLACK,
                                             inverse_kinematics.MAX_TARGET_DISTANCE, out[0]):
                 return out
         return inverse_kinematics.target_poses(target).reshape(-1, 8)
@@ -138,7 +139,7 @@ class ClosedForm:
             good = (errors[:, 0] <= CHECK_POSITION) & (errors[:, 1] <= CHECK_ROTATION)
             q, code, errors, target = q[good], code[good], errors[good], target[good]
         if respect_limits:
-            q, rows = _module(backend).every_turn(q, self.lower, self.upper)
+            q, rows = _module(backend, closed_form_io).every_turn(q, self.lower, self.upper)
             code, errors, target = code[rows], errors[rows], target[rows]
         return IKSolutions(q, code, errors, target, len(goal))
 
@@ -155,12 +156,12 @@ class ClosedForm:
         return wrapped, np.column_stack([position, rotation])
 
 
-def _module(backend):
-    """The kernel's module: compiled for the numba backend, else as written."""
+def _module(backend, module=kernel):
+    """``module`` compiled for the numba backend, else as written."""
     if check_backend(backend) == "numba":
         from .kernels.closed_form_numba import compiled   # (numba only when it runs)
-        return compiled()
-    return kernel
+        return compiled(module)
+    return module
 
 
 def routes(closed_form, options):

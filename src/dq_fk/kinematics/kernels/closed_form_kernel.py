@@ -17,8 +17,6 @@ the joint values at the end, and the FK check runs on the same pairs
 
 import math
 
-import numpy as np
-
 # g: the geometry array (closed_form_arms.GEOMETRY_FIELDS, in this order)
 KIND, SIGMA1, A1, A2, A3, B3, EPS2, KAPPA, LATERAL, D5 = range(10)
 SIGMA4, SIGMA5, THETA, COS_ALPHA, SIN_ALPHA, A, D = 10, 11, 12, 18, 24, 30, 36
@@ -347,63 +345,3 @@ def solve_batch(g, prefer, dqs, out_q, out_code, out_error, out_count):
     for n in range(dqs.shape[0]):
         out_count[n] = solve(g, prefer[n], dqs[n], out_q[n], out_code[n], out_error[n])
 
-
-def every_turn(q, lower, upper):
-    """Every ``q + 2 pi k`` (whole ``k`` per joint) within the limits, for
-    each row of ``q (M, 6)``: ``(values (K, 6), row of q of each (K,))``,
-    each row's turns in increasing order, the last joint fastest. A joint
-    with an infinite limit keeps its value alone."""
-    rows = q.shape[0]
-    low = np.zeros((rows, 6))
-    counts = np.zeros((rows, 6), dtype=np.int64)
-    total = 0
-    for k in range(rows):
-        product = 1
-        for i in range(6):
-            value = q[k, i]
-            if math.isinf(lower[i]) or math.isinf(upper[i]):
-                first, last = 0.0, 0.0
-            else:
-                first = math.ceil((lower[i] - value) / TWO_PI)
-                last = math.floor((upper[i] - value) / TWO_PI)
-            if lower[i] <= value <= upper[i]:   # (its turns rounded out of them)
-                first, last = min(first, 0.0), max(last, 0.0)
-            low[k, i] = first
-            counts[k, i] = max(int(last - first) + 1, 0)
-            product *= counts[k, i]
-        total += product
-    values = np.zeros((total, 6))
-    source = np.zeros(total, dtype=np.int64)
-    n = 0
-    for k in range(rows):
-        product = 1
-        for i in range(6):
-            product *= counts[k, i]
-        for index in range(product):
-            rest = index
-            for i in range(5, -1, -1):
-                values[n, i] = q[k, i] + TWO_PI * (low[k, i] + rest % counts[k, i])
-                rest //= counts[k, i]
-            source[n] = k
-            n += 1
-    return values, source
-
-
-def unit_target(dq, slack, farthest, out):
-    """``inverse_kinematics.target_poses`` on one dual quaternion, fast:
-    ``dq`` normalised into ``out`` if it is finite, within ``slack`` of unit
-    and ``farthest`` (m) of the base; else False (that function then says
-    what is wrong)."""
-    for i in range(8):
-        if not math.isfinite(dq[i]):
-            return False
-    nr = math.sqrt(dq[0] * dq[0] + dq[1] * dq[1] + dq[2] * dq[2] + dq[3] * dq[3])
-    dot = dq[0] * dq[4] + dq[1] * dq[5] + dq[2] * dq[6] + dq[3] * dq[7]
-    dual = math.sqrt(dq[4] * dq[4] + dq[5] * dq[5] + dq[6] * dq[6] + dq[7] * dq[7])
-    if abs(nr - 1.0) > slack or abs(dot) > slack or 2.0 * dual > farthest:
-        return False
-    dot /= nr * nr
-    for i in range(4):
-        out[i] = dq[i] / nr
-        out[i + 4] = dq[i + 4] / nr - dot * out[i]
-    return True

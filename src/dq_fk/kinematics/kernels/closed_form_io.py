@@ -1,0 +1,70 @@
+"""What comes before and after the closed-form kernel, on floats: the input
+check of one target (``unit_target``) and every turn of the solutions
+(``every_turn``). Compiled like the kernel (``closed_form_numba``)."""
+
+import math
+
+import numpy as np
+
+TWO_PI = 2.0 * math.pi
+
+
+def every_turn(q, lower, upper):
+    """Every ``q + 2 pi k`` (whole ``k`` per joint) within the limits, for
+    each row of ``q (M, 6)``: ``(values (K, 6), row of q of each (K,))``,
+    each row's turns in increasing order, the last joint fastest. A joint
+    with an infinite limit keeps its value alone."""
+    rows = q.shape[0]
+    low = np.zeros((rows, 6))
+    counts = np.zeros((rows, 6), dtype=np.int64)
+    total = 0
+    for k in range(rows):
+        product = 1
+        for i in range(6):
+            value = q[k, i]
+            if math.isinf(lower[i]) or math.isinf(upper[i]):
+                first, last = 0.0, 0.0
+            else:
+                first = math.ceil((lower[i] - value) / TWO_PI)
+                last = math.floor((upper[i] - value) / TWO_PI)
+            if lower[i] <= value <= upper[i]:   # (its turns rounded out of them)
+                first, last = min(first, 0.0), max(last, 0.0)
+            low[k, i] = first
+            counts[k, i] = max(int(last - first) + 1, 0)
+            product *= counts[k, i]
+        total += product
+    values = np.zeros((total, 6))
+    source = np.zeros(total, dtype=np.int64)
+    n = 0
+    for k in range(rows):
+        product = 1
+        for i in range(6):
+            product *= counts[k, i]
+        for index in range(product):
+            rest = index
+            for i in range(5, -1, -1):
+                values[n, i] = q[k, i] + TWO_PI * (low[k, i] + rest % counts[k, i])
+                rest //= counts[k, i]
+            source[n] = k
+            n += 1
+    return values, source
+
+
+def unit_target(dq, slack, farthest, out):
+    """``inverse_kinematics.target_poses`` on one dual quaternion, fast:
+    ``dq`` normalised into ``out`` if it is finite, within ``slack`` of unit
+    and ``farthest`` (m) of the base; else False (that function then says
+    what is wrong)."""
+    for i in range(8):
+        if not math.isfinite(dq[i]):
+            return False
+    nr = math.sqrt(dq[0] * dq[0] + dq[1] * dq[1] + dq[2] * dq[2] + dq[3] * dq[3])
+    dot = dq[0] * dq[4] + dq[1] * dq[5] + dq[2] * dq[6] + dq[3] * dq[7]
+    dual = math.sqrt(dq[4] * dq[4] + dq[5] * dq[5] + dq[6] * dq[6] + dq[7] * dq[7])
+    if abs(nr - 1.0) > slack or abs(dot) > slack or 2.0 * dual > farthest:
+        return False
+    dot /= nr * nr
+    for i in range(4):
+        out[i] = dq[i] / nr
+        out[i + 4] = dq[i + 4] / nr - dot * out[i]
+    return True
