@@ -56,8 +56,8 @@ class IKSolution:
 class IKSolutions:
     """The solutions of one target or a batch: arrays over all solutions,
     ``target`` the index of the target each solves (0 for one target).
-    Iterating (or indexing) gives ``IKSolution``s; ``for_target(i)`` the
-    solutions of target ``i``."""
+    Iterating (or indexing) gives ``IKSolution``s (a slice, a list of
+    them); ``for_target(i)`` the solutions of target ``i``."""
 
     def __init__(self, q, code, errors, target, count):
         self.q, self.code, self.target = q, code, target
@@ -68,6 +68,8 @@ class IKSolutions:
         return len(self.q)
 
     def __getitem__(self, index):
+        if isinstance(index, slice):
+            return [self[i] for i in range(len(self))[index]]
         q = self.q[index]
         return IKSolution(q.copy(), Configuration.of_code(int(self.code[index]),
                                                           arm_configurations.turns_of(q)),

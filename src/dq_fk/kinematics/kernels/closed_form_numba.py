@@ -11,7 +11,7 @@ import functools
 import inspect
 import re
 
-from . import closed_form_io, closed_form_kernel, numba_backend
+from . import closed_form_kernel, numba_backend
 
 DECORATOR = "@njit(cache=True, nogil=True, fastmath={'contract'})\n"
 
