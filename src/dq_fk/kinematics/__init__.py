@@ -3,7 +3,9 @@
 Holds the DH conventions (``dh_convention``, defined once), DH chains
 (``dh_chain``), URDF-shaped kinematic trees (``kinematic_tree``), the
 kernels generated per model behind their forward kinematics and Jacobians
-(``kernels/``, ``jacobians``), inverse kinematics (``inverse_kinematics``),
+(``kernels/``, ``jacobians``), inverse kinematics (``inverse_kinematics``;
+in closed form with the arm's configurations: ``closed_form_arms``,
+``closed_form_ik``, ``arm_configurations``),
 joint-space trajectories as sampled in time (``trajectory``), robot
 programs (``task_space``, with ``program_events``: attach and detach), and
 trajectories as a joint trajectory controller takes and interpolates them
