@@ -111,13 +111,28 @@ def link(g, i, c, s):
     return (c, -s * ca, s * sa, s, c * ca, -c * sa, 0.0, sa, ca), a * c, a * s, d
 
 
-def canonical_fk(g, cs):
-    """``M`` at the angles whose cosines and sines are ``cs`` (c1, s1, ... s6)."""
-    r, x, y, z = link(g, 0, cs[0], cs[1])
-    for i in range(1, 6):
-        rb, bx, by, bz = link(g, i, cs[2 * i], cs[2 * i + 1])
+def arm_fk(g, c1, s1, c2, s2, c3, s3):
+    """Frame 3 (after X3) in base'': rotation and translation."""
+    r, x, y, z = link(g, 0, c1, s1)
+    rb, bx, by, bz = link(g, 1, c2, s2)
+    r, x, y, z = compose(r, x, y, z, rb, bx, by, bz)
+    rb, bx, by, bz = link(g, 2, c3, s3)
+    return compose(r, x, y, z, rb, bx, by, bz)
+
+
+def wrist_fk(g, arm, cs):
+    """``M`` from frame 3 ``arm`` (``arm_fk``) and the cosines and sines
+    ``cs`` of joints 4 to 6."""
+    r, x, y, z = arm
+    for i in range(3):
+        rb, bx, by, bz = link(g, 3 + i, cs[2 * i], cs[2 * i + 1])
         r, x, y, z = compose(r, x, y, z, rb, bx, by, bz)
     return r, x, y, z
+
+
+def angle(g, i, c, s):
+    """Joint ``i``'s value (from 0) in (-pi, pi] at ``cos fi = c``, ``sin fi = s``."""
+    return wrap(math.atan2(s, c) - g[THETA + i])
 
 
 def shoulder(g, prefer, px, py, branch):
@@ -195,24 +210,13 @@ def wrist(g, rw, branch, prefer4):
     return c4, s4, c5, s5, c6, s6
 
 
-def to_frame3(g, c1, s1, c2, s2, c3, s3):
-    """Rotation of frame 3 (after X3) in base''."""
-    r = mul(rz(c1, s1), rx(g[COS_ALPHA], g[SIN_ALPHA]))
-    r = mul(r, mul(rz(c2, s2), rx(g[COS_ALPHA + 1], g[SIN_ALPHA + 1])))
-    return mul(r, mul(rz(c3, s3), rx(g[COS_ALPHA + 2], g[SIN_ALPHA + 2])))
-
-
-def keep(g, cs, r, x, y, sin_elbow, target, out_q, out_code, out_error, count):
-    """Write the solution of the angles ``cs`` (cosine, sine of each) into
-    row ``count`` unless an earlier row is the same; the new count. ``r``
-    and ``(x, y)`` are the wrist point's offsets (``shoulder``,
-    ``arm_plane``) that label it."""
-    q = (wrap(math.atan2(cs[1], cs[0]) - g[THETA]),
-         wrap(math.atan2(cs[3], cs[2]) - g[THETA + 1]),
-         wrap(math.atan2(cs[5], cs[4]) - g[THETA + 2]),
-         wrap(math.atan2(cs[7], cs[6]) - g[THETA + 3]),
-         wrap(math.atan2(cs[9], cs[8]) - g[THETA + 4]),
-         wrap(math.atan2(cs[11], cs[10]) - g[THETA + 5]))
+def keep(g, q, cs, arm, r, plane_turn, sin_elbow, target, out_q, out_code, out_error,
+         count):
+    """Write the solution ``q`` into row ``count`` unless an earlier row is
+    the same; the new count. The FK check runs from frame 3 ``arm`` on
+    ``cs``, the cosines and sines of joints 4 to 6. ``r`` (``shoulder``)
+    and ``plane_turn`` (``sigma1 a2 (x sin f2 - y cos f2)``, the wrist
+    point at ``(x, y)`` in the plane of joint 2) label it."""
     for k in range(count):
         same = True
         for i in range(6):
@@ -220,7 +224,7 @@ def keep(g, cs, r, x, y, sin_elbow, target, out_q, out_code, out_error, count):
                 same = False
         if same:
             return count
-    rm, mx, my, mz = canonical_fk(g, cs)
+    rm, mx, my, mz = wrist_fk(g, arm, cs)
     rt, tx, ty, tz = stored(g, TOOL)
     r_fk, px, py, pz = compose(rm, mx, my, mz, rt, tx, ty, tz)
     rg, gx, gy, gz = target
@@ -230,8 +234,7 @@ def keep(g, cs, r, x, y, sin_elbow, target, out_q, out_code, out_error, count):
     out_error[count, 0] = math.sqrt((px - gx) ** 2 + (py - gy) ** 2 + (pz - gz) ** 2)
     out_error[count, 1] = 2.0 * math.asin(min(1.0, math.sqrt(chord) / (2.0 * math.sqrt(2.0))))
     side = 1.0 if r >= 0.0 else -1.0
-    plane_turn = g[SIGMA1] * g[A2] * (x * cs[3] - y * cs[2])
-    s5 = cs[9]
+    s5 = cs[3]
     code = 0
     if side < 0.0:
         code |= BACK
@@ -279,20 +282,28 @@ def solve(g, prefer, dq, out_q, out_code, out_error):
 def spherical(g, prefer, c1, s1, r, rm, mx, my, mz, target, out_q, out_code,
               out_error, count):
     """The solutions with joint 1 at ``(c1, s1)`` of an arm whose wrist
-    centre is ``M``'s origin: joints 2 and 3 place it, 4 to 6 turn the rest."""
+    centre is ``M``'s origin: joints 2 and 3 place it, 4 to 6 turn the rest.
+    The flipped wrist is ``(f4 + pi, -f5, f6 + pi)`` of the other."""
     x, y, _ = arm_plane(g, c1, s1, mx, my, mz)
+    q1 = angle(g, 0, c1, s1)
     for up in (1.0, -1.0):
         ok, c2, s2, cg, sg, sin_elbow = elbow(g, x, y, up)
         if not ok:
             continue
         c3, s3 = cg, g[EPS2] * sg
-        rw = mul(transpose(to_frame3(g, c1, s1, c2, s2, c3, s3)), rm)
-        for noflip in (1.0, -1.0):
-            c4, s4, c5, s5, c6, s6 = wrist(g, rw, noflip, g[THETA + 3] + prefer[3])
-            count = keep(g, (c1, s1, c2, s2, c3, s3, c4, s4, c5, s5, c6, s6), r, x, y,
+        arm = arm_fk(g, c1, s1, c2, s2, c3, s3)
+        rw = mul(transpose(arm[0]), rm)
+        c4, s4, c5, s5, c6, s6 = wrist(g, rw, 1.0, g[THETA + 3] + prefer[3])
+        q = (q1, angle(g, 1, c2, s2), angle(g, 2, c3, s3), angle(g, 3, c4, s4),
+             angle(g, 4, c5, s5), angle(g, 5, c6, s6))
+        turn = g[SIGMA1] * g[A2] * (x * s2 - y * c2)
+        count = keep(g, q, (c4, s4, c5, s5, c6, s6), arm, r, turn, sin_elbow, target,
+                     out_q, out_code, out_error, count)
+        if s5 != 0.0:
+            flipped = (q[0], q[1], q[2], wrap(q[3] + math.pi),
+                       wrap(-q[4] - 2.0 * g[THETA + 4]), wrap(q[5] + math.pi))
+            count = keep(g, flipped, (-c4, -s4, c5, -s5, -c6, -s6), arm, r, turn,
                          sin_elbow, target, out_q, out_code, out_error, count)
-            if s5 == 0.0:
-                break
         if sin_elbow == 0.0:
             break
     return count
@@ -305,6 +316,7 @@ def offset_wrist(g, prefer, c1, s1, r, rm, mx, my, mz, target, out_q, out_code,
     from the tool axis against joint 2's axis ``n``, joint 6 from ``n`` in
     the tool frame, then the planar arm from the pose of frame 4."""
     sigma1, kappa = g[SIGMA1], g[KAPPA]
+    q1 = angle(g, 0, c1, s1)
     nx, ny = sigma1 * s1, -sigma1 * c1
     c5_all = -g[SIGMA4] * g[SIGMA5] * kappa * (nx * rm[2] + ny * rm[5])
     h = math.sqrt((c1 * rm[2] + s1 * rm[5]) ** 2 + rm[8] ** 2)
@@ -322,6 +334,7 @@ def offset_wrist(g, prefer, c1, s1, r, rm, mx, my, mz, target, out_q, out_code,
         px, py, pz = apply(r4, 0.0, 0.0, -g[D5])
         r4 = mul(mul(r4, rz(c5, -s5)), rx(g[COS_ALPHA + 3], -g[SIN_ALPHA + 3]))
         x, y, _ = arm_plane(g, c1, s1, px + mx, py + my, pz + mz)
+        q5, q6 = angle(g, 4, c5, s5), angle(g, 5, c6, s6)
         # its x axis in the plane of joint 2: the sum of the planar angles
         c_sum, s_sum = unit(c1 * r4[0] + s1 * r4[3], sigma1 * r4[6])
         for up in (1.0, -1.0):
@@ -330,9 +343,11 @@ def offset_wrist(g, prefer, c1, s1, r, rm, mx, my, mz, target, out_q, out_code,
                 continue
             c4, s4 = minus(c_sum, s_sum, c2, s2)
             c4, s4 = minus(c4, s4, cg, sg)
-            cs = (c1, s1, c2, s2, cg, g[EPS2] * sg, c4, kappa * s4, c5, s5, c6, s6)
-            count = keep(g, cs, r, x, y, sin_elbow, target, out_q, out_code, out_error,
-                         count)
+            c3, s3, s4 = cg, g[EPS2] * sg, kappa * s4
+            q = (q1, angle(g, 1, c2, s2), angle(g, 2, c3, s3), angle(g, 3, c4, s4), q5, q6)
+            count = keep(g, q, (c4, s4, c5, s5, c6, s6), arm_fk(g, c1, s1, c2, s2, c3, s3),
+                         r, sigma1 * g[A2] * (x * s2 - y * c2), sin_elbow, target, out_q,
+                         out_code, out_error, count)
             if sin_elbow == 0.0:
                 break
         if s5 == 0.0:
