@@ -367,3 +367,14 @@ def test_backends_and_batches_agree():
     for k in (0, 17, 49):
         one = arm.chain.ik_all(batch[k])
         np.testing.assert_allclose(one.q, numba_all.for_target(k).q, atol=1e-12)
+
+
+def test_a_batch_on_every_core_is_the_batch_in_pieces():
+    arm = ARMS["lirl15"]()
+    q = random_q(arm, 20000, seed=13)          # above numba_backend.PARALLEL_MIN
+    batch = arm.chain.fk(q)
+    whole = arm.chain.ik_all(batch, backend="numba")
+    pieces = [arm.chain.ik_all(batch[k:k + 5000], backend="numba") for k in range(0, 20000, 5000)]
+    np.testing.assert_array_equal(whole.q, np.concatenate([p.q for p in pieces]))
+    np.testing.assert_array_equal(whole.target,
+                                  np.concatenate([p.target + 5000 * k for k, p in enumerate(pieces)]))

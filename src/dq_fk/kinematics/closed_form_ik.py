@@ -115,7 +115,13 @@ class ClosedForm:
         count = len(goal)
         out = (np.zeros((count, MOST, 6)), np.zeros((count, MOST), dtype=np.int64),
                np.zeros((count, MOST, 2)), np.zeros(count, dtype=np.int64))
-        _module(backend).solve_batch(self.geometry, prefer, goal, *out)
+        solve_batch = _module(backend).solve_batch
+        if count == 1 or check_backend(backend) != "numba":
+            solve_batch(self.geometry, prefer, goal, *out)
+        else:   # (large batches on every core)
+            from .kernels.numba_backend import in_parallel
+            in_parallel(lambda a, b: solve_batch(self.geometry, prefer[a:b], goal[a:b],
+                                                 *(o[a:b] for o in out)), count)
         return out
 
     def all(self, goal, prefer=None, respect_limits=True, backend=None):

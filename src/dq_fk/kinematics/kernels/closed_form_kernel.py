@@ -220,8 +220,11 @@ def keep(g, q, cs, arm, r, plane_turn, sin_elbow, target, out_q, out_code, out_e
     for k in range(count):
         same = True
         for i in range(6):
-            if abs(wrap(out_q[k, i] - q[i])) > SAME:
+            # (both in (-pi, pi]: the same angle when 0 or 2 pi apart)
+            d = abs(out_q[k, i] - q[i])
+            if SAME < d < TWO_PI - SAME:
                 same = False
+                break
         if same:
             return count
     rm, mx, my, mz = wrist_fk(g, arm, cs)

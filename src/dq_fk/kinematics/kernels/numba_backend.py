@@ -283,6 +283,18 @@ class CompiledKernels:
             self._batch(values[start:stop], cos_c, sin_c, out[start:stop])
 
 
+def in_parallel(work, count):
+    """``work(start, stop)`` over ``range(count)``: in one call below
+    ``PARALLEL_MIN``, else in one share per core on the pool (``work``
+    must release the GIL: a compiled ``nogil`` kernel)."""
+    if count < PARALLEL_MIN:
+        work(0, count)
+        return
+    workers = os.cpu_count() or 1
+    bounds = [count * w // workers for w in range(workers + 1)]
+    list(_executor().map(lambda w: work(bounds[w], bounds[w + 1]), range(workers)))
+
+
 def _executor():
     global _pool
     with _lock:
