@@ -16,8 +16,8 @@ import numpy as np
 import pytest
 
 from dq_fk import DHChain, DHJoint, InputError, ModifiedDHChain
-from oracle import (LIRL15_ROWS, PANDA_MDH_ROWS, chain_matrices, dq_of_matrix, rot_x,
-                    rot_z, trans)
+from oracle import (LIRL15_ROWS, PANDA_MDH_ROWS, chain_matrices, dq_of_matrix,
+                    matrix_of_dq, rot_x, rot_z, trans)
 
 CHECK = 1e-12 + 1e-13     # m and rad: the closed form's check and the oracle's rounding
 SAME = 1e-6               # rad
@@ -378,3 +378,26 @@ def test_a_batch_on_every_core_is_the_batch_in_pieces():
     np.testing.assert_array_equal(whole.q, np.concatenate([p.q for p in pieces]))
     np.testing.assert_array_equal(whole.target,
                                   np.concatenate([p.target + 5000 * k for k, p in enumerate(pieces)]))
+
+
+def test_a_solution_that_fails_the_fk_check_is_repaired(monkeypatch):
+    """The kernel's answer nudged by 1e-7 rad (as rounding near a
+    singularity might leave it): the check refuses it, a few damped
+    least-squares steps bring it back to 1e-12, and it is returned."""
+    arm = ARMS["puma560"]()
+    target = dq_of_matrix(arm.pose([0.3, 0.2, -0.4, 0.7, 0.9, 0.5]))
+    exact = arm.chain.ik_all(target, respect_limits=False)
+    closed_form = arm.chain.closed_form
+    raw = type(closed_form).raw
+
+    def nudged(self, goal, prefer, backend=None):
+        q, code, errors, count = raw(self, goal, prefer, backend)
+        errors[:] = 1e-7
+        return q + 1e-7, code, errors, count
+    monkeypatch.setattr(type(closed_form), "raw", nudged)
+    repaired = arm.chain.ik_all(target, respect_limits=False)
+    assert len(repaired) == len(exact)
+    np.testing.assert_allclose(repaired.q, exact.q, atol=1e-9)
+    for s in repaired:
+        assert max(distance(arm.pose(s.q), matrix_of_dq(target))) <= CHECK
+        assert s.position_error <= 1e-12 and s.rotation_error <= 1e-12
