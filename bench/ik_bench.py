@@ -11,14 +11,15 @@ each target:
   Python (the numpy backend's fallback), and the numerical search that
   ``chain.ik`` did before (``seeds=200``, from the middle of the limits:
   one solution, not all);
-* a batch, ns per target (best round): ``chain.ik_all(D)``, the compiled
-  kernel's ``solve_batch`` alone, and the numerical batch ``chain.ik(D,
-  seeds=200)``.
+* a batch, ns per target (best round): ``chain.ik_all(D)``, the same
+  without the turns (``respect_limits=False``: the up to 8 solutions in
+  ``(-pi, pi]``), the compiled kernel's ``solve_batch`` alone (one thread),
+  and the numerical batch ``chain.ik(D, seeds=200)``.
 
 Ratios are printed against the issue's targets: one call at most 3 us, a
 batch at most 300 ns a target; and against the numerical search.
 
-    .ws/venv/bin/python bench/ik_bench.py [--n 10000] [--rounds 7] [--quick]
+    .ws/venv/bin/python bench/ik_bench.py [--n 4000] [--rounds 7] [--quick]
 """
 
 import argparse
@@ -72,6 +73,7 @@ def bench_robot(name, n, rounds, calls, numeric_count):
     one = median_single(single[:3], rounds, calls)
     one.update(median_single(single[3:], 3, min(calls, numeric_count)))
     batch = {"ik_all(D)": lambda d: chain.ik_all(d),
+             "ik_all(D), no turns": lambda d: chain.ik_all(d, respect_limits=False),
              "kernel solve_batch": kernel_batch(compiled(), closed.geometry, n)}
     many = {k: v / n for k, v in best_per_call(list(batch.items()), goal, rounds).items()}
     numeric = goal[:numeric_count]
@@ -85,7 +87,7 @@ def bench_robot(name, n, rounds, calls, numeric_count):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--n", type=int, default=10000, help="targets in a batch")
+    parser.add_argument("--n", type=int, default=4000, help="targets in a batch")
     parser.add_argument("--rounds", type=int, default=7)
     parser.add_argument("--quick", action="store_true", help="a small run (a check)")
     args = parser.parse_args()
