@@ -95,6 +95,19 @@ class ClosedForm:
         self.kind, self.geometry = closed_form_arms.recognise(chain)
         self.chain = chain
         self.lower, self.upper = chain.lower_limits, chain.upper_limits
+        self._modules = {}   # (backend, module) -> the module that runs
+
+    def _run(self, backend, module=kernel):
+        """``module`` as ``backend`` runs it: compiled for numba, else as
+        written (kept: on a call of microseconds finding it costs one)."""
+        key = (check_backend(backend), module)
+        if key not in self._modules:
+            if key[0] == "numba":
+                from .kernels.closed_form_numba import compiled  # (numba only then)
+                self._modules[key] = compiled(module)
+            else:
+                self._modules[key] = module
+        return self._modules[key]
 
     def goal(self, target, backend=None):
         """``target`` as unit dual quaternions ``(N, 8)``
@@ -103,8 +116,9 @@ class ClosedForm:
         if type(target) is np.ndarray and target.shape == (8,) and \
                 target.dtype == np.float64:
             out = np.empty((1, 8))
-            if _module(backend, closed_form_io).unit_target(target, inverse_kinematics.UNIT_SLACK,
-                                            inverse_kinematics.MAX_TARGET_DISTANCE, out[0]):
+            check = self._run(backend, closed_form_io).unit_target
+            if check(target, inverse_kinematics.UNIT_SLACK,
+                     inverse_kinematics.MAX_TARGET_DISTANCE, out[0]):
                 return out
         return inverse_kinematics.target_poses(target).reshape(-1, 8)
 
@@ -113,10 +127,10 @@ class ClosedForm:
         ``prefer (N, 6)``: ``(q (N, 8, 6), code (N, 8), errors (N, 8, 2),
         count (N,))``."""
         count = len(goal)
-        out = (np.zeros((count, MOST, 6)), np.zeros((count, MOST), dtype=np.int64),
-               np.zeros((count, MOST, 2)), np.zeros(count, dtype=np.int64))
-        solve_batch = _module(backend).solve_batch
-        if count == 1 or check_backend(backend) != "numba":
+        out = (np.empty((count, MOST, 6)), np.empty((count, MOST), dtype=np.int64),
+               np.empty((count, MOST, 2)), np.empty(count, dtype=np.int64))
+        solve_batch = self._run(backend).solve_batch
+        if count == 1 or self._run(backend) is kernel:
             solve_batch(self.geometry, prefer, goal, *out)
         else:   # (large batches on every core)
             from .kernels.numba_backend import in_parallel
@@ -147,7 +161,7 @@ class ClosedForm:
             good = (errors[:, 0] <= CHECK_POSITION) & (errors[:, 1] <= CHECK_ROTATION)
             q, code, errors, target = q[good], code[good], errors[good], target[good]
         if respect_limits:
-            q, rows = _module(backend, closed_form_io).every_turn(q, self.lower, self.upper)
+            q, rows = self._run(backend, closed_form_io).every_turn(q, self.lower, self.upper)
             code, errors, target = code[rows], errors[rows], target[rows]
         return IKSolutions(q, code, errors, target, len(goal))
 
@@ -162,14 +176,6 @@ class ClosedForm:
             dq_multiply(dq_quaternion_conjugate(reached), goal))
         wrapped = result.q - 2 * math.pi * arm_configurations.turns_of(result.q)
         return wrapped, np.column_stack([position, rotation])
-
-
-def _module(backend, module=kernel):
-    """``module`` compiled for the numba backend, else as written."""
-    if check_backend(backend) == "numba":
-        from .kernels.closed_form_numba import compiled   # (numba only when it runs)
-        return compiled(module)
-    return module
 
 
 def routes(closed_form, options):
