@@ -110,17 +110,18 @@ class ClosedForm:
         return self._modules[key]
 
     def goal(self, target, backend=None):
-        """``target`` as unit dual quaternions ``(N, 8)``
-        (``inverse_kinematics.target_poses``; one float array ``(8,)`` by the
-        ``closed_form_io.unit_target``, faster)."""
+        """``target`` as unit dual quaternions ``(N, 8)``, and the shape of
+        the batch (``()`` for one) (``inverse_kinematics.target_poses``; one
+        float array ``(8,)`` by ``closed_form_io.unit_target``, faster)."""
         if type(target) is np.ndarray and target.shape == (8,) and \
                 target.dtype == np.float64:
             out = np.empty((1, 8))
             check = self._run(backend, closed_form_io).unit_target
             if check(target, inverse_kinematics.UNIT_SLACK,
                      inverse_kinematics.MAX_TARGET_DISTANCE, out[0]):
-                return out
-        return inverse_kinematics.target_poses(target).reshape(-1, 8)
+                return out, ()
+        targets = inverse_kinematics.target_poses(target)
+        return targets.reshape(-1, 8), targets.shape[:-1]
 
     def raw(self, goal, prefer, backend=None):
         """The kernel on targets ``goal (N, 8)`` (unit), free angles from
@@ -206,12 +207,11 @@ def solve(closed_form, target, q0=None, configuration=None, respect_limits=True,
         raise TypeError(f"ik() got an unexpected keyword argument {unknown[0]!r}")
     inverse_kinematics.check_options(**{k: v for k, v in options.items() if k != "seed"})
     problem = closed_form.chain.ik_problem()
-    targets = inverse_kinematics.target_poses(target)
-    goal = targets.reshape(-1, 8)
+    goal, shape = closed_form.goal(target, backend)
     lower, upper = (problem.lower, problem.upper) if respect_limits else \
         (np.full(6, -np.inf), np.full(6, np.inf))
     start = np.broadcast_to(inverse_kinematics.first_seed(
-        problem, q0, lower, upper, targets.shape[:-1]), (len(goal), 6))
+        problem, q0, lower, upper, shape), (len(goal), 6))
     asked = {} if configuration is None else arm_configurations.wanted(configuration, 6)
     solutions = closed_form.all(goal, start, respect_limits, backend)
     chosen = nearest(solutions, start, asked)
@@ -220,6 +220,11 @@ def solve(closed_form, target, q0=None, configuration=None, respect_limits=True,
     q[found] = solutions.q[chosen[found]]
     status = np.where(found, inverse_kinematics.CONVERGED, "").astype(object)
     seeds, iterations = np.ones(len(goal), dtype=int), 0
+    # (the errors of a solution are its FK check's)
+    errors = np.zeros((len(goal), 2))
+    errors[found] = np.column_stack([solutions.position_error, solutions.rotation_error]
+                                    )[chosen[found]]
+    reached = closed_form.chain.fk(q, backend=backend)
     missing = np.flatnonzero(~found)
     if missing.size and asked:
         free = closed_form.all(goal[missing], start[missing], False, backend)
@@ -227,20 +232,22 @@ def solve(closed_form, target, q0=None, configuration=None, respect_limits=True,
                                                 if k != "turns"}) >= 0
         status[missing] = np.where(beyond, inverse_kinematics.LIMITED,
                                    inverse_kinematics.UNREACHABLE)
+        _, *off = inverse_kinematics.pose_errors(
+            dq_multiply(dq_quaternion_conjugate(reached[missing]), goal[missing]))
+        errors[missing] = np.column_stack(off)
     elif missing.size:
         numeric = inverse_kinematics.solve(problem, goal[missing], start[missing],
                                            respect_limits=respect_limits,
                                            backend=backend, **options)
-        q[missing], status[missing] = numeric.q, numeric.status
+        q[missing], status[missing], reached[missing] = numeric.q, numeric.status, \
+            numeric.pose
+        errors[missing] = np.column_stack([numeric.position_error, numeric.rotation_error])
         seeds[missing], iterations = numeric.seeds, numeric.iterations
-    reached = closed_form.chain.fk(q, backend=backend)
-    _, position, rotation = inverse_kinematics.pose_errors(
-        dq_multiply(dq_quaternion_conjugate(reached), goal))
-    if targets.ndim == 1:
+    position, rotation = errors[:, 0], errors[:, 1]
+    if shape == ():
         return inverse_kinematics.IKResult(q[0], str(status[0]), reached[0],
                                            float(position[0]), float(rotation[0]),
                                            int(seeds[0]), iterations)
-    shape = targets.shape[:-1]
     return inverse_kinematics.IKResult(q.reshape(shape + (6,)),
                                        status.reshape(shape).astype(str),
                                        reached.reshape(shape + (8,)),
