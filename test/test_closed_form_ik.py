@@ -209,7 +209,7 @@ def test_every_solution_is_at_the_target_by_the_oracle_and_labelled_by_definitio
         assert min(np.abs(s.q - q_true).max() for s in solutions) < SAME
 
 
-@pytest.mark.parametrize("name", ["lirl15", "ur5", "puma560_mdh"])
+@pytest.mark.parametrize("name", ["lirl15", "ur5", "puma560_mdh", "kuka"])
 def test_the_solutions_are_those_a_brute_force_search_finds(name):
     arm = ARMS[name]()
     for q_true in random_q(arm, 2, seed=11):
@@ -268,6 +268,33 @@ def test_at_a_singularity_one_solution_marked_and_none_nan(name, q, singularity)
     assert len(keys) == len(set(keys))
     if singularity == "wrist":    # joints 4 and 6 free together: q0's joint 4 taken
         assert any(abs(wrapped(s.q[3] - q[3])) < 1e-9 for s in marked)
+
+
+def test_the_wrist_centre_at_the_shoulder_offset_merges_the_shoulders():
+    """The Puma's wrist centre on the plane of joint 1's axis and joint 2's
+    (r = 0, found by bisection on the oracle's r): front and back meet,
+    and a solution there is marked."""
+    arm = ARMS["puma560"]()
+
+    def r_at(q3):
+        return labels(arm, [0.3, 0.9, q3, 0.7, 0.8, 0.5], "spherical")[1][0]
+    low, high = -1.0, 1.0
+    assert r_at(low) * r_at(high) < 0
+    for _ in range(200):
+        middle = 0.5 * (low + high)
+        low, high = (middle, high) if r_at(low) * r_at(middle) > 0 else (low, middle)
+    q = [0.3, 0.9, 0.5 * (low + high), 0.7, 0.8, 0.5]
+    assert abs(r_at(q[2])) < 1e-12
+    target = arm.pose(q)
+    solutions = arm.chain.ik_all(dq_of_matrix(target), respect_limits=False)
+    marked = [s for s in solutions if "shoulder" in s.singular]
+    assert marked
+    keys = [(s.configuration.elbow, s.configuration.wrist) for s in marked]
+    assert len(keys) == len(set(keys))
+    for s in solutions:
+        assert np.all(np.isfinite(s.q))
+        assert max(distance(arm.pose(s.q), target)) <= CHECK
+    assert min(np.abs(wrapped(s.q - q)).max() for s in solutions) < SAME
 
 
 def test_the_wrist_centre_on_joint_1s_axis_leaves_joint_1_free():
