@@ -109,7 +109,7 @@ def render_numba(program, name):
     if trig is None:   # compute the trigonometry in the compiled loop
         trig = (np.zeros((0, len(program.inputs))), np.zeros(0)), None
     source = _module_source(program, name, trig)
-    module = _load(source, name)
+    module = load(source, name)
     return CompiledKernels(module.single, getattr(module, "single_tuple", None),
                            module.angles, module.batch, len(trig[0][1]),
                            program.outputs, source)
@@ -178,7 +178,7 @@ def _module_source(program, name, trig):
             f"{angles}\n\n{batch}")
 
 
-def _load(source, name):
+def load(source, name):
     """The module of ``source``, from a file in the cache folder named by its hash.
 
     numba caches the machine code of a function defined in a file (next to
@@ -281,6 +281,18 @@ class CompiledKernels:
             self._angles(values[start:stop], a)
             cos_sin(a.reshape(-1), cos_c.reshape(-1), sin_c.reshape(-1))
             self._batch(values[start:stop], cos_c, sin_c, out[start:stop])
+
+
+def in_parallel(work, count):
+    """``work(start, stop)`` over ``range(count)``: in one call below
+    ``PARALLEL_MIN``, else in one share per core on the pool (``work``
+    must release the GIL: a compiled ``nogil`` kernel)."""
+    if count < PARALLEL_MIN:
+        work(0, count)
+        return
+    workers = os.cpu_count() or 1
+    bounds = [count * w // workers for w in range(workers + 1)]
+    list(_executor().map(lambda w: work(bounds[w], bounds[w + 1]), range(workers)))
 
 
 def _executor():
