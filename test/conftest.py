@@ -59,3 +59,22 @@ def pytest_runtest_makereport(item, call):
 def pytest_make_collect_report(collector):
     outcome = yield
     _fail_if_skipped(outcome.get_result())
+
+
+# -- LIRL15's collision model ------------------------------------------------------
+# Read once a module for the collision and verification tests: LIRL15's
+# CollisionModel (urdf/lirl15.urdf with its sphere file and SRDF; the meshes
+# read on first use) and its collision meshes as the oracles read them
+# (trimesh: collision_oracle.link_meshes). A module with fixtures of its own
+# by these names (another robot, another model) uses those.
+
+@pytest.fixture(scope="module")
+def model():
+    from dq_fk import CollisionModel
+    return CollisionModel.from_urdf(os.path.join(os.path.dirname(_SRC), "urdf", "lirl15.urdf"))
+
+
+@pytest.fixture(scope="module")
+def meshes():
+    from collision_oracle import link_meshes
+    return link_meshes()

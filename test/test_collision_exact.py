@@ -21,8 +21,8 @@ import numpy as np
 import pytest
 
 from collision_oracle import (CELL, LINKS, ROOT, CellOracle, box_triangles, link_frames,
-                              link_meshes, mesh_distance, point_triangle_distance,
-                              random_configurations, transformed)
+                              mesh_distance, point_triangle_distance, random_configurations,
+                              transformed)
 
 fcl = pytest.importorskip("fcl")
 pytest.importorskip("trimesh")
@@ -40,16 +40,6 @@ DISTANCE_TOLERANCE = 1e-6     # FCL's GJK between a mesh and a primitive
 # pedestal, a cylinder).
 SAME_QUERY_TOLERANCE = 5e-6
 FIXED_FLOOR = -0.72
-
-
-@pytest.fixture(scope="module")
-def model():
-    return CollisionModel.from_urdf(URDF)
-
-
-@pytest.fixture(scope="module")
-def meshes():
-    return link_meshes()
 
 
 def one_link(model, link):

@@ -23,11 +23,6 @@ URDF = os.path.join(ROOT, "urdf", "lirl15.urdf")
 HOME = [0.0, 0.0, 0.0, 0.0, 1.5707963, 0.0]
 
 
-@pytest.fixture(scope="module")
-def model():
-    return CollisionModel.from_urdf(URDF)
-
-
 def scene_file(tmp_path, objects, name="scene.yaml"):
     path = tmp_path / name
     path.write_text("units: {length: m, angle: deg}\nobjects:\n" + objects)

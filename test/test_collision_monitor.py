@@ -16,21 +16,15 @@ import pytest
 
 from collision_oracle import CELL, LINKS, ROOT, CellOracle, link_frames, link_meshes
 
-from dq_fk import CollisionModel, Scene
+from dq_fk import Scene
 from dq_fk.ros.collision_monitor import CollisionMonitor
 
 fcl = pytest.importorskip("fcl")
 
-URDF = os.path.join(ROOT, "urdf", "lirl15.urdf")
 FIXTURE = os.path.join(ROOT, "meshes", "scene", "fixture.stl")
 NAMES = [f"joint_{i}" for i in range(1, 7)]
 HOME = [0.0, 0.0, 0.0, 0.0, math.pi / 2, 0.0]
 THROUGH_TABLE = list(np.radians([0, 80, 30, 0, 0, 0]))
-
-
-@pytest.fixture(scope="module")
-def model():
-    return CollisionModel.from_urdf(URDF)
 
 
 def test_the_monitor_checks_the_newest_state_once(model):

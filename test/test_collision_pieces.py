@@ -21,18 +21,17 @@ import numpy as np
 import pytest
 
 from collision_oracle import (CELL, LINKS, ROOT, CellOracle, fcl_mesh, fcl_transform,
-                              link_frames, link_meshes, point_triangle_distance,
-                              random_configurations, srdf_disabled, transformed)
+                              link_frames, point_triangle_distance, random_configurations,
+                              srdf_disabled, transformed)
 
 fcl = pytest.importorskip("fcl")
 pytest.importorskip("trimesh")
 pytest.importorskip("scipy")
 
-from dq_fk import CollisionModel, Scene  # noqa: E402
+from dq_fk import Scene  # noqa: E402
 from dq_fk.collision import convex_pieces  # noqa: E402
 from dq_fk.description.mesh_files import read_mesh  # noqa: E402
 
-URDF = os.path.join(ROOT, "urdf", "lirl15.urdf")
 FIXTURE = os.path.join(ROOT, "meshes", "scene", "fixture.stl")
 # GJK between convex pieces stops a little above the true distance (seen:
 # 1.7e-6 m at 9 cm, link_2 - link_4), as FCL's mesh-primitive distances (GJK
@@ -40,16 +39,6 @@ FIXTURE = os.path.join(ROOT, "meshes", "scene", "fixture.stl")
 PIECES_TOLERANCE = 5e-6
 POINT_TOLERANCE = 1e-6        # a nearest point off the test's triangles
 SAME_QUERY_TOLERANCE = 5e-6   # as test_collision_exact: two FCL calls, rounding apart
-
-
-@pytest.fixture(scope="module")
-def model():
-    return CollisionModel.from_urdf(URDF)
-
-
-@pytest.fixture(scope="module")
-def meshes():
-    return link_meshes()
 
 
 def test_pieces_hold_each_triangle_once_and_the_wrist_has_both_kinds():

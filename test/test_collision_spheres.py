@@ -23,24 +23,18 @@ from collision_oracle import (CELL, LINKS, ROOT, cell_objects, fcl_mesh, fcl_tra
                               link_frames, link_meshes, point_triangle_distance,
                               random_configurations, srdf_disabled, transformed)
 
-from dq_fk import CollisionModel, Scene
+from dq_fk import Scene
 from dq_fk.algebra.dual_quaternion import IDENTITY, dq_from_rotation_translation
 from dq_fk.algebra.quaternion import quat_from_rpy
 from dq_fk.collision.geometry import Box, Cylinder, Mesh, Part, Sphere
 from dq_fk.collision.spheres import SphereModel
 from dq_fk.description.sphere_files import read_spheres, write_spheres
 
-URDF = os.path.join(ROOT, "urdf", "lirl15.urdf")
 SPHERES = os.path.join(ROOT, "config", "lirl15_spheres.yaml")
 PROMISE_SAMPLES = 100_000
 # Of the configurations the exact model clears, the spheres flag at most
 # this share (measured: 5.93% in the cell, seed 2024).
 FALSE_POSITIVE_MAX = 0.15
-
-
-@pytest.fixture(scope="module")
-def model():
-    return CollisionModel.from_urdf(URDF)
 
 
 def _points_on(triangles, count, rng):

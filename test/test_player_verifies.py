@@ -54,7 +54,7 @@ def ros(tmp_path_factory):
 def _player(children, name, *params):
     return children.start(name, ["rosrun", "lirl15", "trajectory_player",
                                  f"_trajectory:={PROGRAM}", "_subscribers:=0",
-                                 f"__name:=trajectory_player", *params])
+                                 "__name:=trajectory_player", *params])
 
 
 def _planned_path(env, tmp_path):

@@ -13,32 +13,20 @@ import numpy as np
 import pytest
 import yaml
 
-from collision_oracle import (CELL, ROOT, CellOracle, LINKS, link_frames, link_meshes,
-                              transformed)
+from collision_oracle import CELL, ROOT, CellOracle, LINKS, link_frames, transformed
 
-from dq_fk import CollisionModel, JointTrajectory, Scene
+from dq_fk import JointTrajectory, Scene
 from dq_fk.description.joint_limits_file import read_joint_limits
 from dq_fk.verification import verify
 
 fcl = pytest.importorskip("fcl")
 
-URDF = os.path.join(ROOT, "urdf", "lirl15.urdf")
 LIMITS = os.path.join(ROOT, "config", "lirl15_joint_limits.yaml")
 BLOCKED = os.path.join(ROOT, "config", "scenes", "lirl15_cell_blocked.yaml")
 FIXTURE = os.path.join(ROOT, "meshes", "scene", "fixture.stl")
 TRAJECTORIES = os.path.join(ROOT, "config", "trajectories")
 JOINTS = [f"joint_{i}" for i in range(1, 7)]
 SAMPLING = 1e-3          # s: the resolution a time must be found to
-
-
-@pytest.fixture(scope="module")
-def model():
-    return CollisionModel.from_urdf(URDF)
-
-
-@pytest.fixture(scope="module")
-def meshes():
-    return link_meshes()
 
 
 def _program(tmp_path, segments, name="program.yaml", **top):
