@@ -9,7 +9,9 @@ skipping a pair of nodes whose lower bound on the distance exceeds what
 is still of interest (0 for ``ANY``, the best so far for ``MINIMUM``, the
 pair's best, or a cap above which no pair matters, for ``PAIRS``), the
 nearer children first. A node is moved
-into the world the first time a configuration reaches it.
+into the world the first time a configuration reaches it. A pair with a
+table (``pair_tables``: links two joints apart) is looked up first, at the
+configuration's two angles; the walk runs only where the table cannot say.
 ``sphere_checks`` computes the same numbers on numpy arrays.
 """
 
@@ -185,7 +187,25 @@ def _primitive(i, a, k, limit, mode, tolerance, node_centre, node_radius, childr
 
 
 @njit(**_OPTIONS)
-def _configuration(i, frames, node_centre, node_radius, children, node_carrier, body_root,
+def _table_cell(q, i, t, table_index, table_grid):
+    """Where in the values table ``t``'s cell of configuration ``i`` starts
+    (``pair_tables``); -1 outside its cells."""
+    cell = 0
+    for axis in range(2):
+        cells = table_index[t, 3 + axis]
+        offset = q[i, table_index[t, 1 + axis]] - table_grid[t, 2 * axis]
+        width = table_grid[t, 2 * axis + 1]
+        if table_grid[t, 4 + axis] > 0.0:
+            offset -= 2.0 * math.pi * math.floor(offset / (2.0 * math.pi))
+        elif not 0.0 <= offset <= cells * width:
+            return -1
+        cell = cell * cells + min(int(offset / width), cells - 1)
+    return table_index[t, 0] + 2 * cell
+
+
+@njit(**_OPTIONS)
+def _configuration(i, q, table_of, table_index, table_grid, table_values, frames,
+                   node_centre, node_radius, children, node_carrier, body_root,
                    primitive_type, primitive_rotation, primitive_translation,
                    primitive_size, sphere_pairs, primitive_pairs, mode, cap, reach,
                    tolerance, best, best_pair, pair_out, rotation, translation, world,
@@ -198,7 +218,18 @@ def _configuration(i, frames, node_centre, node_radius, children, node_carrier, 
     for p in range(pairs + primitive_pairs.shape[0]):
         limit = 0.0 if mode == ANY else (overall if mode == MINIMUM else
                                          (cap[i] if mode == PAIRS else upper))
-        if p < pairs:
+        cell = -1 if p >= pairs or table_of[p] < 0 else \
+            _table_cell(q, i, table_of[p], table_index, table_grid)
+        if cell >= 0 and table_values[cell] > limit:
+            current = np.inf        # what the walk would find: nothing within
+        elif cell >= 0 and mode == ANY and table_values[cell + 1] <= 0.0:
+            current = table_values[cell + 1]    # some spheres surely touch
+        elif cell >= 0 and mode == BOUNDS and \
+                table_values[cell + 1] - table_values[cell] <= tolerance:
+            # the cell is as narrow as the walk would refine: the least
+            # sphere distance is at most ``tolerance`` below this, as there
+            current = table_values[cell] + tolerance
+        elif p < pairs:
             current = _pair(i, body_root[sphere_pairs[p, 0]], body_root[sphere_pairs[p, 1]],
                             limit, mode, tolerance, node_centre, node_radius, children,
                             node_carrier, rotation, translation, world, stamp, stack)
@@ -235,7 +266,8 @@ def _checker(threads):
     exact clearance runs it."""
     loop = prange if threads else range
 
-    def check_blocks(frames, node_centre, node_radius, children, node_carrier, body_root,
+    def check_blocks(q, table_of, table_index, table_grid, table_values, frames,
+                     node_centre, node_radius, children, node_carrier, body_root,
                      primitive_type, primitive_rotation, primitive_translation,
                      primitive_size, sphere_pairs, primitive_pairs, mode, cap, reach,
                      tolerance, blocks, best, best_pair, pair_out):
@@ -249,7 +281,8 @@ def _checker(threads):
                 stamp[n] = -1
             stack = np.empty((STACK, 2), dtype=np.int64)
             for i in range(block * count // blocks, (block + 1) * count // blocks):
-                _configuration(i, frames, node_centre, node_radius, children, node_carrier,
+                _configuration(i, q, table_of, table_index, table_grid, table_values,
+                               frames, node_centre, node_radius, children, node_carrier,
                                body_root, primitive_type, primitive_rotation,
                                primitive_translation, primitive_size, sphere_pairs,
                                primitive_pairs, mode, cap, reach, tolerance, best,
@@ -281,7 +314,8 @@ def _quietly(function, *args):
     return out
 
 
-def check(frames, arrays, mode, cap=None, reach=np.inf, tolerance=0.0):
+def check(frames, arrays, mode, cap=None, reach=np.inf, tolerance=0.0, q=None,
+          tables=None):
     """``(best (N,), best pair (N,), pair distances (N, P) or None)`` of the
     configurations whose carriers are at ``frames (N, K, 8)``.
 
@@ -291,7 +325,9 @@ def check(frames, arrays, mode, cap=None, reach=np.inf, tolerance=0.0):
     ``Layout.arrays()``); ``BOUNDS``: for every pair a lower bound on its
     least sphere distance, at most ``tolerance`` below it, or ``inf`` where
     that is above ``cap`` or above the least ``max(distance, 0) + reach`` of
-    the pairs before it.
+    the pairs before it. ``tables``: ``pair_tables.tables`` of the layout,
+    looked up at the configurations ``q (N, n)``; the answers are the same
+    without them.
     """
     frames = np.ascontiguousarray(frames, dtype=float)
     count = frames.shape[0]
@@ -302,10 +338,15 @@ def check(frames, arrays, mode, cap=None, reach=np.inf, tolerance=0.0):
     listed = mode in (PAIRS, BOUNDS)
     pair_out = np.empty((count, pairs) if listed else (0, 0))
     reach, tolerance = float(reach), float(tolerance) if mode == BOUNDS else 0.0
+    if tables is None:      # every sphere pair left to the walk
+        q = np.zeros((count, 0))
+        tables = (np.full(arrays[-2].shape[0], -1, dtype=np.int64),
+                  np.zeros((0, 5), dtype=np.int64), np.zeros((0, 6)), np.zeros(0))
+    q = np.ascontiguousarray(q, dtype=float)
     if count >= PARALLEL_MIN:
-        _parallel(frames, *arrays, mode, cap, reach, tolerance, 4 * get_num_threads(),
+        _parallel(q, *tables, frames, *arrays, mode, cap, reach, tolerance, 4 * get_num_threads(),
                   best, best_pair, pair_out)
     elif count:
-        _quietly(_serial, frames, *arrays, mode, cap, reach, tolerance, 1, best, best_pair,
-                 pair_out)
+        _quietly(_serial, q, *tables, frames, *arrays, mode, cap, reach, tolerance, 1, best,
+                 best_pair, pair_out)
     return best, best_pair, (pair_out if listed else None)

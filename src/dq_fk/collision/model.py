@@ -40,6 +40,7 @@ from ..algebra.errors import InputError
 from ..kinematics import file_readers
 from . import sphere_checks
 from .exact import ExactModel, fcl_missing
+from .pair_tables import BOUND_TOLERANCE
 from .placement import Layout, Placement
 from .scene import Scene, relative_pose
 from .sphere_fit import DEFAULT_EXCESS
@@ -47,10 +48,6 @@ from .spheres import SphereModel
 
 # A few scenes' layouts are kept (a node alternates between two at most).
 KEPT_LAYOUTS = 4
-# m: how far below a pair's least sphere distance its bound for the exact
-# clearance may be. The sphere walk stops refining a pair there; a looser
-# bound only means an exact distance more (GJK on convex pieces, ~5 us).
-BOUND_TOLERANCE = 0.005
 
 
 @dataclass

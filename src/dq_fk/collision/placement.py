@@ -26,6 +26,7 @@ import numpy as np
 
 from ..algebra.dual_quaternion import IDENTITY, dq_multiply, matrix_from_dq
 from ..algebra.errors import InputError
+from . import pair_tables
 from .geometry import Box, Cylinder, HalfSpace, Mesh, Part, Sphere
 from .sphere_fit import fit_spheres
 from .spheres import bounding_sphere
@@ -227,6 +228,13 @@ class Layout:
         tree = self.placement.tree
         return tree.fk(q, backend=backend, links=self.carriers) if self.carriers else \
             np.zeros(np.shape(q)[:-1] + (0, 8))
+
+    def tables(self):
+        """``pair_tables.tables`` of this layout, made on first use (by the
+        compiled walk: only its backend looks them up)."""
+        if getattr(self, "_tables", None) is None:
+            self._tables = pair_tables.tables(self)
+        return self._tables
 
     def arrays(self):
         """The arrays, in the order the kernels take them."""

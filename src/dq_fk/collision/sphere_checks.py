@@ -56,7 +56,8 @@ def run(layout, q, mode, backend=None, cap=None, frames=None, reach=np.inf,
         part = None if cap is None else cap[start:stop]
         if backend == "numba":
             from .compiled import check
-            b, p, d = check(chunk, layout.arrays(), mode, part, reach, tolerance)
+            b, p, d = check(chunk, layout.arrays(), mode, part, reach, tolerance,
+                            q[start:stop], layout.tables())
         else:
             d = pair_distances(layout, chunk)
             if part is not None:
