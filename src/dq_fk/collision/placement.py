@@ -226,8 +226,13 @@ class Layout:
     def frames(self, q, backend=None):
         """The carriers' poses ``(N, K, 8)`` for configurations ``q (N, n)``."""
         tree = self.placement.tree
-        return tree.fk(q, backend=backend, links=self.carriers) if self.carriers else \
-            np.zeros(np.shape(q)[:-1] + (0, 8))
+        if not self.carriers:
+            return np.zeros(np.shape(q)[:-1] + (0, 8))
+        if np.ndim(q) == 2 and len(q) == 1:
+            # (one configuration by the kernels' own path for one: as a
+            # batch of one it costs ~15 us more, a tenth of a clearance)
+            return tree.fk(q[0], backend=backend, links=self.carriers)[None]
+        return tree.fk(q, backend=backend, links=self.carriers)
 
     def tables(self):
         """``pair_tables.tables`` of this layout, made on first use (by the
