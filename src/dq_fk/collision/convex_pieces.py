@@ -50,6 +50,9 @@ ON_TRIANGLE = 5e-8
 # floats, miss a common plane by up to 1.4e-7 m (LIRL15's link_3). A piece
 # taken as convex is its hull to within about this much.
 PLANE_SLACK = 5e-7
+# m: more than the two ways of computing a point's height over a plane
+# (``Piece.on_triangles``) can differ at the size of a robot (~1e-16 m).
+PLANE_ROUNDING = 1e-9
 
 
 class Piece:
@@ -72,18 +75,27 @@ class Piece:
         self._gram = np.stack([uu, uv, vv], 1)
         self._det = np.where(uu * vv - uv * uv > 0, uu * vv - uv * uv, np.inf)
         self._edge = np.sqrt(np.maximum(uu, vv))
+        self._plane = np.sum(self._origin * self._normal, 1)
 
     def on_triangles(self, point):
         """Is ``point`` (the piece's frame) on one of its triangles?"""
         if self.convex:
             return True
-        w = point - self._origin
-        height = np.abs(np.sum(w * self._normal, 1))
-        wu, wv = np.sum(w * self._u, 1), np.sum(w * self._v, 1)
-        uu, uv, vv = self._gram.T
-        a = (vv * wu - uv * wv) / self._det     # barycentric coordinates
-        b = (uu * wv - uv * wu) / self._det
-        slack = ON_TRIANGLE / np.maximum(self._edge, 1e-12)
+        # the few triangles whose planes pass near (one product over all of
+        # them; its rounding differs from the test's below by far less than
+        # the margin added), then the test on those alone
+        near = np.flatnonzero(np.abs(self._normal @ point - self._plane)
+                              <= ON_TRIANGLE + PLANE_ROUNDING)
+        if not near.size:
+            return False
+        w = point - self._origin[near]
+        height = np.abs(np.sum(w * self._normal[near], 1))
+        wu, wv = np.sum(w * self._u[near], 1), np.sum(w * self._v[near], 1)
+        uu, uv, vv = self._gram[near].T
+        det = self._det[near]
+        a = (vv * wu - uv * wv) / det     # barycentric coordinates
+        b = (uu * wv - uv * wu) / det
+        slack = ON_TRIANGLE / np.maximum(self._edge[near], 1e-12)
         inside = (a >= -slack) & (b >= -slack) & (a + b <= 1 + slack)
         return bool(np.any(inside & (height <= ON_TRIANGLE)))
 
@@ -225,12 +237,12 @@ class FclPieces:
             self.items.append((piece, gjk, fcl.CollisionObject(bvh)))
 
     def set_transform(self, transform, matrix):
-        """Place every piece at ``transform`` (FCL's) = ``matrix`` (4x4)."""
-        self.matrix = matrix
-        for _, gjk, bvh in self.items:
+        """Place every piece at ``transform`` (FCL's) = ``matrix`` (4x4); a
+        piece's triangles (asked only where GJK cannot answer) when they are."""
+        self.matrix, self.transform = matrix, transform
+        for _, gjk, _ in self.items:
             if gjk is not None:
                 gjk.setTransform(transform)
-            bvh.setTransform(transform)
 
 
 def mesh_distance(fcl, first, second):
@@ -253,6 +265,8 @@ def mesh_distance(fcl, first, second):
         exact = pair is not False and 0.0 < bound < GJK_EXACT_RANGE and \
             _on(pair[0], first.matrix, points[0]) and _on(pair[1], second.matrix, points[1])
         if not exact:
+            bvh_a.setTransform(first.transform)
+            bvh_b.setTransform(second.transform)
             bound, points = _distance(fcl, bvh_a, bvh_b)
         if bound < best[0]:
             best = (bound, points[0], points[1])

@@ -221,7 +221,7 @@ class ExactModel:
 def _matrix(dq):
     """The 4x4 matrix of one unit dual quaternion, on floats (a query moves
     a handful of bodies; numpy's calls on 8 numbers would cost more)."""
-    w, x, y, z, dw, dx, dy, dz = (float(v) for v in dq)
+    w, x, y, z, dw, dx, dy, dz = dq.tolist()
     return np.array([
         [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
          2 * (w * dx - dw * x + y * dz - z * dy)],
