@@ -23,9 +23,11 @@ pieces (``pieces``):
   the hull's nearest, and that one is on them.
 
 ``mesh_distance`` takes the minimum over all piece pairs, branch and bound:
-every pair's GJK distance first, then the pairs in that order, stopping
-where a pair's bound is beyond the best found (by ``prune_margin``, what
-GJK may be off). A pair's GJK distance is the answer where it is positive,
+the pairs taken nearest bound first, a pair's first bound the distance
+of its pieces' bounding spheres, its second GJK's distance, stopping where
+the nearest bound left is beyond the best found (by ``prune_margin``, what
+GJK may be off): a pair whose spheres are farther apart than that is never
+asked of GJK. A pair's GJK distance is the answer where it is positive,
 below ``GJK_EXACT_RANGE`` and each nearest point is on its piece's
 triangles (always, for a convex piece); otherwise (a hull point off the
 triangles, solids that overlap or nest, which the triangles need not, or a
@@ -33,6 +35,7 @@ far pair) the two pieces' triangles are asked (BVH against BVH), as FCL's
 mesh distance would be.
 """
 
+import heapq
 import math
 
 import numpy as np
@@ -50,9 +53,7 @@ ON_TRIANGLE = 5e-8
 # floats, miss a common plane by up to 1.4e-7 m (LIRL15's link_3). A piece
 # taken as convex is its hull to within about this much.
 PLANE_SLACK = 5e-7
-# m: more than the two ways of computing a point's height over a plane
-# (``Piece.on_triangles``) can differ at the size of a robot (~1e-16 m).
-PLANE_ROUNDING = 1e-9
+SPHERES, HULLS = 0, 1      # what a piece pair's bound in ``mesh_distance`` is of
 
 
 class Piece:
@@ -63,41 +64,34 @@ class Piece:
     def __init__(self, vertices, triangles, convex, hull):
         self.vertices, self.triangles = vertices, triangles
         self.convex, self.hull = convex, hull
-        # each triangle's corner, edges and unit normal, for ``on_triangles``
+        # per triangle, the rows that give a point's height over its plane
+        # and its two barycentric coordinates in one product (``on_triangles``)
         corners = vertices[triangles]
-        self._origin = corners[:, 0]
-        self._u, self._v = corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]
-        normal = np.cross(self._u, self._v)
+        origin = corners[:, 0]
+        u, v = corners[:, 1] - origin, corners[:, 2] - origin
+        normal = np.cross(u, v)
         length = np.linalg.norm(normal, axis=1, keepdims=True)
-        self._normal = normal / np.where(length > 0, length, 1.0)
-        uu, uv, vv = (np.sum(self._u * self._u, 1), np.sum(self._u * self._v, 1),
-                      np.sum(self._v * self._v, 1))
-        self._gram = np.stack([uu, uv, vv], 1)
-        self._det = np.where(uu * vv - uv * uv > 0, uu * vv - uv * uv, np.inf)
-        self._edge = np.sqrt(np.maximum(uu, vv))
-        self._plane = np.sum(self._origin * self._normal, 1)
+        uu, uv, vv = np.sum(u * u, 1), np.sum(u * v, 1), np.sum(v * v, 1)
+        det = uu * vv - uv * uv
+        flat = (det <= 0)[:, None] | (length == 0)      # no area: on no point
+        det = np.where(flat[:, 0], 1.0, det)[:, None]
+        rows = np.stack([normal / np.where(length > 0, length, 1.0),
+                         (vv[:, None] * u - uv[:, None] * v) / det,
+                         (uu[:, None] * v - uv[:, None] * u) / det], 1)
+        self._offsets = np.einsum("tkc,tc->tk", rows, origin)
+        self._rows = rows.reshape(-1, 3)
+        self._slack = np.where(flat[:, 0], -np.inf,
+                               ON_TRIANGLE / np.maximum(np.sqrt(np.maximum(uu, vv)), 1e-12))
 
     def on_triangles(self, point):
-        """Is ``point`` (the piece's frame) on one of its triangles?"""
+        """Is ``point`` (the piece's frame) within ``ON_TRIANGLE`` of one of its
+        triangles' planes and inside its edges by as much?"""
         if self.convex:
             return True
-        # the few triangles whose planes pass near (one product over all of
-        # them; its rounding differs from the test's below by far less than
-        # the margin added), then the test on those alone
-        near = np.flatnonzero(np.abs(self._normal @ point - self._plane)
-                              <= ON_TRIANGLE + PLANE_ROUNDING)
-        if not near.size:
-            return False
-        w = point - self._origin[near]
-        height = np.abs(np.sum(w * self._normal[near], 1))
-        wu, wv = np.sum(w * self._u[near], 1), np.sum(w * self._v[near], 1)
-        uu, uv, vv = self._gram[near].T
-        det = self._det[near]
-        a = (vv * wu - uv * wv) / det     # barycentric coordinates
-        b = (uu * wv - uv * wu) / det
-        slack = ON_TRIANGLE / np.maximum(self._edge[near], 1e-12)
-        inside = (a >= -slack) & (b >= -slack) & (a + b <= 1 + slack)
-        return bool(np.any(inside & (height <= ON_TRIANGLE)))
+        height, a, b = ((self._rows @ point).reshape(-1, 3) - self._offsets).T
+        slack = self._slack
+        return bool(np.any((np.abs(height) <= ON_TRIANGLE) & (a >= -slack) & (b >= -slack)
+                           & (a + b <= 1 + slack)))
 
 
 def pieces(vertices, triangles):
@@ -235,6 +229,17 @@ class FclPieces:
             bvh.addSubModel(piece.vertices, piece.triangles)
             bvh.endModel()
             self.items.append((piece, gjk, fcl.CollisionObject(bvh)))
+        # each piece's bounding sphere, a lower bound before GJK is asked
+        low = np.array([p.vertices.min(axis=0) for p, _, _ in self.items])
+        high = np.array([p.vertices.max(axis=0) for p, _, _ in self.items])
+        self._centres = (low + high) / 2
+        self.radii = [float(np.linalg.norm(p.vertices - c, axis=1).max())
+                      for (p, _, _), c in zip(self.items, self._centres)]
+
+    def centres(self):
+        """The pieces' bounding spheres' centres where they are placed, as lists
+        (a few pieces: Python's floats are quicker than numpy's calls)."""
+        return (self._centres @ self.matrix[:3, :3].T + self.matrix[:3, 3]).tolist()
 
     def set_transform(self, transform, matrix):
         """Place every piece at ``transform`` (FCL's) = ``matrix`` (4x4); a
@@ -249,21 +254,25 @@ def mesh_distance(fcl, first, second):
     """``(distance, point on first, point on second)`` (world frame) between
     two meshes' ``FclPieces`` whose triangles do not intersect (branch and
     bound over the piece pairs, see the module)."""
-    bounds = []
-    for piece_a, gjk_a, bvh_a in first.items:
-        for piece_b, gjk_b, bvh_b in second.items:
-            if gjk_a is None or gjk_b is None:
-                bounds.append((-math.inf, None, (bvh_a, bvh_b), False))
-                continue
-            d, points = _distance(fcl, gjk_a, gjk_b)
-            bounds.append((d, points, (bvh_a, bvh_b), (piece_a, piece_b)))
-    bounds.sort(key=lambda b: b[0])
+    # every pair's first bound: its pieces' bounding spheres', then GJK's
+    waiting = [(math.dist(a, b) - radius_a - radius_b, SPHERES, i, j)
+               for i, (a, radius_a) in enumerate(zip(first.centres(), first.radii))
+               for j, (b, radius_b) in enumerate(zip(second.centres(), second.radii))]
+    heapq.heapify(waiting)
+    nearest = {}
     best = (math.inf, None, None)
-    for bound, points, (bvh_a, bvh_b), pair in bounds:
+    while waiting:
+        bound, stage, i, j = heapq.heappop(waiting)
         if bound - prune_margin(bound) >= best[0]:
             break
-        exact = pair is not False and 0.0 < bound < GJK_EXACT_RANGE and \
-            _on(pair[0], first.matrix, points[0]) and _on(pair[1], second.matrix, points[1])
+        (piece_a, gjk_a, bvh_a), (piece_b, gjk_b, bvh_b) = first.items[i], second.items[j]
+        if stage == SPHERES and gjk_a is not None and gjk_b is not None:
+            d, nearest[i, j] = _distance(fcl, gjk_a, gjk_b)
+            heapq.heappush(waiting, (d, HULLS, i, j))
+            continue
+        points = nearest.get((i, j))
+        exact = stage == HULLS and 0.0 < bound < GJK_EXACT_RANGE and \
+            _on(piece_a, first.matrix, points[0]) and _on(piece_b, second.matrix, points[1])
         if not exact:
             bvh_a.setTransform(first.transform)
             bvh_b.setTransform(second.transform)
