@@ -74,12 +74,16 @@ class ExactModel:
                                  for part in body.parts if isinstance(part.shape, Mesh)})
             self._part_matrices.append([part.matrix() for part in body.parts])
         self._index = {id(b): i for i, b in enumerate(placement.bodies)}
-        self._local = [matrix_from_dq(b.pose) for b in placement.bodies]
+        # the poses in the carrier and in the body; None: the identity (a
+        # link's and its mesh's), not multiplied by (~1.5 us each)
+        self._local = [_unless_identity(matrix_from_dq(b.pose)) for b in placement.bodies]
+        self._part_moves = [[_unless_identity(m) for m in matrices]
+                            for matrices in self._part_matrices]
         self._slot = {name: k for k, name in enumerate(placement.carriers)}
         self._world = [None] * len(placement.bodies)
         for i, body in enumerate(placement.bodies):
             if not body.moving:
-                self._set(i, self._local[i])
+                self._set(i, matrix_from_dq(body.pose))
         self._frames, self._carrier_matrices, self._placed = None, {}, set()
 
     def _fcl_geometry(self, shape):
@@ -104,8 +108,8 @@ class ExactModel:
 
     def _set(self, i, matrix_world_body):
         self._world[i] = matrix_world_body
-        for (part, made), local in zip(self.objects[i], self._part_matrices[i]):
-            m = matrix_world_body @ local
+        for (part, made), local in zip(self.objects[i], self._part_moves[i]):
+            m = matrix_world_body if local is None else matrix_world_body @ local
             transform = self._fcl.Transform(m[:3, :3], m[:3, 3])
             made.setTransform(transform)
             if id(part) in self._pieces[i]:
@@ -124,7 +128,8 @@ class ExactModel:
         k = self._slot[body.carrier]
         if k not in self._carrier_matrices:
             self._carrier_matrices[k] = _matrix(self._frames[k])
-        self._set(i, self._carrier_matrices[k] @ self._local[i])
+        carrier, local = self._carrier_matrices[k], self._local[i]
+        self._set(i, carrier if local is None else carrier @ local)
         self._placed.add(i)
 
     def body_index(self, body):
@@ -222,11 +227,15 @@ def _matrix(dq):
     """The 4x4 matrix of one unit dual quaternion, on floats (a query moves
     a handful of bodies; numpy's calls on 8 numbers would cost more)."""
     w, x, y, z, dw, dx, dy, dz = dq.tolist()
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
-         2 * (w * dx - dw * x + y * dz - z * dy)],
-        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
-         2 * (w * dy - dw * y + z * dx - x * dz)],
-        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y),
-         2 * (w * dz - dw * z + x * dy - y * dx)],
-        [0.0, 0.0, 0.0, 1.0]])
+    return np.array((
+        1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
+        2 * (w * dx - dw * x + y * dz - z * dy),
+        2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
+        2 * (w * dy - dw * y + z * dx - x * dz),
+        2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y),
+        2 * (w * dz - dw * z + x * dy - y * dx),
+        0.0, 0.0, 0.0, 1.0)).reshape(4, 4)
+
+
+def _unless_identity(matrix):
+    return None if np.array_equal(matrix, np.eye(4)) else matrix
