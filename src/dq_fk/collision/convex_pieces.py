@@ -255,9 +255,10 @@ def mesh_distance(fcl, first, second):
     two meshes' ``FclPieces`` whose triangles do not intersect (branch and
     bound over the piece pairs, see the module)."""
     # every pair's first bound: its pieces' bounding spheres', then GJK's
+    centres_a, centres_b = first.centres(), second.centres()
     waiting = [(math.dist(a, b) - radius_a - radius_b, SPHERES, i, j)
-               for i, (a, radius_a) in enumerate(zip(first.centres(), first.radii))
-               for j, (b, radius_b) in enumerate(zip(second.centres(), second.radii))]
+               for i, (a, radius_a) in enumerate(zip(centres_a, first.radii))
+               for j, (b, radius_b) in enumerate(zip(centres_b, second.radii))]
     heapq.heapify(waiting)
     nearest = {}
     best = (math.inf, None, None)
