@@ -7,9 +7,9 @@
   on the cells' edges, where the margin is used up).
 * Where a table says the pair is clear, FCL asked directly (the test's own
   meshes and poses) finds the links apart by at least that much.
-* With the tables the compiled check gives the numpy backend's answers
-  (which has none), on configurations drawn where the tables decide and
-  where they leave the pair to the walk.
+* With the tables (and the pairs in their orders) the compiled check gives
+  the numpy backend's answers (which has neither), on configurations drawn
+  where the tables decide and where they leave the pair to the walk.
 """
 
 import os
@@ -63,7 +63,7 @@ def _sphere_distance(q, a, b, spheres):
 def _looked_up(tables, t, q):
     """Lower and upper bounds of table ``t`` at ``q``, read as ``pair_tables``
     documents its arrays (NaN outside the cells)."""
-    _, index, grid, values = tables
+    _, index, grid, values = tables[:4]
     offset, first, second, cells1, cells2 = index[t]
     cell = np.zeros(len(q), dtype=np.int64)
     inside = np.ones(len(q), dtype=bool)
@@ -80,7 +80,7 @@ def _looked_up(tables, t, q):
 
 def _on_cell_edges(tables, t, count, rng):
     """Configurations with both joints of table ``t`` near a corner of a cell."""
-    _, index, grid, _ = tables
+    _, index, grid = tables[:3]
     q = random_configurations(count, int(rng.integers(1 << 31)))
     for axis in range(2):
         column, cells = index[t, 1 + axis], index[t, 3 + axis]
@@ -98,11 +98,13 @@ def _table_of(layout, pair):
 
 def test_exactly_the_pairs_two_joints_apart_have_tables(layout):
     _, _, layout = layout
-    of, index, _, _ = layout.tables()
+    of, index = layout.tables()[:2]
     tabled = {layout.pair_names[p] for p in np.flatnonzero(of >= 0)}
     assert tabled == set(TABLED)
     for pair, columns in TABLED.items():
         assert tuple(index[_table_of(layout, pair), 1:3]) == columns
+    for order in layout.tables()[4]:         # the orders of the walk: every pair once
+        assert sorted(order) == list(range(layout.pair_count))
 
 
 @pytest.mark.parametrize("pair", sorted(TABLED))

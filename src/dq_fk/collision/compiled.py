@@ -204,7 +204,7 @@ def _table_cell(q, i, t, table_index, table_grid):
 
 
 @njit(**_OPTIONS)
-def _configuration(i, q, table_of, table_index, table_grid, table_values, frames,
+def _configuration(i, q, table_of, table_index, table_grid, table_values, order, frames,
                    node_centre, node_radius, children, node_carrier, body_root,
                    primitive_type, primitive_rotation, primitive_translation,
                    primitive_size, sphere_pairs, primitive_pairs, mode, cap, reach,
@@ -215,7 +215,8 @@ def _configuration(i, q, table_of, table_index, table_grid, table_values, frames
     overall_pair = -1
     upper = cap[i]       # BOUNDS: no pair farther apart than this can be the nearest
     pairs = sphere_pairs.shape[0]
-    for p in range(pairs + primitive_pairs.shape[0]):
+    for k in range(pairs + primitive_pairs.shape[0]):
+        p = k if mode == PAIRS else order[0 if mode == ANY else 1, k]
         limit = 0.0 if mode == ANY else (overall if mode == MINIMUM else
                                          (cap[i] if mode == PAIRS else upper))
         cell = -1 if p >= pairs or table_of[p] < 0 else \
@@ -266,7 +267,7 @@ def _checker(threads):
     exact clearance runs it."""
     loop = prange if threads else range
 
-    def check_blocks(q, table_of, table_index, table_grid, table_values, frames,
+    def check_blocks(q, table_of, table_index, table_grid, table_values, order, frames,
                      node_centre, node_radius, children, node_carrier, body_root,
                      primitive_type, primitive_rotation, primitive_translation,
                      primitive_size, sphere_pairs, primitive_pairs, mode, cap, reach,
@@ -281,7 +282,7 @@ def _checker(threads):
                 stamp[n] = -1
             stack = np.empty((STACK, 2), dtype=np.int64)
             for i in range(block * count // blocks, (block + 1) * count // blocks):
-                _configuration(i, q, table_of, table_index, table_grid, table_values,
+                _configuration(i, q, table_of, table_index, table_grid, table_values, order,
                                frames, node_centre, node_radius, children, node_carrier,
                                body_root, primitive_type, primitive_rotation,
                                primitive_translation, primitive_size, sphere_pairs,
@@ -341,7 +342,8 @@ def check(frames, arrays, mode, cap=None, reach=np.inf, tolerance=0.0, q=None,
     if tables is None:      # every sphere pair left to the walk
         q = np.zeros((count, 0))
         tables = (np.full(arrays[-2].shape[0], -1, dtype=np.int64),
-                  np.zeros((0, 5), dtype=np.int64), np.zeros((0, 6)), np.zeros(0))
+                  np.zeros((0, 5), dtype=np.int64), np.zeros((0, 6)), np.zeros(0),
+                  np.tile(np.arange(arrays[-2].shape[0] + arrays[-1].shape[0]), (2, 1)))
     q = np.ascontiguousarray(q, dtype=float)
     if count >= PARALLEL_MIN:
         _parallel(q, *tables, frames, *arrays, mode, cap, reach, tolerance, 4 * get_num_threads(),

@@ -57,6 +57,7 @@ WALK_TOLERANCE = 0.0005
 COARSE = 8
 CHUNK = 8192
 KEPT = 8
+ORDER_SAMPLES = 1024
 _kept = OrderedDict()
 
 
@@ -64,7 +65,8 @@ def tables(layout):
     """The kernels' table arrays of ``layout`` (``compiled.check``'s
     ``tables``): ``(table of each sphere pair or -1 (P,), [value offset,
     joint column, joint column, cells, cells] (T, 5), [start, cell width,
-    start, cell width, periodic, periodic] (T, 6), values)``."""
+    start, cell width, periodic, periodic] (T, 6), values, the orders in
+    which to ask the pairs (2, P): see ``_orders``)``."""
     of = np.full(len(layout.sphere_pairs), -1, dtype=np.int64)
     index, grid, values = [], [], []
     for p, (a, b) in enumerate(layout.pair_bodies[:len(layout.sphere_pairs)]):
@@ -79,7 +81,26 @@ def tables(layout):
         values.append(made[1].ravel())
     return (of, np.array(index, dtype=np.int64).reshape(-1, 5),
             np.array(grid, dtype=float).reshape(-1, 6),
-            np.concatenate(values) if values else np.zeros(0))
+            np.concatenate(values) if values else np.zeros(0), _orders(layout))
+
+
+def _orders(layout):
+    """``(2, P)``: the pairs in the order to ask them whether they touch (those
+    that touch most often first: the walk stops at the first that does), and
+    for the least distance (the nearest most often first: the others are
+    then cut off at their roots), at random configurations within the limits."""
+    from . import compiled
+    tree = layout.placement.tree
+    low = np.where(np.isfinite(tree.lower_limits), tree.lower_limits, -math.pi)
+    high = np.where(np.isfinite(tree.upper_limits), tree.upper_limits, math.pi)
+    q = np.random.default_rng(0).uniform(low, high, (ORDER_SAMPLES, len(low)))
+    distances = compiled.check(layout.frames(q, "numba"), layout.arrays(),
+                               compiled.PAIRS)[2]
+    if not distances.shape[1]:
+        return np.zeros((2, 0), dtype=np.int64)
+    nearest = np.bincount(np.argmin(distances, axis=1), minlength=distances.shape[1])
+    return np.array([np.argsort(-(distances <= 0.0).mean(axis=0), kind="stable"),
+                     np.lexsort((np.median(distances, axis=0), -nearest))])
 
 
 def _two_joint_chain(tree, a, b):
