@@ -25,8 +25,9 @@ upper bound at or below 0 as a yes; for the exact clearance's bounds
 (``BOUNDS``) it takes a cell's lower bound where the cell's bounds are
 within the tolerance asked for. Its answers are what the walk would give
 (the numpy backend, which has no tables, gives the same). The tables are
-made when the compiled backend first checks a layout (~0.3 s on 2 cores)
-and kept for the same spheres and joints.
+made when the compiled backend first checks a layout and kept for the same
+spheres and joints; with them, the orders in which the walk takes the pairs
+(``_orders``: the answers do not depend on it).
 """
 
 import math
@@ -41,7 +42,7 @@ from .sphere_checks import rotations
 ROUNDING = 1e-6
 # m: a joint's cells are narrow enough that its share of a cell's margin
 # is at most this; ...
-MARGIN = 0.0005
+MARGIN = 0.001
 # ... but at most this many cells a joint.
 MOST_CELLS = 512
 # m: how far below a pair's least sphere distance its bound for the exact
