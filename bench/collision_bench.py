@@ -14,8 +14,10 @@ config/scenes/lirl15_cell.yaml, self-collision as urdf/lirl15.srdf says):
   manager of the links against one of the obstacles, and the links against
   themselves, the SRDF's pairs skipped in the callback;
 * one exact clearance in the cell (``CollisionModel.clearance``: spheres
-  first, FCL on the pairs they cannot clear), median us, against FCL's
-  distance on every checked pair (the half-space from the lowest vertex);
+  first, FCL on the pairs they cannot clear), median us (and the median of
+  the thread's CPU time, which a shared machine's load disturbs less),
+  against FCL's distance on every checked pair (the half-space from the
+  lowest vertex);
 * how the batch check's cost grows with the obstacles (1, 10, 100 spheres
   and boxes around the arm) and with the spheres per link (fitted for
   2, 3 and 5 cm of excess; the shipped file's 906 spheres are the first).
@@ -249,11 +251,12 @@ def report(args):
           f"by pair, {baseline['FCL broadphase'] / compiled:.0f}x than FCL's broadphase")
 
     clear = [row for row, hit in zip(few, exact) if not hit][:200 if args.quick else 500]
-    timings, fcl_timings = [], []
+    timings, cpu_timings, fcl_timings = [], [], []
     for row in clear:
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), time.thread_time()
         found = model.clearance(row, cell)
         timings.append(time.perf_counter() - start)
+        cpu_timings.append(time.thread_time() - cpu)
     for row in clear[:100]:
         m = pairs.matrices(row[None])[0]
         start = time.perf_counter()
@@ -264,7 +267,9 @@ def report(args):
     single, fcl_single = statistics.median(timings) * 1e6, statistics.median(fcl_timings) * 1e6
     results[TARGETS[2][0]] = single
     print(f"\none exact clearance in the cell, median of {len(clear)} clear configurations")
-    print(f"  {'dq_fk clearance (spheres, then FCL)':<40} {single:8.1f} us")
+    print(f"  {'dq_fk clearance (spheres, then FCL)':<40} {single:8.1f} us "
+          f"({statistics.median(cpu_timings) * 1e6:.1f} us of this thread's CPU time: "
+          f"not counting the time other processes held the core)")
     print(f"  {'FCL distance on every pair':<40} {fcl_single:8.1f} us "
           f"({fcl_single / single:.1f}x slower)")
 
