@@ -12,6 +12,8 @@ nearer children first. A node is moved
 into the world the first time a configuration reaches it. A pair with a
 table (``pair_tables``: links two joints apart) is looked up first, at the
 configuration's two angles; the walk runs only where the table cannot say.
+The pairs are taken in the tables' orders (the most often touching first
+for ``ANY``, the most often nearest for ``MINIMUM`` and ``BOUNDS``).
 ``sphere_checks`` computes the same numbers on numpy arrays.
 """
 
