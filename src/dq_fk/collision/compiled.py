@@ -206,57 +206,62 @@ def _table_cell(q, i, t, table_index, table_grid):
 
 
 @njit(**_OPTIONS)
-def _configuration(i, q, table_of, table_index, table_grid, table_values, order, frames,
-                   node_centre, node_radius, children, node_carrier, body_root,
-                   primitive_type, primitive_rotation, primitive_translation,
-                   primitive_size, sphere_pairs, primitive_pairs, mode, cap, reach,
-                   tolerance, best, best_pair, pair_out, rotation, translation, world,
-                   stamp, stack):
-    _frames(frames, i, rotation, translation)
-    overall = np.inf
-    overall_pair = -1
-    upper = cap[i]       # BOUNDS: no pair farther apart than this can be the nearest
-    pairs = sphere_pairs.shape[0]
-    for k in range(pairs + primitive_pairs.shape[0]):
-        p = k if mode == PAIRS else order[0 if mode == ANY else 1, k]
-        limit = 0.0 if mode == ANY else (overall if mode == MINIMUM else
-                                         (cap[i] if mode == PAIRS else upper))
-        cell = -1 if p >= pairs or table_of[p] < 0 else \
-            _table_cell(q, i, table_of[p], table_index, table_grid)
-        if cell >= 0 and table_values[cell] > limit:
-            current = np.inf        # what the walk would find: nothing within
-        elif cell >= 0 and mode == ANY and table_values[cell + 1] <= 0.0:
-            current = table_values[cell + 1]    # some spheres surely touch
-        elif cell >= 0 and mode == BOUNDS and \
-                table_values[cell + 1] - table_values[cell] <= tolerance:
-            # the cell is as narrow as the walk would refine: the least
-            # sphere distance is at most ``tolerance`` below this, as there
-            current = table_values[cell] + tolerance
-        elif p < pairs:
-            current = _pair(i, body_root[sphere_pairs[p, 0]], body_root[sphere_pairs[p, 1]],
-                            limit, mode, tolerance, node_centre, node_radius, children,
-                            node_carrier, rotation, translation, world, stamp, stack)
-        else:
-            k = primitive_pairs[p - pairs, 1]
-            current = _primitive(i, body_root[primitive_pairs[p - pairs, 0]], k, limit,
-                                 mode, tolerance, node_centre, node_radius, children,
-                                 node_carrier, rotation, translation, world, stamp, stack,
-                                 primitive_type[k], primitive_rotation,
-                                 primitive_translation, primitive_size)
-        if mode == PAIRS:
-            pair_out[i, p] = current
-        elif mode == BOUNDS:
-            # no sphere pair is nearer than ``current - tolerance``; exactly,
-            # the pair is at most ``reach`` farther apart than its spheres
-            pair_out[i, p] = current - tolerance
-            upper = min(upper, max(current, 0.0) + reach)
-        if current < overall:
-            overall = current
-            overall_pair = p
-            if mode == ANY and current <= 0.0:
-                break
-    best[i] = overall
-    best_pair[i] = overall_pair
+def _configurations(first, stop, q, table_of, table_index, table_grid, table_values,
+                    order, frames, node_centre, node_radius, children, node_carrier,
+                    body_root,
+                    primitive_type, primitive_rotation, primitive_translation,
+                    primitive_size, sphere_pairs, primitive_pairs, mode, cap, reach,
+                    tolerance, best, best_pair, pair_out, rotation, translation, world,
+                    stamp, stack):
+    # (configurations first to stop in one call: a call of this function
+    # with its ~30 arrays cost ~0.4 us, measured, a fifth of a configuration)
+    for i in range(first, stop):
+        _frames(frames, i, rotation, translation)
+        overall = np.inf
+        overall_pair = -1
+        upper = cap[i]       # BOUNDS: no pair farther apart than this can be the nearest
+        pairs = sphere_pairs.shape[0]
+        for step in range(pairs + primitive_pairs.shape[0]):
+            p = step if mode == PAIRS else order[0 if mode == ANY else 1, step]
+            limit = 0.0 if mode == ANY else (overall if mode == MINIMUM else
+                                             (cap[i] if mode == PAIRS else upper))
+            cell = -1 if p >= pairs or table_of[p] < 0 else \
+                _table_cell(q, i, table_of[p], table_index, table_grid)
+            if cell >= 0 and table_values[cell] > limit:
+                current = np.inf        # what the walk would find: nothing within
+            elif cell >= 0 and mode == ANY and table_values[cell + 1] <= 0.0:
+                current = table_values[cell + 1]    # some spheres surely touch
+            elif cell >= 0 and mode == BOUNDS and \
+                    table_values[cell + 1] - table_values[cell] <= tolerance:
+                # the cell is as narrow as the walk would refine: the least
+                # sphere distance is at most ``tolerance`` below this, as there
+                current = table_values[cell] + tolerance
+            elif p < pairs:
+                current = _pair(i, body_root[sphere_pairs[p, 0]],
+                                body_root[sphere_pairs[p, 1]], limit, mode, tolerance,
+                                node_centre, node_radius, children, node_carrier, rotation,
+                                translation, world, stamp, stack)
+            else:
+                k = primitive_pairs[p - pairs, 1]
+                current = _primitive(i, body_root[primitive_pairs[p - pairs, 0]], k, limit,
+                                     mode, tolerance, node_centre, node_radius, children,
+                                     node_carrier, rotation, translation, world, stamp, stack,
+                                     primitive_type[k], primitive_rotation,
+                                     primitive_translation, primitive_size)
+            if mode == PAIRS:
+                pair_out[i, p] = current
+            elif mode == BOUNDS:
+                # no sphere pair is nearer than ``current - tolerance``; exactly,
+                # the pair is at most ``reach`` farther apart than its spheres
+                pair_out[i, p] = current - tolerance
+                upper = min(upper, max(current, 0.0) + reach)
+            if current < overall:
+                overall = current
+                overall_pair = p
+                if mode == ANY and current <= 0.0:
+                    break
+        best[i] = overall
+        best_pair[i] = overall_pair
 
 
 def _checker(threads):
@@ -283,14 +288,13 @@ def _checker(threads):
             for n in range(stamp.shape[0]):      # (a loop: np.full would be a parfor)
                 stamp[n] = -1
             stack = np.empty((STACK, 2), dtype=np.int64)
-            for i in range(block * count // blocks, (block + 1) * count // blocks):
-                _configuration(i, q, table_of, table_index, table_grid, table_values, order,
-                               frames, node_centre, node_radius, children, node_carrier,
-                               body_root, primitive_type, primitive_rotation,
-                               primitive_translation, primitive_size, sphere_pairs,
-                               primitive_pairs, mode, cap, reach, tolerance, best,
-                               best_pair, pair_out, rotation, translation, world, stamp,
-                               stack)
+            _configurations(block * count // blocks, (block + 1) * count // blocks, q,
+                            table_of, table_index, table_grid, table_values, order, frames,
+                            node_centre, node_radius, children, node_carrier, body_root,
+                            primitive_type, primitive_rotation, primitive_translation,
+                            primitive_size, sphere_pairs, primitive_pairs, mode, cap, reach,
+                            tolerance, best, best_pair, pair_out, rotation, translation,
+                            world, stamp, stack)
     return njit(parallel=True, **_OPTIONS)(check_blocks)
 
 
