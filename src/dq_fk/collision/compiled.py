@@ -237,17 +237,26 @@ def _configurations(first, stop, q, table_of, table_index, table_grid, table_val
                 # sphere distance is at most ``tolerance`` below this, as there
                 current = table_values[cell] + tolerance
             elif p < pairs:
-                current = _pair(i, body_root[sphere_pairs[p, 0]],
-                                body_root[sphere_pairs[p, 1]], limit, mode, tolerance,
-                                node_centre, node_radius, children, node_carrier, rotation,
-                                translation, world, stamp, stack)
+                # (the roots first, here: where they are apart, as most are, a
+                # call of the walk with its arrays would cost more than the test)
+                a, b = body_root[sphere_pairs[p, 0]], body_root[sphere_pairs[p, 1]]
+                _place(a, i, node_centre, node_carrier, rotation, translation, world, stamp)
+                _place(b, i, node_centre, node_carrier, rotation, translation, world, stamp)
+                current = np.inf if _gap(world, node_radius, a, b) > limit else _pair(
+                    i, a, b, limit, mode, tolerance, node_centre, node_radius, children,
+                    node_carrier, rotation, translation, world, stamp, stack)
             else:
                 k = primitive_pairs[p - pairs, 1]
-                current = _primitive(i, body_root[primitive_pairs[p - pairs, 0]], k, limit,
-                                     mode, tolerance, node_centre, node_radius, children,
-                                     node_carrier, rotation, translation, world, stamp, stack,
-                                     primitive_type[k], primitive_rotation,
-                                     primitive_translation, primitive_size)
+                a = body_root[primitive_pairs[p - pairs, 0]]
+                _place(a, i, node_centre, node_carrier, rotation, translation, world, stamp)
+                apart = signed_distance(primitive_type[k], primitive_rotation,
+                                        primitive_translation, primitive_size, k, world,
+                                        a) - node_radius[a] > limit
+                current = np.inf if apart else _primitive(
+                    i, a, k, limit, mode, tolerance, node_centre, node_radius, children,
+                    node_carrier, rotation, translation, world, stamp, stack,
+                    primitive_type[k], primitive_rotation, primitive_translation,
+                    primitive_size)
             if mode == PAIRS:
                 pair_out[i, p] = current
             elif mode == BOUNDS:
