@@ -6,7 +6,8 @@ config/scenes/lirl15_cell.yaml, self-collision as urdf/lirl15.srdf says):
 
 * the batch check: does each of N random configurations possibly collide?
   The fast model (``CollisionModel.may_collide``: FK kernels, then the
-  sphere trees) compiled and on numpy, ns per configuration (best round),
+  sphere trees) compiled and on numpy, ns per configuration (best round;
+  compiled, also the CPU time of all its threads),
   against the same question asked of FCL: (a) pair by pair, each checked
   pair's ``fcl.collide`` until one collides, the links placed by 4x4
   matrices computed for the whole batch beforehand (not timed: the FK is
@@ -179,13 +180,14 @@ class FclBroadphase(FclPairs):
                    for floor in self.half_spaces for link in self.robot_objects)
 
 
-def per_configuration(function, q, rounds):
-    """Best-of-rounds seconds per configuration of ``function(q)``."""
+def per_configuration(function, q, rounds, clock=time.perf_counter):
+    """Best-of-rounds seconds per configuration of ``function(q)`` (``clock``:
+    the wall's, or ``time.process_time``, the CPU time of all threads)."""
     best = math.inf
     for _ in range(rounds):
-        start = time.perf_counter()
+        start = clock()
         function(q)
-        best = min(best, (time.perf_counter() - start) / len(q))
+        best = min(best, (clock() - start) / len(q))
     return best
 
 
@@ -221,6 +223,8 @@ def report(args):
     flagged = model.may_collide(q, cell, backend="numba")
     compiled = per_configuration(lambda v: model.may_collide(v, cell, backend="numba"),
                                  q, args.rounds)
+    compiled_cpu = per_configuration(lambda v: model.may_collide(v, cell, backend="numba"),
+                                     q, args.rounds, time.process_time)
     few = q[:min(len(q), 2000 if not args.quick else 400)]
     numpy_time = per_configuration(lambda v: model.may_collide(v, cell, backend="numpy"),
                                    few[:500], 1)
@@ -244,6 +248,8 @@ def report(args):
         list(baseline.items())
     for name, seconds in rows:
         print(f"  {name:<28} {seconds * 1e9:12.0f} ns per configuration")
+    print(f"  (compiled: {compiled_cpu * 1e9:.0f} ns of CPU time per configuration, all "
+          f"{os.cpu_count()} threads together, which the others' load disturbs less)")
     strongest = min(baseline, key=baseline.get)
     results[TARGETS[0][0]] = compiled * 1e9
     results[TARGETS[1][0]] = baseline[strongest] / compiled
