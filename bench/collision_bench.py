@@ -6,7 +6,8 @@ config/scenes/lirl15_cell.yaml, self-collision as urdf/lirl15.srdf says):
 
 * the batch check: does each of N random configurations possibly collide?
   The fast model (``CollisionModel.may_collide``: FK kernels, then the
-  sphere trees) compiled and on numpy, ns per configuration (best round),
+  sphere trees) compiled and on numpy, ns per configuration (best round;
+  compiled, also the CPU time of all its threads),
   against the same question asked of FCL: (a) pair by pair, each checked
   pair's ``fcl.collide`` until one collides, the links placed by 4x4
   matrices computed for the whole batch beforehand (not timed: the FK is
@@ -14,8 +15,10 @@ config/scenes/lirl15_cell.yaml, self-collision as urdf/lirl15.srdf says):
   manager of the links against one of the obstacles, and the links against
   themselves, the SRDF's pairs skipped in the callback;
 * one exact clearance in the cell (``CollisionModel.clearance``: spheres
-  first, FCL on the pairs they cannot clear), median us, against FCL's
-  distance on every checked pair (the half-space from the lowest vertex);
+  first, FCL on the pairs they cannot clear), median us (and the median of
+  the thread's CPU time, which a shared machine's load disturbs less),
+  against FCL's distance on every checked pair (the half-space from the
+  lowest vertex);
 * how the batch check's cost grows with the obstacles (1, 10, 100 spheres
   and boxes around the arm) and with the spheres per link (fitted for
   2, 3 and 5 cm of excess; the shipped file's 906 spheres are the first).
@@ -177,13 +180,14 @@ class FclBroadphase(FclPairs):
                    for floor in self.half_spaces for link in self.robot_objects)
 
 
-def per_configuration(function, q, rounds):
-    """Best-of-rounds seconds per configuration of ``function(q)``."""
+def per_configuration(function, q, rounds, clock=time.perf_counter):
+    """Best-of-rounds seconds per configuration of ``function(q)`` (``clock``:
+    the wall's, or ``time.process_time``, the CPU time of all threads)."""
     best = math.inf
     for _ in range(rounds):
-        start = time.perf_counter()
+        start = clock()
         function(q)
-        best = min(best, (time.perf_counter() - start) / len(q))
+        best = min(best, (clock() - start) / len(q))
     return best
 
 
@@ -219,6 +223,8 @@ def report(args):
     flagged = model.may_collide(q, cell, backend="numba")
     compiled = per_configuration(lambda v: model.may_collide(v, cell, backend="numba"),
                                  q, args.rounds)
+    compiled_cpu = per_configuration(lambda v: model.may_collide(v, cell, backend="numba"),
+                                     q, args.rounds, time.process_time)
     few = q[:min(len(q), 2000 if not args.quick else 400)]
     numpy_time = per_configuration(lambda v: model.may_collide(v, cell, backend="numpy"),
                                    few[:500], 1)
@@ -242,6 +248,8 @@ def report(args):
         list(baseline.items())
     for name, seconds in rows:
         print(f"  {name:<28} {seconds * 1e9:12.0f} ns per configuration")
+    print(f"  (compiled: {compiled_cpu * 1e9:.0f} ns of CPU time per configuration, all "
+          f"{os.cpu_count()} threads together, which the others' load disturbs less)")
     strongest = min(baseline, key=baseline.get)
     results[TARGETS[0][0]] = compiled * 1e9
     results[TARGETS[1][0]] = baseline[strongest] / compiled
@@ -249,11 +257,12 @@ def report(args):
           f"by pair, {baseline['FCL broadphase'] / compiled:.0f}x than FCL's broadphase")
 
     clear = [row for row, hit in zip(few, exact) if not hit][:200 if args.quick else 500]
-    timings, fcl_timings = [], []
+    timings, cpu_timings, fcl_timings = [], [], []
     for row in clear:
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), time.thread_time()
         found = model.clearance(row, cell)
         timings.append(time.perf_counter() - start)
+        cpu_timings.append(time.thread_time() - cpu)
     for row in clear[:100]:
         m = pairs.matrices(row[None])[0]
         start = time.perf_counter()
@@ -264,7 +273,9 @@ def report(args):
     single, fcl_single = statistics.median(timings) * 1e6, statistics.median(fcl_timings) * 1e6
     results[TARGETS[2][0]] = single
     print(f"\none exact clearance in the cell, median of {len(clear)} clear configurations")
-    print(f"  {'dq_fk clearance (spheres, then FCL)':<40} {single:8.1f} us")
+    print(f"  {'dq_fk clearance (spheres, then FCL)':<40} {single:8.1f} us "
+          f"({statistics.median(cpu_timings) * 1e6:.1f} us of this thread's CPU time: "
+          f"not counting the time other processes held the core)")
     print(f"  {'FCL distance on every pair':<40} {fcl_single:8.1f} us "
           f"({fcl_single / single:.1f}x slower)")
 

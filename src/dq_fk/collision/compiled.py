@@ -9,7 +9,11 @@ skipping a pair of nodes whose lower bound on the distance exceeds what
 is still of interest (0 for ``ANY``, the best so far for ``MINIMUM``, the
 pair's best, or a cap above which no pair matters, for ``PAIRS``), the
 nearer children first. A node is moved
-into the world the first time a configuration reaches it.
+into the world the first time a configuration reaches it. A pair with a
+table (``pair_tables``: links two joints apart) is looked up first, at the
+configuration's two angles; the walk runs only where the table cannot say.
+The pairs are taken in the tables' orders (the most often touching first
+for ``ANY``, the most often nearest for ``MINIMUM`` and ``BOUNDS``).
 ``sphere_checks`` computes the same numbers on numpy arrays.
 """
 
@@ -185,44 +189,88 @@ def _primitive(i, a, k, limit, mode, tolerance, node_centre, node_radius, childr
 
 
 @njit(**_OPTIONS)
-def _configuration(i, frames, node_centre, node_radius, children, node_carrier, body_root,
-                   primitive_type, primitive_rotation, primitive_translation,
-                   primitive_size, sphere_pairs, primitive_pairs, mode, cap, reach,
-                   tolerance, best, best_pair, pair_out, rotation, translation, world,
-                   stamp, stack):
-    _frames(frames, i, rotation, translation)
-    overall = np.inf
-    overall_pair = -1
-    upper = cap[i]       # BOUNDS: no pair farther apart than this can be the nearest
-    pairs = sphere_pairs.shape[0]
-    for p in range(pairs + primitive_pairs.shape[0]):
-        limit = 0.0 if mode == ANY else (overall if mode == MINIMUM else
-                                         (cap[i] if mode == PAIRS else upper))
-        if p < pairs:
-            current = _pair(i, body_root[sphere_pairs[p, 0]], body_root[sphere_pairs[p, 1]],
-                            limit, mode, tolerance, node_centre, node_radius, children,
-                            node_carrier, rotation, translation, world, stamp, stack)
-        else:
-            k = primitive_pairs[p - pairs, 1]
-            current = _primitive(i, body_root[primitive_pairs[p - pairs, 0]], k, limit,
-                                 mode, tolerance, node_centre, node_radius, children,
-                                 node_carrier, rotation, translation, world, stamp, stack,
-                                 primitive_type[k], primitive_rotation,
-                                 primitive_translation, primitive_size)
-        if mode == PAIRS:
-            pair_out[i, p] = current
-        elif mode == BOUNDS:
-            # no sphere pair is nearer than ``current - tolerance``; exactly,
-            # the pair is at most ``reach`` farther apart than its spheres
-            pair_out[i, p] = current - tolerance
-            upper = min(upper, max(current, 0.0) + reach)
-        if current < overall:
-            overall = current
-            overall_pair = p
-            if mode == ANY and current <= 0.0:
-                break
-    best[i] = overall
-    best_pair[i] = overall_pair
+def _table_cell(q, i, t, table_index, table_grid):
+    """Where in the values table ``t``'s cell of configuration ``i`` starts
+    (``pair_tables``); -1 outside its cells."""
+    cell = 0
+    for axis in range(2):
+        cells = table_index[t, 3 + axis]
+        offset = q[i, table_index[t, 1 + axis]] - table_grid[t, 2 * axis]
+        width = table_grid[t, 2 * axis + 1]
+        if table_grid[t, 4 + axis] > 0.0:
+            offset -= 2.0 * math.pi * math.floor(offset / (2.0 * math.pi))
+        elif not 0.0 <= offset <= cells * width:
+            return -1
+        cell = cell * cells + min(int(offset / width), cells - 1)
+    return table_index[t, 0] + 2 * cell
+
+
+@njit(**_OPTIONS)
+def _configurations(first, stop, q, table_of, table_index, table_grid, table_values,
+                    order, frames, node_centre, node_radius, children, node_carrier,
+                    body_root,
+                    primitive_type, primitive_rotation, primitive_translation,
+                    primitive_size, sphere_pairs, primitive_pairs, mode, cap, reach,
+                    tolerance, best, best_pair, pair_out, rotation, translation, world,
+                    stamp, stack):
+    # (configurations first to stop in one call: a call of this function
+    # with its ~30 arrays cost ~0.4 us, measured, a fifth of a configuration)
+    for i in range(first, stop):
+        _frames(frames, i, rotation, translation)
+        overall = np.inf
+        overall_pair = -1
+        upper = cap[i]       # BOUNDS: no pair farther apart than this can be the nearest
+        pairs = sphere_pairs.shape[0]
+        for step in range(pairs + primitive_pairs.shape[0]):
+            p = step if mode == PAIRS else order[0 if mode == ANY else 1, step]
+            limit = 0.0 if mode == ANY else (overall if mode == MINIMUM else
+                                             (cap[i] if mode == PAIRS else upper))
+            cell = -1 if p >= pairs or table_of[p] < 0 else \
+                _table_cell(q, i, table_of[p], table_index, table_grid)
+            if cell >= 0 and table_values[cell] > limit:
+                current = np.inf        # what the walk would find: nothing within
+            elif cell >= 0 and mode == ANY and table_values[cell + 1] <= 0.0:
+                current = table_values[cell + 1]    # some spheres surely touch
+            elif cell >= 0 and mode == BOUNDS and \
+                    table_values[cell + 1] - table_values[cell] <= tolerance:
+                # the cell is as narrow as the walk would refine: the least
+                # sphere distance is at most ``tolerance`` below this, as there
+                current = table_values[cell] + tolerance
+            elif p < pairs:
+                # (the roots first, here: where they are apart, as most are, a
+                # call of the walk with its arrays would cost more than the test)
+                a, b = body_root[sphere_pairs[p, 0]], body_root[sphere_pairs[p, 1]]
+                _place(a, i, node_centre, node_carrier, rotation, translation, world, stamp)
+                _place(b, i, node_centre, node_carrier, rotation, translation, world, stamp)
+                current = np.inf if _gap(world, node_radius, a, b) > limit else _pair(
+                    i, a, b, limit, mode, tolerance, node_centre, node_radius, children,
+                    node_carrier, rotation, translation, world, stamp, stack)
+            else:
+                k = primitive_pairs[p - pairs, 1]
+                a = body_root[primitive_pairs[p - pairs, 0]]
+                _place(a, i, node_centre, node_carrier, rotation, translation, world, stamp)
+                apart = signed_distance(primitive_type[k], primitive_rotation,
+                                        primitive_translation, primitive_size, k, world,
+                                        a) - node_radius[a] > limit
+                current = np.inf if apart else _primitive(
+                    i, a, k, limit, mode, tolerance, node_centre, node_radius, children,
+                    node_carrier, rotation, translation, world, stamp, stack,
+                    primitive_type[k], primitive_rotation, primitive_translation,
+                    primitive_size)
+            if mode == PAIRS:
+                pair_out[i, p] = current
+            elif mode == BOUNDS:
+                # no sphere pair is nearer than ``current - tolerance``; exactly,
+                # the pair is at most ``reach`` farther apart than its spheres
+                pair_out[i, p] = current - tolerance
+                upper = min(upper, max(current, 0.0) + reach)
+            if current < overall:
+                overall = current
+                overall_pair = p
+                if mode == ANY and current <= 0.0:
+                    break
+        best[i] = overall
+        best_pair[i] = overall_pair
 
 
 def _checker(threads):
@@ -235,7 +283,8 @@ def _checker(threads):
     exact clearance runs it."""
     loop = prange if threads else range
 
-    def check_blocks(frames, node_centre, node_radius, children, node_carrier, body_root,
+    def check_blocks(q, table_of, table_index, table_grid, table_values, order, frames,
+                     node_centre, node_radius, children, node_carrier, body_root,
                      primitive_type, primitive_rotation, primitive_translation,
                      primitive_size, sphere_pairs, primitive_pairs, mode, cap, reach,
                      tolerance, blocks, best, best_pair, pair_out):
@@ -248,13 +297,13 @@ def _checker(threads):
             for n in range(stamp.shape[0]):      # (a loop: np.full would be a parfor)
                 stamp[n] = -1
             stack = np.empty((STACK, 2), dtype=np.int64)
-            for i in range(block * count // blocks, (block + 1) * count // blocks):
-                _configuration(i, frames, node_centre, node_radius, children, node_carrier,
-                               body_root, primitive_type, primitive_rotation,
-                               primitive_translation, primitive_size, sphere_pairs,
-                               primitive_pairs, mode, cap, reach, tolerance, best,
-                               best_pair, pair_out, rotation, translation, world, stamp,
-                               stack)
+            _configurations(block * count // blocks, (block + 1) * count // blocks, q,
+                            table_of, table_index, table_grid, table_values, order, frames,
+                            node_centre, node_radius, children, node_carrier, body_root,
+                            primitive_type, primitive_rotation, primitive_translation,
+                            primitive_size, sphere_pairs, primitive_pairs, mode, cap, reach,
+                            tolerance, best, best_pair, pair_out, rotation, translation,
+                            world, stamp, stack)
     return njit(parallel=True, **_OPTIONS)(check_blocks)
 
 
@@ -281,7 +330,8 @@ def _quietly(function, *args):
     return out
 
 
-def check(frames, arrays, mode, cap=None, reach=np.inf, tolerance=0.0):
+def check(frames, arrays, mode, cap=None, reach=np.inf, tolerance=0.0, q=None,
+          tables=None):
     """``(best (N,), best pair (N,), pair distances (N, P) or None)`` of the
     configurations whose carriers are at ``frames (N, K, 8)``.
 
@@ -291,7 +341,9 @@ def check(frames, arrays, mode, cap=None, reach=np.inf, tolerance=0.0):
     ``Layout.arrays()``); ``BOUNDS``: for every pair a lower bound on its
     least sphere distance, at most ``tolerance`` below it, or ``inf`` where
     that is above ``cap`` or above the least ``max(distance, 0) + reach`` of
-    the pairs before it.
+    the pairs before it. ``tables``: ``pair_tables.tables`` of the layout,
+    looked up at the configurations ``q (N, n)``; the answers are the same
+    without them.
     """
     frames = np.ascontiguousarray(frames, dtype=float)
     count = frames.shape[0]
@@ -302,10 +354,16 @@ def check(frames, arrays, mode, cap=None, reach=np.inf, tolerance=0.0):
     listed = mode in (PAIRS, BOUNDS)
     pair_out = np.empty((count, pairs) if listed else (0, 0))
     reach, tolerance = float(reach), float(tolerance) if mode == BOUNDS else 0.0
+    if tables is None:      # every sphere pair left to the walk
+        q = np.zeros((count, 0))
+        tables = (np.full(arrays[-2].shape[0], -1, dtype=np.int64),
+                  np.zeros((0, 5), dtype=np.int64), np.zeros((0, 6)), np.zeros(0),
+                  np.tile(np.arange(arrays[-2].shape[0] + arrays[-1].shape[0]), (2, 1)))
+    q = np.ascontiguousarray(q, dtype=float)
     if count >= PARALLEL_MIN:
-        _parallel(frames, *arrays, mode, cap, reach, tolerance, 4 * get_num_threads(),
+        _parallel(q, *tables, frames, *arrays, mode, cap, reach, tolerance, 4 * get_num_threads(),
                   best, best_pair, pair_out)
     elif count:
-        _quietly(_serial, frames, *arrays, mode, cap, reach, tolerance, 1, best, best_pair,
-                 pair_out)
+        _quietly(_serial, q, *tables, frames, *arrays, mode, cap, reach, tolerance, 1, best,
+                 best_pair, pair_out)
     return best, best_pair, (pair_out if listed else None)
