@@ -60,6 +60,7 @@ CHUNK = 8192
 KEPT = 8
 ORDER_SAMPLES = 1024
 _kept = OrderedDict()
+_kept_orders = OrderedDict()
 
 
 def tables(layout):
@@ -89,7 +90,22 @@ def _orders(layout):
     """``(2, P)``: the pairs in the order to ask them whether they touch (those
     that touch most often first: the walk stops at the first that does), and
     for the least distance (the nearest most often first: the others are
-    then cut off at their roots), at random configurations within the limits."""
+    then cut off at their roots), at random configurations within the limits.
+    Kept by the layout's arrays: a program's scenes with an object picked up
+    or put down are new layouts, the same at each check of the program, and
+    the orders took ~0.25 s each. (An order changes how fast an answer comes,
+    never the answer.)"""
+    key = b"".join(np.ascontiguousarray(a).tobytes() for a in layout.arrays()) + \
+        np.asarray(layout.placement.tree.lower_limits).tobytes() + \
+        np.asarray(layout.placement.tree.upper_limits).tobytes()
+    if key not in _kept_orders:
+        _kept_orders[key] = _sampled_orders(layout)
+        while len(_kept_orders) > KEPT:
+            _kept_orders.popitem(last=False)
+    return _kept_orders[key]
+
+
+def _sampled_orders(layout):
     from . import compiled
     tree = layout.placement.tree
     low = np.where(np.isfinite(tree.lower_limits), tree.lower_limits, -math.pi)

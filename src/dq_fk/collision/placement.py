@@ -20,6 +20,7 @@ poses, ``(N, K, 8)`` dual quaternions, from one kernel call.
 """
 
 import math
+from collections import OrderedDict
 from dataclasses import dataclass
 
 import numpy as np
@@ -127,6 +128,9 @@ class Placement:
 
 
 _shape_spheres = {}
+# the sphere trees of the last few bodies made (``_sphere_tree``)
+_trees = OrderedDict()
+KEPT_TREES = 64
 
 
 def shape_spheres(shape, excess, where):
@@ -262,9 +266,22 @@ def _sizes(shape):
 
 def _sphere_tree(centres, radii, offset):
     """The nodes ``[(centre, radius, (left, right))]`` of a binary tree of
-    bounding spheres over the spheres ``centres, radii``, root first; a
-    leaf is a sphere itself, its children ``(-1, -1)``. Each node holds
-    all the spheres below it; the set is halved across its longest extent."""
+    bounding spheres over the spheres ``centres, radii``, root first, its
+    node indices from ``offset``; a leaf is a sphere itself, its children
+    ``(-1, -1)``. Each node holds all the spheres below it; the set is
+    halved across its longest extent. Kept: a scene with an object picked
+    up or put down (``CollisionModel.scenes_along``) is a new layout of
+    the same links, whose trees took ~0.1 s to make again."""
+    key = (np.asarray(centres, dtype=float).tobytes(), np.asarray(radii, dtype=float).tobytes())
+    if key not in _trees:
+        _trees[key] = _tree_from(np.asarray(centres, dtype=float), radii)
+        while len(_trees) > KEPT_TREES:
+            _trees.popitem(last=False)
+    return [(c, r, (left + offset, right + offset) if left >= 0 else (left, right))
+            for c, r, (left, right) in _trees[key]]
+
+
+def _tree_from(centres, radii):
     nodes = []
 
     def build(members):
@@ -279,7 +296,7 @@ def _sphere_tree(centres, radii, offset):
         order = members[np.argsort(points[:, axis], kind="stable")]
         half = len(order) // 2
         left, right = build(order[:half]), build(order[half:])
-        nodes[here] = (centre, radius, (left + offset, right + offset))
+        nodes[here] = (centre, radius, (left, right))
         return here
 
     if len(radii):
