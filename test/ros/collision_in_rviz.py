@@ -31,6 +31,10 @@ from collision_oracle import LINKS, ROOT, CellOracle, cell_objects, link_frames,
 from ros_test_tools import wait_for  # noqa: E402
 
 DEADLINE = 20.0
+# s: the monitor subscribes after its first check, which on a fresh clone
+# compiles the collision kernels (12 to 17 s on the 2-core machine, more
+# while the teleop compiles beside it; the numba cache makes it ~1 s after)
+STARTUP = 90.0
 NAMES = [f"joint_{i}" for i in range(1, 7)]
 HOME = [0.0, 0.0, 0.0, 0.0, 1.5707963, 0.0]
 THROUGH_TABLE = list(np.radians([0, 80, 30, 0, 0, 0]))
@@ -62,7 +66,7 @@ class CollisionMonitorTest(unittest.TestCase):
         self.joints = rospy.Publisher("/joint_states", JointState, queue_size=10)
         self.targets = rospy.Publisher("/tool_teleop/target_pose", PoseStamped, queue_size=10)
         wait_for(lambda: self.joints.get_num_connections() > 0, "the monitor to subscribe",
-                 DEADLINE)
+                 STARTUP)
         self.oracle = CellOracle(link_meshes(), FIXTURE)
 
     def _links(self, message):
