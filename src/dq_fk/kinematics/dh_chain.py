@@ -285,7 +285,8 @@ class DHChain:
             self.joint_names, self.lower_limits, self.upper_limits,
             np.array([j.type == REVOLUTE for j in self._joints]),
             lambda values, backend: self._kernels.evaluate(
-                jacobians.IK_STEP, values, backend))
+                jacobians.IK_STEP, values, backend),
+            lambda: self._kernels.search(jacobians.IK_STEP))
 
     # -- input checks -------------------------------------------------------
 

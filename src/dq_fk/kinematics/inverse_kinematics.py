@@ -31,8 +31,15 @@ Each target ends with an honest status, measured at the ``q`` returned:
   search without limits from as many seeds as the one within them had.
 
 For the last two ``q`` is the closest pose found within the limits, and
-``position_error`` and ``rotation_error`` say how far it is. A batch of
-targets is solved together, every array call over all targets still open.
+``position_error`` and ``rotation_error`` say how far it is.
+
+The numba backend runs the whole search compiled (``kernels.dls_numba``:
+every seed and iteration of a batch in a few compiled calls, on every
+core); the numpy backend (``dls_numpy``) solves a batch together, every
+array call over all targets still open, and is the fallback. Both take the
+same steps; the random seeds after ``q0`` come from the same generator but
+in another order (the compiled search draws them in blocks), so the two
+may land on different solutions of one target.
 """
 
 import math
@@ -41,11 +48,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..algebra.backend import check_backend
 from ..algebra.checks import as_array, require_finite
-from ..algebra.dual_quaternion import (IDENTITY, dq_from_rotation_translation,
-                                       dq_log, dq_normalize,
-                                       dq_quaternion_conjugate, position)
+from ..algebra.dual_quaternion import dq_from_rotation_translation, dq_normalize
 from ..algebra.errors import InputError, shown
+from . import dls_numpy
+from .dls_numpy import pose_errors  # noqa: F401  (the library's name for it)
+from .kernels.dls_kernel import POSITION, ROTATION
 
 CONVERGED, LIMITED, UNREACHABLE = "converged", "limited", "unreachable"
 POSITION_TOLERANCE = 1e-9   # m
@@ -75,16 +84,19 @@ MAX_TARGET_DISTANCE = 1e9
 class Problem:
     """What the solver needs of a model: the joints, their limits, which
     are revolute (``revolute``: bool per joint: their poses repeat every
-    2 pi), and ``step(values (N, n + 8), backend) -> (N, 8 + 6 n)``: from
+    2 pi), ``step(values (N, n + 8), backend) -> (N, 8 + 6 n)``: from
     joint values and a goal pose, the goal in the tool frame ``x^* goal``
     and then the tool-frame geometric Jacobian row by row
-    (``jacobians.IK_STEP``)."""
+    (``jacobians.IK_STEP``), and ``search()``: the same kernel's compiled
+    search (``kernels.dls_numba.CompiledSearch``), or None where numba
+    does not compile it."""
 
     joint_names: list
     lower: np.ndarray
     upper: np.ndarray
     revolute: np.ndarray
     step: object
+    search: object
 
 
 @dataclass
@@ -172,19 +184,6 @@ def _check_distance(translation, field):
                          f"beyond {MAX_TARGET_DISTANCE:g} m (a wrong unit?)")
 
 
-def pose_errors(delta):
-    """``(e (N, 6), position error (N,), rotation error (N,))`` of the poses
-    ``delta = x^* target`` ``(N, 8)`` of targets in tool frames: ``e`` is
-    ``2 log(delta)``, linear part first; the position error is the length
-    of ``delta``'s translation (the same in either frame)."""
-    log = dq_log(delta)
-    e = 2.0 * np.concatenate([log[:, 5:8], log[:, 1:4]], axis=1)
-    position_error = np.linalg.norm(position(delta), axis=1)
-    rotation_error = 2.0 * np.arctan2(np.linalg.norm(delta[:, 1:4], axis=1),
-                                      np.abs(delta[:, 0]))
-    return e, position_error, rotation_error
-
-
 def solve(problem, target, q0=None, position_tolerance=POSITION_TOLERANCE,
           rotation_tolerance=ROTATION_TOLERANCE, seeds=SEEDS,
           max_iterations=MAX_ITERATIONS, respect_limits=True, seed=0,
@@ -205,39 +204,42 @@ def solve(problem, target, q0=None, position_tolerance=POSITION_TOLERANCE,
     check_options(position_tolerance, rotation_tolerance, seeds, max_iterations)
     start = np.broadcast_to(first_seed(problem, q0, lower, upper, targets.shape[:-1]),
                             (count, dof))
-    tolerances = (position_tolerance, rotation_tolerance)
-    solver = _Solver(problem, goal, lower, upper, tolerances, max_iterations, backend)
-    best = solver.run(np.arange(count), start.copy())
-    rng = np.random.default_rng(seed)
-    tried = np.ones(count, dtype=int)
-    for _ in range(seeds - 1):
-        open_ = np.flatnonzero(~best.converged)
-        if not open_.size:
-            break
-        tried[open_] += 1
-        best.keep_better(open_, solver.run(open_, _random_seeds(rng, lower, upper,
-                                                                open_.size)))
-    status = np.where(best.converged, CONVERGED, UNREACHABLE).astype(object)
-    open_ = np.flatnonzero(~best.converged)
+    # (in the order of kernels.dls_kernel's names)
+    settings = np.array([position_tolerance, rotation_tolerance, max_iterations,
+                         MU_START, MU_MIN, MU_MAX, DAMPING_FLOOR, STALLED_STEP])
+    search, poses = _backend(problem, backend)
+    generator = _generator(seed)
+    q, errors, converged, tried, iterations = search(
+        goal, start, lower, upper, settings, seeds, _sampler(generator, lower, upper))
+    status = np.where(converged, CONVERGED, UNREACHABLE).astype(object)
+    open_ = np.flatnonzero(~converged)
     if open_.size and respect_limits and np.any(np.isfinite(problem.lower) |
                                                 np.isfinite(problem.upper)):
-        status[open_[_reachable_without_limits(problem, goal[open_], best.q[open_],
-                                               tolerances, max_iterations, rng,
-                                               backend, seeds)]] = LIMITED
-    # the pose reached, x: the step's x^* goal with the identity for a goal
-    # (goal delta^* loses digits when the goal is far)
-    identity = np.broadcast_to(IDENTITY, goal.shape)
-    reached = dq_quaternion_conjugate(problem.step(
-        np.concatenate([best.q, identity], axis=1), backend)[:, :8])
+        status[open_[_reachable_without_limits(problem, search, goal[open_], q[open_],
+                                               settings, generator, seeds)]] = LIMITED
+    reached = poses(q)
+    position_error, rotation_error = errors[:, POSITION], errors[:, ROTATION]
     if single:
-        return IKResult(best.q[0].copy(), str(status[0]), reached[0],
-                        float(best.position_error[0]), float(best.rotation_error[0]),
-                        int(tried[0]), solver.iterations)
+        return IKResult(q[0].copy(), str(status[0]), reached[0],
+                        float(position_error[0]), float(rotation_error[0]),
+                        int(tried[0]), iterations)
     shape = targets.shape[:-1]
-    return IKResult(best.q.reshape(shape + (dof,)), status.reshape(shape).astype(str),
-                    reached.reshape(shape + (8,)), best.position_error.reshape(shape),
-                    best.rotation_error.reshape(shape), tried.reshape(shape),
-                    solver.iterations)
+    return IKResult(q.reshape(shape + (dof,)), status.reshape(shape).astype(str),
+                    reached.reshape(shape + (8,)), position_error.reshape(shape),
+                    rotation_error.reshape(shape), tried.reshape(shape), iterations)
+
+
+def _backend(problem, backend):
+    """``(search, poses)`` of ``backend``: the compiled search where numba
+    runs and compiles the model, else the numpy one
+    (``dls_numba.CompiledSearch``'s signatures, the joints' kinds bound)."""
+    backend = check_backend(backend)
+    compiled = problem.search() if backend == "numba" else None
+    if compiled is None:
+        return ((lambda *args: dls_numpy.search(problem, *args, backend)),
+                lambda q: dls_numpy.poses(problem, q, backend))
+    return ((lambda goal, first, lower, upper, *rest: compiled.search(
+        goal, first, lower, upper, problem.revolute, *rest)), compiled.poses)
 
 
 def check_options(position_tolerance=POSITION_TOLERANCE,
@@ -269,14 +271,27 @@ def first_seed(problem, q0, lower, upper, batch_shape):
     return np.clip(q0.reshape(-1, q0.shape[-1]), lower, upper)
 
 
-def _random_seeds(rng, lower, upper, count):
+def _generator(seed):
+    """``generator()``: ``np.random.default_rng(seed)``, made when first
+    asked (it costs more than a solve from a nearby seed, which needs none)."""
+    made = []
+
+    def generator():
+        if not made:
+            made.append(np.random.default_rng(seed))
+        return made[0]
+    return generator
+
+
+def _sampler(generator, lower, upper):
+    """``draw(count, block)``: ``(count, block, n)`` seeds uniform within the
+    limits (joints without limits within ``FREE_RANGE``)."""
     low = np.where(np.isfinite(lower), lower, np.minimum(-FREE_RANGE, upper))
     high = np.where(np.isfinite(upper), upper, np.maximum(FREE_RANGE, lower))
-    return rng.uniform(low, high, (count, len(lower)))
+    return lambda count, block: generator().uniform(low, high, (count, block, len(lower)))
 
 
-def _reachable_without_limits(problem, goal, q, tolerances, max_iterations, rng,
-                              backend, seeds):
+def _reachable_without_limits(problem, search, goal, q, settings, generator, seeds):
     """Which of the targets some seed reaches with the limits ignored.
 
     As many seeds as the search within the limits had, the first the
@@ -287,110 +302,8 @@ def _reachable_without_limits(problem, goal, q, tolerances, max_iterations, rng,
     targets that needed joints beyond narrowed limits were called
     unreachable)."""
     free = np.full(len(problem.joint_names), np.inf)
-    solver = _Solver(problem, goal, -free, free, tolerances, max_iterations, backend)
     turn = np.where(problem.revolute, math.pi, np.nan)
     low = np.where(problem.revolute, -turn, problem.lower)
     high = np.where(problem.revolute, turn, problem.upper)
-    reached = solver.run(np.arange(len(goal)), q.copy()).converged
-    for _ in range(seeds - 1):
-        open_ = np.flatnonzero(~reached)
-        if not open_.size:
-            break
-        trial = solver.run(open_, _random_seeds(rng, low, high, open_.size))
-        reached[open_] = trial.converged
-    return reached
-
-
-class _State:
-    """Per target: ``q``, the target in the tool frame ``delta``, the tool
-    Jacobian, the error ``e`` and its size, the position and rotation
-    errors, and whether it converged."""
-
-    def __init__(self, q, delta, jacobian, errors, tolerances):
-        self.q, self.delta, self.jacobian = q, delta, jacobian
-        self.e, self.position_error, self.rotation_error = errors
-        self.size = np.einsum("ij,ij->i", self.e, self.e)
-        self.converged = (self.position_error <= tolerances[0]) & \
-                         (self.rotation_error <= tolerances[1])
-
-    def take(self, rows, other, other_rows=None):
-        """Rows ``rows`` of self from ``other`` (its rows ``other_rows``)."""
-        other_rows = slice(None) if other_rows is None else other_rows
-        for name in ("q", "delta", "jacobian", "e", "position_error",
-                     "rotation_error", "size", "converged"):
-            getattr(self, name)[rows] = getattr(other, name)[other_rows]
-
-    def keep_better(self, rows, other):
-        """Where ``other`` (one row per ``rows``) converged or is closer."""
-        better = other.converged | (other.size < self.size[rows])
-        self.take(rows[better], other, better)
-
-
-class _Solver:
-    def __init__(self, problem, goal, lower, upper, tolerances, max_iterations,
-                 backend):
-        self.problem, self.goal = problem, goal
-        self.lower, self.upper = lower, upper
-        self.tolerances, self.max_iterations = tolerances, max_iterations
-        self.backend = backend
-        self.iterations = 0
-
-    def evaluate(self, rows, q):
-        out = self.problem.step(np.concatenate([q, self.goal[rows]], axis=1),
-                                self.backend)
-        delta = out[:, :8]
-        jacobian = out[:, 8:].reshape(len(q), 6, q.shape[1])
-        return _State(q, delta, jacobian, pose_errors(delta), self.tolerances)
-
-    def into_limits(self, q):
-        """``q`` with each revolute joint beyond a limit turned by a whole
-        turn where that brings it within (the same pose), then clipped."""
-        for turn in (2 * math.pi, -2 * math.pi):
-            turned = q + turn
-            fits = self.problem.revolute & ((q < self.lower) | (q > self.upper)) & \
-                (turned >= self.lower) & (turned <= self.upper)
-            q = np.where(fits, turned, q)
-        return np.clip(q, self.lower, self.upper)
-
-    def run(self, rows, q):
-        """Levenberg-Marquardt from ``q`` for the targets ``rows``."""
-        state = self.evaluate(rows, self.into_limits(q))
-        mu = np.full(len(rows), MU_START)
-        going = np.ones(len(rows), dtype=bool)
-        for _ in range(self.max_iterations):
-            active = np.flatnonzero(~state.converged & going)
-            if not active.size:
-                break
-            self.iterations += 1
-            q, jacobian, e = state.q[active], state.jacobian[active], state.e[active]
-            damping = mu[active] * state.size[active] + DAMPING_FLOOR
-            step = _step(jacobian, e, damping)
-            # A joint at a limit that the step pushes further out stays there,
-            # and the others make up for it: the step again without its column.
-            blocked = ((q <= self.lower) & (step < 0)) | ((q >= self.upper) & (step > 0))
-            again = np.flatnonzero(blocked.any(axis=1))
-            if again.size:
-                step[again] = _step(jacobian[again] * ~blocked[again, None, :],
-                                    e[again], damping[again])
-            trial_q = self.into_limits(q + step)
-            trial = self.evaluate(rows[active], trial_q)
-            better = trial.converged | (trial.size < state.size[active])
-            state.take(active[better], trial, better)
-            mu[active[better]] = np.maximum(mu[active[better]] / 10.0, MU_MIN)
-            mu[active[~better]] *= 10.0
-            stalled = (np.abs(trial_q - q).max(axis=1) < STALLED_STEP) | \
-                (mu[active] > MU_MAX)
-            going[active[stalled]] = False
-        return state
-
-
-def _step(jacobian, e, damping):
-    """``(J^T J + lambda I)^-1 J^T e``, or the same as ``J^T (J J^T + lambda
-    I)^-1 e`` when there are more joints than 6 (the smaller system)."""
-    transposed = np.swapaxes(jacobian, 1, 2)
-    dof = jacobian.shape[2]
-    if dof <= 6:
-        normal = transposed @ jacobian + damping[:, None, None] * np.eye(dof)
-        return np.linalg.solve(normal, (transposed @ e[:, :, None]))[:, :, 0]
-    normal = jacobian @ transposed + damping[:, None, None] * np.eye(6)
-    return (transposed @ np.linalg.solve(normal, e[:, :, None]))[:, :, 0]
+    return search(goal, q, -free, free, settings, seeds,
+                  _sampler(generator, low, high))[2]

@@ -186,7 +186,8 @@ class KinematicTree:
         return inverse_kinematics.Problem(
             self.joint_names, self.lower_limits, self.upper_limits,
             np.array(revolute, dtype=bool),
-            lambda values, backend: self._kernels.evaluate(output, values, backend))
+            lambda values, backend: self._kernels.evaluate(output, values, backend),
+            lambda: self._kernels.search(output))
 
     def _matrix(self, output, q, link, backend):
         index = self.link_index(self.end_link(link))

@@ -5,7 +5,8 @@ A model (a DH chain, a kinematic tree) describes each of its outputs as a
 one configuration or a batch:
 
 * ``numba``: compiled (``numba_backend``), one configuration and batches,
-  kept on disk; used when numba is importable;
+  and for inverse kinematics the whole search around the model's kernel
+  (``dls_numba``), kept on disk; used when numba is importable;
 * ``numpy``: Python floats for one configuration (``python_backend``),
   numpy arrays in chunks for a batch (``numpy_backend``); always there.
 
@@ -19,12 +20,12 @@ import math
 import numpy as np
 
 from ...algebra.backend import cached_default, check_backend
-from . import numba_backend
+from . import dls_numba, numba_backend
 from .numpy_backend import render_numpy, run_batch
 from .python_backend import render_python
 
 _RENDER = {"python": render_python, "numpy": render_numpy,
-           "numba": numba_backend.render_numba}
+           "numba": numba_backend.render_numba, "dls": dls_numba.render_dls}
 _USABLE = set()   # backends checked to run here
 COMPILE_MAX = 2000
 """Programs of more statements run on the numpy backend's kernels even when
@@ -73,12 +74,19 @@ class KernelSet:
         return self._compiles[output]
 
     def kernel(self, output, kind):
-        """The rendering of ``output`` by ``kind``: "python", "numpy" or "numba"."""
+        """The rendering of ``output`` by ``kind``: "python", "numpy",
+        "numba", or "dls" (the compiled damped-least-squares search around
+        a ``jacobians.IK_STEP`` program: ``dls_numba``)."""
         key = (output, kind)
         if key not in self._kernels:
             self._kernels[key] = _RENDER[kind](self.program(output),
                                                f"{self._name}_{output}_{kind}")
         return self._kernels[key]
+
+    def search(self, output):
+        """The compiled search around ``output`` (an ``IK_STEP`` program), or
+        None where numba does not compile it (``COMPILE_MAX``)."""
+        return self.kernel(output, "dls") if self.compiles(output) else None
 
     def caller(self, output, check, tuples=False):
         """``f(q, backend=None)``: ``output`` at ``q`` as a user gives it;

@@ -115,14 +115,15 @@ def render_numba(program, name):
                            program.outputs, source)
 
 
-def _module_source(program, name, trig):
+def single_source(program, name, decorator):
+    """The source of ``single``, named ``name`` under ``decorator`` (a line)."""
     k, width = len(program.inputs), program.outputs
     unpack = "".join(f"    {v} = q[{j}]\n" for j, v in enumerate(program.inputs))
     lines, outputs = straight_line(program)
     finite = " + ".join(program.inputs) or "0.0"
-    single = (
-        f"@njit(boolean(IN_1D, float64[::1]), cache=True, nogil=True)\n"
-        f"def single(q, out):\n"
+    return (
+        f"{decorator}\n"
+        f"def {name}(q, out):\n"
         f"    if q.shape[0] != {k} or out.shape[0] != {width}:\n"
         f"        return False\n"
         f"{unpack}"
@@ -131,6 +132,15 @@ def _module_source(program, name, trig):
         + "".join(f"    {line}\n" for line in lines)
         + "".join(f"    out[{j}] = {v}\n" for j, v in enumerate(outputs))
         + "    return True\n")
+
+
+def _module_source(program, name, trig):
+    k, width = len(program.inputs), program.outputs
+    unpack = "".join(f"    {v} = q[{j}]\n" for j, v in enumerate(program.inputs))
+    lines, outputs = straight_line(program)
+    finite = " + ".join(program.inputs) or "0.0"
+    single = single_source(program, "single", "@njit(boolean(IN_1D, float64[::1]), "
+                                              "cache=True, nogil=True)")
     # The same as a tuple of floats, for calls that return floats: NaN first
     # for bad input (the caller then takes the checking path).
     nan = "(" + "nan, " * width + ")"
@@ -283,16 +293,18 @@ class CompiledKernels:
             self._batch(values[start:stop], cos_c, sin_c, out[start:stop])
 
 
-def in_parallel(work, count):
+def in_parallel(work, count, minimum=PARALLEL_MIN, shares_per_core=1):
     """``work(start, stop)`` over ``range(count)``: in one call below
-    ``PARALLEL_MIN``, else in one share per core on the pool (``work``
-    must release the GIL: a compiled ``nogil`` kernel)."""
-    if count < PARALLEL_MIN:
+    ``minimum``, else in ``shares_per_core`` shares per core on the pool,
+    which the cores take as they come free (more of them even out work
+    whose cost varies from item to item; ``work`` must release the GIL: a
+    compiled ``nogil`` kernel)."""
+    if count < minimum:
         work(0, count)
         return
-    workers = os.cpu_count() or 1
-    bounds = [count * w // workers for w in range(workers + 1)]
-    list(_executor().map(lambda w: work(bounds[w], bounds[w + 1]), range(workers)))
+    shares = min(count, (os.cpu_count() or 1) * shares_per_core)
+    bounds = [count * w // shares for w in range(shares + 1)]
+    list(_executor().map(lambda w: work(bounds[w], bounds[w + 1]), range(shares)))
 
 
 def _executor():

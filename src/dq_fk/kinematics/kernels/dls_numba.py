@@ -1,0 +1,91 @@
+"""The damped-least-squares search compiled around one model's kernel.
+
+``render_dls(program, name)`` compiles ``dls_kernel``'s functions (``njit``)
+into one module with the program's ``ik_step`` (``numba_backend.
+single_source``), loaded like the generated kernels (``numba_backend.load``:
+a file named by its hash in the cache folder, numba's cache next to it), so
+a model seen before loads its solver from disk. ``CompiledSearch`` runs it:
+the first seed of every target in one compiled call, then random seeds in
+blocks for the targets still open, many targets on every core. Imported
+only when the numba backend runs.
+"""
+
+import inspect
+import re
+
+import numpy as np
+
+from . import dls_kernel, numba_backend
+
+DECORATOR = "@njit(cache=True, nogil=True)"
+SEED_BLOCK = 8
+"""Random seeds a target still open gets per compiled call: most targets
+converge from their first or second seed, and a block of 8 puts an
+unreachable target's 200 seeds in 25 calls."""
+PARALLEL_MIN = 32
+"""From this many targets the search runs on every core: one solve costs
+tens of microseconds, a thread's hand-over a few."""
+SHARES_PER_CORE = 8
+"""Targets converge in a few steps or fail after hundreds: small shares,
+taken as the cores come free, keep every core busy to the end."""
+
+
+def render_dls(program, name):
+    """The compiled search around ``program`` (a ``jacobians.IK_STEP``
+    program), as a ``CompiledSearch``."""
+    kernel = re.sub(r"^def ", DECORATOR + "\ndef ", inspect.getsource(dls_kernel),
+                    flags=re.MULTILINE)
+    source = (f"# dq_fk kernel {name}: generated, do not edit.\n"
+              f"from numba import njit\n\n{kernel}\n\n"
+              f"from math import cos, sin, isfinite  # (for ik_step)\n\n\n"
+              + numba_backend.single_source(program, "ik_step", DECORATOR))
+    return CompiledSearch(numba_backend.load(source, name), source)
+
+
+class CompiledSearch:
+    """One model's compiled search: ``search`` and ``poses``."""
+
+    def __init__(self, module, source):
+        self._search = module.search
+        self._poses = module.poses
+        self.source = source
+
+    def search(self, goal, first, lower, upper, revolute, settings, seeds, draw):
+        """Every target's best pose from up to ``seeds`` seeds: ``first (N,
+        n)``, then ``draw(count, block)`` ``(count, block, n)`` for the
+        ``count`` targets still open; ``settings`` as ``dls_kernel`` orders
+        them. ``(q (N, n), errors (N, 3) (dls_kernel.SIZE, POSITION,
+        ROTATION), converged (N,), seeds tried (N,), iterations)``, the
+        iterations counted as the numpy backend does: per round of seeds,
+        the most any target made."""
+        count, dof = first.shape
+        goal = np.ascontiguousarray(goal, dtype=float)
+        limits = [np.ascontiguousarray(v, dtype=float) for v in (lower, upper)]
+        revolute = np.ascontiguousarray(revolute, dtype=np.bool_)
+        settings = np.ascontiguousarray(settings, dtype=float)
+        q, errors = np.empty((count, dof)), np.full((count, 3), np.inf)
+        converged = np.zeros(count, dtype=np.bool_)
+        tried = np.zeros(count, dtype=np.int64)
+        rows = np.arange(count, dtype=np.int64)
+        starts = np.ascontiguousarray(first, dtype=float).reshape(count, 1, dof)
+        used, iterations = 0, 0
+        while True:
+            steps = np.zeros(starts.shape[:2], dtype=np.int64)
+            numba_backend.in_parallel(
+                lambda a, b: self._search(rows[a:b], goal, starts[a:b], *limits, revolute,
+                                          settings, q, errors, converged, tried,
+                                          steps[a:b]),
+                len(rows), PARALLEL_MIN, SHARES_PER_CORE)
+            iterations += int(steps.max(axis=0).sum())
+            used += starts.shape[1]
+            rows = rows[~converged[rows]]
+            if not rows.size or used >= seeds:
+                return q, errors, converged, tried, iterations
+            starts = np.ascontiguousarray(draw(rows.size, min(SEED_BLOCK, seeds - used)),
+                                          dtype=float)
+
+    def poses(self, q):
+        """The tool poses ``(N, 8)`` at ``q (N, n)``."""
+        reached = np.empty((q.shape[0], 8))
+        self._poses(np.ascontiguousarray(q, dtype=float), reached)
+        return reached
