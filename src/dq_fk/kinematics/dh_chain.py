@@ -281,12 +281,16 @@ class DHChain:
         return jacobians.reshape(out, jacobians.OUTPUT_ROWS[output], self.dof)
 
     def ik_problem(self):
-        return inverse_kinematics.Problem(
-            self.joint_names, self.lower_limits, self.upper_limits,
-            np.array([j.type == REVOLUTE for j in self._joints]),
-            lambda values, backend: self._kernels.evaluate(
-                jacobians.IK_STEP, values, backend),
-            lambda: self._kernels.search(jacobians.IK_STEP))
+        """The chain as ``inverse_kinematics`` takes it, made once (a model
+        does not change)."""
+        if not hasattr(self, "_ik_problem"):
+            self._ik_problem = inverse_kinematics.Problem(
+                self.joint_names, self.lower_limits, self.upper_limits,
+                [j.type == REVOLUTE for j in self._joints],
+                lambda values, backend: self._kernels.evaluate(
+                    jacobians.IK_STEP, values, backend),
+                lambda: self._kernels.search(jacobians.IK_STEP))
+        return self._ik_problem
 
     # -- input checks -------------------------------------------------------
 

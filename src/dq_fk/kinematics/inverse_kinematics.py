@@ -98,6 +98,17 @@ class Problem:
     step: object
     search: object
 
+    def __post_init__(self):
+        # Read-only: a model keeps its problem, and hands it out.
+        self.lower, self.upper = (_read_only(np.array(v, dtype=float))
+                                  for v in (self.lower, self.upper))
+        self.revolute = _read_only(np.array(self.revolute, dtype=bool))
+
+
+def _read_only(array):
+    array.setflags(write=False)
+    return array
+
 
 @dataclass
 class IKResult:
@@ -195,19 +206,33 @@ def solve(problem, target, q0=None, position_tolerance=POSITION_TOLERANCE,
     to try in all; ``seed`` of the random generator of the others;
     ``respect_limits=False`` ignores the limits.
     """
-    targets = target_poses(target)
-    single = targets.ndim == 1
-    goal = targets.reshape(-1, 8)
-    count, dof = goal.shape[0], len(problem.joint_names)
-    lower, upper = (problem.lower, problem.upper) if respect_limits else \
-        (np.full(dof, -np.inf), np.full(dof, np.inf))
     check_options(position_tolerance, rotation_tolerance, seeds, max_iterations)
-    start = np.broadcast_to(first_seed(problem, q0, lower, upper, targets.shape[:-1]),
-                            (count, dof))
+    dof = len(problem.joint_names)
+    lower, upper = (problem.lower, problem.upper) if respect_limits else \
+        (_read_only(np.full(dof, -np.inf)), _read_only(np.full(dof, np.inf)))
     # (in the order of kernels.dls_kernel's names)
     settings = np.array([position_tolerance, rotation_tolerance, max_iterations,
                          MU_START, MU_MIN, MU_MAX, DAMPING_FLOOR, STALLED_STEP])
-    search, poses = _backend(problem, backend)
+    backend = check_backend(backend)
+    compiled = problem.search() if backend == "numba" else None
+    if compiled is not None and type(target) is np.ndarray and target.shape == (8,) and \
+            type(q0) is np.ndarray and q0.ndim == 1 and q0.dtype == np.float64 and \
+            target.dtype == np.float64:
+        # One target from one seed (the teleop's case): all in one compiled
+        # call where that converges; else the search below, from the start.
+        quick = compiled.one(target, q0, lower, upper, problem.revolute, settings,
+                             UNIT_SLACK, MAX_TARGET_DISTANCE)
+        if quick is not None:
+            q, pose, errors, steps = quick
+            return IKResult(q, CONVERGED, pose, float(errors[POSITION]),
+                            float(errors[ROTATION]), 1, steps)
+    targets = target_poses(target)
+    single = targets.ndim == 1
+    goal = targets.reshape(-1, 8)
+    count = goal.shape[0]
+    start = np.broadcast_to(first_seed(problem, q0, lower, upper, targets.shape[:-1]),
+                            (count, dof))
+    search, poses = _backend(problem, backend, compiled)
     generator = _generator(seed)
     q, errors, converged, tried, iterations = search(
         goal, start, lower, upper, settings, seeds, _sampler(generator, lower, upper))
@@ -229,12 +254,10 @@ def solve(problem, target, q0=None, position_tolerance=POSITION_TOLERANCE,
                     rotation_error.reshape(shape), tried.reshape(shape), iterations)
 
 
-def _backend(problem, backend):
-    """``(search, poses)`` of ``backend``: the compiled search where numba
-    runs and compiles the model, else the numpy one
-    (``dls_numba.CompiledSearch``'s signatures, the joints' kinds bound)."""
-    backend = check_backend(backend)
-    compiled = problem.search() if backend == "numba" else None
+def _backend(problem, backend, compiled):
+    """``(search, poses)``: the ``compiled`` search (None: the numpy one,
+    the kernel evaluated by ``backend``), ``dls_numba.CompiledSearch``'s
+    signatures with the joints' kinds bound."""
     if compiled is None:
         return ((lambda *args: dls_numpy.search(problem, *args, backend)),
                 lambda q: dls_numpy.poses(problem, q, backend))
@@ -246,15 +269,19 @@ def check_options(position_tolerance=POSITION_TOLERANCE,
                   rotation_tolerance=ROTATION_TOLERANCE, seeds=SEEDS,
                   max_iterations=MAX_ITERATIONS):
     """``InputError`` naming the first option that is not as ``solve`` takes it."""
+    # (plain ints and floats first: the abstract classes' checks cost more
+    # than the compiled solve from a nearby seed)
     for name, value in (("seeds", seeds), ("max_iterations", max_iterations)):
-        if not isinstance(value, numbers.Integral) or isinstance(value, bool) or \
-                value < 1:
+        if not (type(value) is int and value >= 1) and (
+                not isinstance(value, numbers.Integral) or isinstance(value, bool) or
+                value < 1):
             raise InputError(f"{name}: expected a whole number, at least 1, got "
                              f"{shown(value)}")
     for name, value in (("position_tolerance", position_tolerance),
                         ("rotation_tolerance", rotation_tolerance)):
-        if not isinstance(value, numbers.Real) or isinstance(value, bool) or \
-                not 0 < value < math.inf:
+        if not (type(value) is float and 0 < value < math.inf) and (
+                not isinstance(value, numbers.Real) or isinstance(value, bool) or
+                not 0 < value < math.inf):
             raise InputError(f"{name}: expected a positive number, got {shown(value)}")
 
 

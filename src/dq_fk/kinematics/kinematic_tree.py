@@ -74,6 +74,7 @@ class KinematicTree:
         self._mimic_rows = _mimic_rows(self.movable_joints, self.joint_names,
                                        source)
         self._kernels = KernelSet(self._program, "tree")
+        self._ik_problems = {}
         self.urdf_warnings = []
 
     @classmethod
@@ -180,14 +181,17 @@ class KinematicTree:
         return self._leaves[0]
 
     def ik_problem(self, link=None):
+        """``link`` as ``inverse_kinematics`` takes it, made once per link (a
+        model does not change)."""
         output = f"{jacobians.IK_STEP}_{self.link_index(self.end_link(link))}"
-        revolute = [self.joints_by_name[n].type in ROTATING_TYPES
-                    for n in self.joint_names]
-        return inverse_kinematics.Problem(
-            self.joint_names, self.lower_limits, self.upper_limits,
-            np.array(revolute, dtype=bool),
-            lambda values, backend: self._kernels.evaluate(output, values, backend),
-            lambda: self._kernels.search(output))
+        if output not in self._ik_problems:
+            revolute = [self.joints_by_name[n].type in ROTATING_TYPES
+                        for n in self.joint_names]
+            self._ik_problems[output] = inverse_kinematics.Problem(
+                self.joint_names, self.lower_limits, self.upper_limits, revolute,
+                lambda values, backend: self._kernels.evaluate(output, values, backend),
+                lambda: self._kernels.search(output))
+        return self._ik_problems[output]
 
     def _matrix(self, output, q, link, backend):
         index = self.link_index(self.end_link(link))

@@ -43,23 +43,14 @@ def search(rows, goal, starts, lower, upper, revolute, settings, best_q, best_er
     the steps that seed ``s`` made (0 where it did not run).
     """
     dof = lower.shape[0]
-    width = 8 + 6 * dof
-    size = min(dof, 6)
-    x = np.empty(dof + 8)
-    here, there = np.empty(width), np.empty(width)
-    q, trial, step = np.empty(dof), np.empty(dof), np.empty(dof)
-    e, trial_e = np.empty(6), np.empty(6)
-    errors, trial_errors = np.empty(3), np.empty(3)
-    blocked = np.zeros(dof, dtype=np.bool_)
-    normal, rhs = np.empty((size, size)), np.empty(size)
+    q, errors, work = np.empty(dof), np.empty(3), workspace(dof)
     for k in range(rows.shape[0]):
         i = rows[k]
         for s in range(starts.shape[1]):
             if converged[i]:
                 break
             steps, done = descend(goal[i], starts[k, s], lower, upper, revolute, settings,
-                                  x, here, there, q, trial, step, e, trial_e, errors,
-                                  trial_errors, blocked, normal, rhs)
+                                  q, errors, work)
             iterations[k, s] = steps
             if tried[i] == 0 or done or errors[SIZE] < best_errors[i, SIZE]:
                 best_q[i, :] = q
@@ -68,10 +59,72 @@ def search(rows, goal, starts, lower, upper, revolute, settings, best_q, best_er
             tried[i] += 1
 
 
-def descend(goal, start, lower, upper, revolute, settings, x, here, there, q, trial,
-            step, e, trial_e, errors, trial_errors, blocked, normal, rhs):
-    """Levenberg-Marquardt from ``start`` (the rest are work arrays):
-    ``(steps made, converged)``, the pose reached in ``q`` and ``errors``."""
+def solve_one(target, q0, lower, upper, revolute, settings, slack, farthest, q, errors,
+              pose):
+    """One target from ``q0`` alone, its checks compiled too: ``target``
+    taken as ``inverse_kinematics.target_poses`` takes it (``unit_target``,
+    which the compiled module has from ``closed_form_io``), ``q0`` finite
+    and clipped into the limits. The steps made where the descent
+    converges (``q``, ``errors`` and the tool pose ``pose`` filled), else
+    -1: bad input, or more seeds needed (the search then says or does)."""
+    dof = q.shape[0]
+    goal = np.empty(8)
+    if q0.shape[0] != dof or not unit_target(target, slack, farthest, goal):  # noqa: F821
+        return -1
+    start = np.empty(dof)
+    for j in range(dof):
+        if not math.isfinite(q0[j]):
+            return -1
+        start[j] = min(max(q0[j], lower[j]), upper[j])
+    steps, done = descend(goal, start, lower, upper, revolute, settings, q, errors,
+                          workspace(dof))
+    if not done:
+        return -1
+    tool_pose(q, np.empty(dof + 8), np.empty(8 + 6 * dof), pose)
+    return steps
+
+
+def workspace(dof):
+    """``descend``'s work arrays for ``dof`` joints: views of one buffer
+    (one allocation, where seventeen cost more than a step's arithmetic)."""
+    width, size = 8 + 6 * dof, min(dof, 6)
+    shape = (dof, 6) if dof <= 6 else (6, dof)
+    buffer = np.empty(2 * width + 15 * dof + 23 + 3 * size * size + 3 * size)
+    x, at = piece(buffer, 0, dof + 8)
+    here, at = piece(buffer, at, width)
+    there, at = piece(buffer, at, width)
+    trial, at = piece(buffer, at, dof)
+    step, at = piece(buffer, at, dof)
+    e, at = piece(buffer, at, 6)
+    trial_e, at = piece(buffer, at, 6)
+    trial_errors, at = piece(buffer, at, 3)
+    factor, at = piece(buffer, at, 6 * dof)
+    gram, at = piece(buffer, at, size * size)
+    rhs, at = piece(buffer, at, size)
+    factor_blocked, at = piece(buffer, at, 6 * dof)
+    gram_blocked, at = piece(buffer, at, size * size)
+    rhs_blocked, at = piece(buffer, at, size)
+    normal, at = piece(buffer, at, size * size)
+    y, _ = piece(buffer, at, size)
+    return (x, here, there, trial, step, e, trial_e, trial_errors,
+            np.zeros(dof, dtype=np.bool_), factor.reshape(shape), gram.reshape((size, size)),
+            rhs, factor_blocked.reshape(shape), gram_blocked.reshape((size, size)),
+            rhs_blocked, normal.reshape((size, size)), y)
+
+
+def piece(buffer, start, length):
+    """``buffer[start:start + length]`` and where the next piece starts."""
+    return buffer[start:start + length], start + length
+
+
+def descend(goal, start, lower, upper, revolute, settings, q, errors, work):
+    """Levenberg-Marquardt from ``start``: ``(steps made, converged)``, the
+    pose reached in ``q`` and ``errors`` (``work``: ``workspace``).
+
+    The undamped normal equations (``gram``, ``rhs``) are made once per
+    pose: a refused step changes only the damping."""
+    (x, here, there, trial, step, e, trial_e, trial_errors, blocked, factor, gram, rhs,
+     factor_blocked, gram_blocked, rhs_blocked, normal, y) = work
     dof = q.shape[0]
     q[:] = start
     into_limits(q, lower, upper, revolute)
@@ -80,6 +133,9 @@ def descend(goal, start, lower, upper, revolute, settings, x, here, there, q, tr
         errors[:] = math.inf
         return 0, False
     done = within(errors, settings)
+    blocked[:] = False
+    if not done:
+        normal_equations(here, e, blocked, factor, gram, rhs)
     mu = settings[MU_START]
     steps = 0
     for _ in range(int(settings[MAX_ITERATIONS])):
@@ -87,17 +143,17 @@ def descend(goal, start, lower, upper, revolute, settings, x, here, there, q, tr
             break
         steps += 1
         damping = mu * errors[SIZE] + settings[DAMPING_FLOOR]
-        blocked[:] = False
-        damped_step(here, e, damping, blocked, normal, rhs, step)
+        damped_step(factor, gram, rhs, damping, normal, y, step)
         # A joint at a limit that the step pushes further out stays there,
         # and the others make up for it: the step again without its column.
         again = False
         for j in range(dof):
-            if (q[j] <= lower[j] and step[j] < 0.0) or (q[j] >= upper[j] and step[j] > 0.0):
-                blocked[j] = True
-                again = True
+            blocked[j] = (q[j] <= lower[j] and step[j] < 0.0) or \
+                (q[j] >= upper[j] and step[j] > 0.0)
+            again = again or blocked[j]
         if again:
-            damped_step(here, e, damping, blocked, normal, rhs, step)
+            normal_equations(here, e, blocked, factor_blocked, gram_blocked, rhs_blocked)
+            damped_step(factor_blocked, gram_blocked, rhs_blocked, damping, normal, y, step)
         for j in range(dof):
             trial[j] = q[j] + step[j]
         into_limits(trial, lower, upper, revolute)
@@ -112,6 +168,8 @@ def descend(goal, start, lower, upper, revolute, settings, x, here, there, q, tr
             errors[:] = trial_errors
             done = within(errors, settings)
             mu = max(mu / 10.0, settings[MU_MIN])
+            blocked[:] = False
+            normal_equations(here, e, blocked, factor, gram, rhs)
         else:
             mu *= 10.0
         if moved < settings[STALLED_STEP] or mu > settings[MU_MAX]:
@@ -180,47 +238,56 @@ def into_limits(q, lower, upper, revolute):
         q[j] = min(max(value, lower[j]), upper[j])
 
 
-def damped_step(out, e, damping, blocked, normal, rhs, step):
-    """``(J^T J + lambda I)^-1 J^T e``, or ``J^T (J J^T + lambda I)^-1 e``
-    for more than 6 joints, ``J`` the Jacobian in ``out`` with the columns
-    ``blocked`` taken as zero (their steps are then zero)."""
-    dof = step.shape[0]
-    if dof <= 6:
-        for a in range(dof):
-            for b in range(a + 1):
-                total = 0.0
-                if not (blocked[a] or blocked[b]):
-                    for r in range(6):
-                        total += out[8 + r * dof + a] * out[8 + r * dof + b]
-                normal[a, b] = total
-            normal[a, a] += damping
-            total = 0.0
-            if not blocked[a]:
-                for r in range(6):
-                    total += out[8 + r * dof + a] * e[r]
-            rhs[a] = total
-        if not cholesky_solve(normal, rhs):
-            step[:] = 0.0
-            return
-        step[:] = rhs
-        return
+def normal_equations(out, e, blocked, factor, gram, rhs):
+    """The undamped normal equations of the Jacobian ``J`` in ``out``, its
+    columns ``blocked`` taken as zero: ``J^T J`` and ``J^T e`` for at most 6
+    joints, ``J J^T`` and ``e`` for more (the smaller system). ``factor``
+    gets ``J^T`` or ``J``, so that both are ``factor factor^T``."""
+    dof = blocked.shape[0]
     for r in range(6):
-        for t in range(r + 1):
+        for c in range(dof):
+            value = 0.0 if blocked[c] else out[8 + r * dof + c]
+            if dof <= 6:
+                factor[c, r] = value
+            else:
+                factor[r, c] = value
+    size, length = factor.shape
+    for a in range(size):
+        for b in range(a + 1):
             total = 0.0
-            for c in range(dof):
-                if not blocked[c]:
-                    total += out[8 + r * dof + c] * out[8 + t * dof + c]
-            normal[r, t] = total
-        normal[r, r] += damping
-        rhs[r] = e[r]
-    if not cholesky_solve(normal, rhs):
+            for c in range(length):
+                total += factor[a, c] * factor[b, c]
+            gram[a, b] = total
+        if dof <= 6:
+            total = 0.0
+            for r in range(6):
+                total += factor[a, r] * e[r]
+            rhs[a] = total
+        else:
+            rhs[a] = e[a]
+
+
+def damped_step(factor, gram, rhs, damping, normal, y, step):
+    """``(J^T J + lambda I)^-1 J^T e``, or ``J^T (J J^T + lambda I)^-1 e``
+    for more than 6 joints, from ``normal_equations`` (zero steps for the
+    columns it took as zero)."""
+    dof = step.shape[0]
+    size = rhs.shape[0]
+    for a in range(size):
+        for b in range(a + 1):
+            normal[a, b] = gram[a, b]
+        normal[a, a] += damping
+        y[a] = rhs[a]
+    if not cholesky_solve(normal, y):
         step[:] = 0.0
+        return
+    if dof <= 6:
+        step[:] = y
         return
     for c in range(dof):
         total = 0.0
-        if not blocked[c]:
-            for r in range(6):
-                total += out[8 + r * dof + c] * rhs[r]
+        for r in range(6):
+            total += factor[r, c] * y[r]
         step[c] = total
 
 
@@ -256,17 +323,23 @@ def cholesky_solve(a, b):
 
 
 def poses(q, reached):
-    """The tool pose ``reached[i]`` at each ``q[i]``: the kernel's
-    ``x^* goal`` with the identity for a goal, conjugated (``goal delta^*``
-    would lose digits when the goal is far)."""
+    """The tool pose ``reached[i]`` at each ``q[i]``."""
     dof = q.shape[1]
-    x = np.zeros(dof + 8)
-    x[dof] = 1.0
-    out = np.empty(8 + 6 * dof)
+    x, out = np.empty(dof + 8), np.empty(8 + 6 * dof)
     for i in range(q.shape[0]):
-        x[:dof] = q[i]
-        ik_step(x, out)   # noqa: F821
-        reached[i, 0] = out[0]
-        reached[i, 4] = out[4]
-        for j in (1, 2, 3, 5, 6, 7):
-            reached[i, j] = -out[j]
+        tool_pose(q[i], x, out, reached[i])
+
+
+def tool_pose(q, x, out, pose):
+    """The tool pose at ``q``: the kernel's ``x^* goal`` with the identity
+    for a goal, conjugated (``goal delta^*`` would lose digits when the
+    goal is far)."""
+    dof = q.shape[0]
+    x[:dof] = q
+    x[dof:] = 0.0
+    x[dof] = 1.0
+    ik_step(x, out)   # noqa: F821
+    pose[0] = out[0]
+    pose[4] = out[4]
+    for j in (1, 2, 3, 5, 6, 7):
+        pose[j] = -out[j]

@@ -6,8 +6,9 @@ single_source``), loaded like the generated kernels (``numba_backend.load``:
 a file named by its hash in the cache folder, numba's cache next to it), so
 a model seen before loads its solver from disk. ``CompiledSearch`` runs it:
 the first seed of every target in one compiled call, then random seeds in
-blocks for the targets still open, many targets on every core. Imported
-only when the numba backend runs.
+blocks for the targets still open, many targets on every core; or one
+target from one seed, its input checks compiled too. numba itself is
+imported only by the module loaded, when the numba backend runs.
 """
 
 import inspect
@@ -15,9 +16,13 @@ import re
 
 import numpy as np
 
-from . import dls_kernel, numba_backend
+from . import closed_form_io, dls_kernel, numba_backend
 
 DECORATOR = "@njit(cache=True, nogil=True)"
+# The search's own functions may fuse and reorder sums (the normal
+# equations' dot products vectorise); without 'nnan' and 'ninf' its tests
+# for NaN, infinity and a positive pivot stay exact.
+FAST = "@njit(cache=True, nogil=True, fastmath={'contract', 'reassoc'})"
 SEED_BLOCK = 8
 """Random seeds a target still open gets per compiled call: most targets
 converge from their first or second seed, and a block of 8 puts an
@@ -33,22 +38,34 @@ taken as the cores come free, keep every core busy to the end."""
 def render_dls(program, name):
     """The compiled search around ``program`` (a ``jacobians.IK_STEP``
     program), as a ``CompiledSearch``."""
-    kernel = re.sub(r"^def ", DECORATOR + "\ndef ", inspect.getsource(dls_kernel),
-                    flags=re.MULTILINE)
+    functions = inspect.getsource(dls_kernel) + "\n\n" + \
+        inspect.getsource(closed_form_io.unit_target)
     source = (f"# dq_fk kernel {name}: generated, do not edit.\n"
-              f"from numba import njit\n\n{kernel}\n\n"
-              f"from math import cos, sin, isfinite  # (for ik_step)\n\n\n"
+              f"from numba import njit\n\n"
+              + re.sub(r"^def ", FAST + "\ndef ", functions, flags=re.MULTILINE)
+              + "\n\nfrom math import cos, sin, isfinite  # (for ik_step)\n\n\n"
               + numba_backend.single_source(program, "ik_step", DECORATOR))
     return CompiledSearch(numba_backend.load(source, name), source)
 
 
 class CompiledSearch:
-    """One model's compiled search: ``search`` and ``poses``."""
+    """One model's compiled search: ``search``, ``one`` and ``poses``."""
 
     def __init__(self, module, source):
         self._search = module.search
+        self._one = module.solve_one
         self._poses = module.poses
         self.source = source
+
+    def one(self, target, q0, lower, upper, revolute, settings, slack, farthest):
+        """``target`` (a float array (8,)) from ``q0`` (n,) alone, in one
+        compiled call (``dls_kernel.solve_one``): ``(q, pose, errors
+        (dls_kernel.SIZE, POSITION, ROTATION), iterations)`` where that
+        converges, else None."""
+        q, errors, pose = np.empty(q0.shape[0]), np.empty(3), np.empty(8)
+        steps = self._one(target, q0, lower, upper, revolute, settings, slack, farthest,
+                          q, errors, pose)
+        return None if steps < 0 else (q, pose, errors, steps)
 
     def search(self, goal, first, lower, upper, revolute, settings, seeds, draw):
         """Every target's best pose from up to ``seeds`` seeds: ``first (N,
@@ -58,16 +75,18 @@ class CompiledSearch:
         ROTATION), converged (N,), seeds tried (N,), iterations)``, the
         iterations counted as the numpy backend does: per round of seeds,
         the most any target made."""
+        # (copies: writable and contiguous whatever came, so that one
+        # compiled version serves every call)
         count, dof = first.shape
-        goal = np.ascontiguousarray(goal, dtype=float)
-        limits = [np.ascontiguousarray(v, dtype=float) for v in (lower, upper)]
-        revolute = np.ascontiguousarray(revolute, dtype=np.bool_)
-        settings = np.ascontiguousarray(settings, dtype=float)
+        goal = np.array(goal, dtype=float)
+        limits = [np.array(v, dtype=float) for v in (lower, upper)]
+        revolute = np.array(revolute, dtype=np.bool_)
+        settings = np.array(settings, dtype=float)
         q, errors = np.empty((count, dof)), np.full((count, 3), np.inf)
         converged = np.zeros(count, dtype=np.bool_)
         tried = np.zeros(count, dtype=np.int64)
         rows = np.arange(count, dtype=np.int64)
-        starts = np.ascontiguousarray(first, dtype=float).reshape(count, 1, dof)
+        starts = np.array(first, dtype=float).reshape(count, 1, dof)
         used, iterations = 0, 0
         while True:
             steps = np.zeros(starts.shape[:2], dtype=np.int64)
@@ -81,11 +100,10 @@ class CompiledSearch:
             rows = rows[~converged[rows]]
             if not rows.size or used >= seeds:
                 return q, errors, converged, tried, iterations
-            starts = np.ascontiguousarray(draw(rows.size, min(SEED_BLOCK, seeds - used)),
-                                          dtype=float)
+            starts = np.array(draw(rows.size, min(SEED_BLOCK, seeds - used)), dtype=float)
 
     def poses(self, q):
         """The tool poses ``(N, 8)`` at ``q (N, n)``."""
         reached = np.empty((q.shape[0], 8))
-        self._poses(np.ascontiguousarray(q, dtype=float), reached)
+        self._poses(np.array(q, dtype=float), reached)
         return reached
