@@ -1,0 +1,198 @@
+#!/usr/bin/env python3
+"""The numerical inverse kinematics solver's speed (issue 19), compiled against numpy, one run.
+
+For LIRL15 and UR5 (their numerical path: ``seeds=`` given, so not the
+closed form) and the Panda (7 joints, no closed form), on reachable targets
+(the FK of seeded random joint values within the limits), each from a
+random start within the limits:
+
+* success: the share converged to 1e-9 m and 1e-9 rad over ``--n``
+  targets, every other one counted by its status;
+* one call, median microseconds, from a random start and from a nearby
+  solution (the teleop's case: the answer moved by up to 0.02 rad a joint);
+* a batch, solves per second (one call for all targets);
+* an unreachable target (3.5 m away), milliseconds until it is reported.
+
+The numpy backend of the same solver is the baseline, measured in the same
+run on fewer targets; PyKDL's ``ChainIkSolverPos_LMA`` is a peer where
+PyKDL imports and its chain of the table agrees with dq_fk's FK (standard
+DH tables; no joint limits in LMA: its success is judged by dq_fk's FK to
+the same tolerances). Ratios are printed against the issue's targets:
+random start at most 100 us, nearby at most 10 us, a batch at least 20,000
+solves/s, unreachable within 20 ms.
+
+    .ws/venv/bin/python bench/ik_solver_bench.py [--n 10000] [--calls 300] [--quick]
+"""
+
+import argparse
+import os
+import statistics
+import sys
+import time
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(os.path.dirname(HERE), "src"))
+
+import dq_fk  # noqa: E402
+from collision_bench import cpu_model  # noqa: E402
+
+ROOT = os.path.dirname(HERE)
+ROBOTS = [("LIRL15", dq_fk.DHChain, "config/lirl15_dh.yaml"),
+          ("UR5", dq_fk.DHChain, "config/ur5_dh.yaml"),
+          ("Panda", dq_fk.ModifiedDHChain, "test/config/panda_mdh.yaml")]
+RANDOM_US, NEARBY_US, BATCH_PER_S, UNREACHABLE_MS = 100.0, 10.0, 20000.0, 20.0
+TOLERANCE = 1e-9
+
+
+def median_us(solve, targets, starts):
+    times = []
+    for target, start in zip(targets, starts):
+        begin = time.perf_counter()
+        solve(target, start)
+        times.append(time.perf_counter() - begin)
+    return 1e6 * statistics.median(times)
+
+
+def kdl_solver(chain):
+    """``solve(target dq, start) -> q`` by PyKDL's LMA, or None (why printed)."""
+    try:
+        import PyKDL
+    except ImportError:
+        print("  PyKDL: not importable, no peer")
+        return None
+    if chain.convention != "standard":
+        print("  PyKDL: peer only for standard DH tables (Frame.DH)")
+        return None
+    kdl = PyKDL.Chain()
+    for joint in chain.joints:
+        kdl.addSegment(PyKDL.Segment(PyKDL.Joint(PyKDL.Joint.RotZ),
+                                     PyKDL.Frame.DH(joint.a, joint.alpha, joint.d,
+                                                    joint.theta_offset)))
+    fk = PyKDL.ChainFkSolverPos_recursive(kdl)
+    # (eps on its own squared error: 1e-12 stops at ~1e-7 rad; at 1e-16 it
+    # reaches rounding and then reports its steps too small, -100 or -101,
+    # so dq_fk's FK judges its answer, not its return code)
+    lma = PyKDL.ChainIkSolverPos_LMA(kdl, 1e-16, 500, 1e-15)
+    dof = chain.dof
+
+    def array(q):
+        out = PyKDL.JntArray(dof)
+        for i, v in enumerate(q):
+            out[i] = float(v)
+        return out
+    q = np.linspace(-1.0, 1.0, dof)
+    frame = PyKDL.Frame()
+    fk.JntToCart(array(q), frame)
+    position = np.array([frame.p[i] for i in range(3)])
+    if np.abs(position - chain.pose(q)[0]).max() > 1e-9:
+        print("  PyKDL: its chain of the table disagrees with dq_fk's FK, no peer")
+        return None
+
+    def solve(target, start):
+        (x, y, z), (w, qx, qy, qz) = chain_pose(target)
+        goal = PyKDL.Frame(PyKDL.Rotation.Quaternion(qx, qy, qz, w), PyKDL.Vector(x, y, z))
+        out = PyKDL.JntArray(dof)
+        lma.CartToJnt(array(start), goal, out)
+        return np.array([out[i] for i in range(dof)])
+    return solve
+
+
+def chain_pose(dq):
+    """Position and quaternion (w, x, y, z) of a unit dual quaternion."""
+    position = dq_fk.algebra.dual_quaternion.position(dq)
+    return tuple(position), tuple(dq[:4])
+
+
+def errors(chain, q, targets):
+    """dq_fk's position and rotation errors of ``q`` at ``targets``."""
+    from dq_fk.kinematics.inverse_kinematics import pose_errors
+    from dq_fk.algebra.dual_quaternion import dq_multiply, dq_quaternion_conjugate
+    _, position, rotation = pose_errors(dq_multiply(dq_quaternion_conjugate(chain.fk(q)),
+                                                    targets))
+    return position, rotation
+
+
+def bench_robot(name, make, path, n, calls, baseline_calls):
+    chain = make.from_yaml(os.path.join(ROOT, path))
+    rng = np.random.default_rng(19)
+    lower, upper = chain.lower_limits, chain.upper_limits
+    q_true = rng.uniform(lower, upper, (n, chain.dof))
+    starts = rng.uniform(lower, upper, (n, chain.dof))
+    targets = chain.fk(q_true)
+    near = np.clip(q_true + rng.uniform(-0.02, 0.02, q_true.shape), lower, upper)
+    seeds = {"seeds": 200}   # (the numerical path, not a closed form)
+    chain.ik(targets[:2], q0=starts[:2], backend="numba", **seeds)   # compiled, outside
+    chain.ik(targets[0], q0=starts[0], backend="numba", **seeds)     # the timing
+    print(f"{name} ({chain.dof} joints):")
+
+    begin = time.perf_counter()
+    result = chain.ik(targets, q0=starts, backend="numba", **seeds)
+    batch = n / (time.perf_counter() - begin)
+    statuses = dict(zip(*np.unique(result.status, return_counts=True)))
+    converged = float(np.mean(result.status == "converged"))
+    print(f"  success: {100 * converged:.3f} % of {n} converged to {TOLERANCE:g} m and "
+          f"rad ({', '.join(f'{k} {v}' for k, v in statuses.items())}); "
+          f"worst converged {result.position_error[result.success].max():.2e} m, "
+          f"{result.rotation_error[result.success].max():.2e} rad; seeds mean "
+          f"{result.seeds.mean():.2f}, most {result.seeds.max()}")
+    few = slice(0, baseline_calls)
+    begin = time.perf_counter()
+    chain.ik(targets[few], q0=starts[few], backend="numpy", **seeds)
+    batch_numpy = baseline_calls / (time.perf_counter() - begin)
+
+    def single(backend, first):
+        return lambda target, start: chain.ik(target, q0=start, backend=backend, **first)
+    rows = {
+        "random start, median us": (
+            median_us(single("numba", seeds), targets[:calls], starts[:calls]),
+            median_us(single("numpy", seeds), targets[few], starts[few]), RANDOM_US, "<="),
+        "nearby start, median us": (
+            median_us(single("numba", seeds), targets[:calls], near[:calls]),
+            median_us(single("numpy", seeds), targets[few], near[few]), NEARBY_US, "<="),
+        "batch, solves/s": (batch, batch_numpy, BATCH_PER_S, ">=")}
+    far = np.array([3.5, 0.0, 0.0]), np.array([1.0, 0.0, 0.0, 0.0])
+    times = {}
+    for backend in ("numba", "numpy"):
+        begin = time.perf_counter()
+        answer = chain.ik(far, backend=backend, **seeds)
+        times[backend] = (1e3 * (time.perf_counter() - begin), answer.status)
+    rows["unreachable, ms"] = (times["numba"][0], times["numpy"][0], UNREACHABLE_MS, "<=")
+    for label, (compiled, numpy_time, target, sense) in rows.items():
+        met = compiled <= target if sense == "<=" else compiled >= target
+        print(f"  {label:26s} compiled {compiled:10.1f}   numpy {numpy_time:10.1f}   "
+              f"compiled/numpy {compiled / numpy_time:8.3g}   target {sense} {target:g}: "
+              f"{'met' if met else 'NOT met'}")
+    print(f"  (unreachable: compiled says {times['numba'][1]}, numpy {times['numpy'][1]})")
+    kdl = kdl_solver(chain)
+    if kdl is not None:
+        solved = np.array([kdl(t, s) for t, s in zip(targets[:calls], starts[:calls])])
+        position, rotation = errors(chain, solved, targets[:calls])
+        ok = (position <= TOLERANCE) & (rotation <= TOLERANCE)
+        inside = np.all((solved >= lower) & (solved <= upper), axis=1)
+        print(f"  PyKDL LMA: median {median_us(kdl, targets[:calls], starts[:calls]):.1f} "
+              f"us from a random start, {100 * ok.mean():.1f} % of {calls} within "
+              f"{TOLERANCE:g} ({100 * (ok & inside).mean():.1f} % also within the limits, "
+              f"which LMA does not know)")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--n", type=int, default=10000, help="targets per robot")
+    parser.add_argument("--calls", type=int, default=300, help="single calls timed")
+    parser.add_argument("--quick", action="store_true", help="1,000 targets, 100 calls")
+    args = parser.parse_args()
+    n, calls = (1000, 100) if args.quick else (args.n, args.calls)
+    load = os.getloadavg()
+    print(f"numerical IK: {cpu_model()}, {os.cpu_count()} cores, load {load[0]:.2f} "
+          f"{load[1]:.2f} {load[2]:.2f}; numpy {np.__version__}, dq_fk from "
+          f"{os.path.dirname(dq_fk.__file__)}\n")
+    for name, make, path in ROBOTS:
+        bench_robot(name, make, path, n, calls, min(calls, 30))
+    load = os.getloadavg()
+    print(f"\nload at the end {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}")
+
+
+if __name__ == "__main__":
+    main()
