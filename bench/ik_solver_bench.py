@@ -71,10 +71,12 @@ def kdl_solver(chain):
                                      PyKDL.Frame.DH(joint.a, joint.alpha, joint.d,
                                                     joint.theta_offset)))
     fk = PyKDL.ChainFkSolverPos_recursive(kdl)
-    # (eps on its own squared error: 1e-12 stops at ~1e-7 rad; at 1e-16 it
-    # reaches rounding and then reports its steps too small, -100 or -101,
-    # so dq_fk's FK judges its answer, not its return code)
-    lma = PyKDL.ChainIkSolverPos_LMA(kdl, 1e-16, 500, 1e-15)
+    # (rotation weighted as position, L = 1, not LMA's default 0.01; eps on
+    # its own squared error, past rounding, where it reports its steps too
+    # small, -100 or -101: so dq_fk's FK judges its answer, not its return
+    # code. Its answers here came out within 1e-14 m but 1e-8 to 1e-6 rad:
+    # not yet understood, so its success rate is not a verdict on LMA.)
+    lma = PyKDL.ChainIkSolverPos_LMA(kdl, np.ones((6, 1)), 1e-18, 500, 1e-15)
     dof = chain.dof
 
     def array(q):
