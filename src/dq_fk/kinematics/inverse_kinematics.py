@@ -42,6 +42,7 @@ in another order (the compiled search draws them in blocks), so the two
 may land on different solutions of one target.
 """
 
+import functools
 import math
 import numbers
 from dataclasses import dataclass
@@ -210,9 +211,7 @@ def solve(problem, target, q0=None, position_tolerance=POSITION_TOLERANCE,
     dof = len(problem.joint_names)
     lower, upper = (problem.lower, problem.upper) if respect_limits else \
         (_read_only(np.full(dof, -np.inf)), _read_only(np.full(dof, np.inf)))
-    # (in the order of kernels.dls_kernel's names)
-    settings = np.array([position_tolerance, rotation_tolerance, max_iterations,
-                         MU_START, MU_MIN, MU_MAX, DAMPING_FLOOR, STALLED_STEP])
+    settings = _settings(position_tolerance, rotation_tolerance, max_iterations)
     backend = check_backend(backend)
     compiled = problem.search() if backend == "numba" else None
     if compiled is not None and type(target) is np.ndarray and target.shape == (8,) and \
@@ -252,6 +251,15 @@ def solve(problem, target, q0=None, position_tolerance=POSITION_TOLERANCE,
     return IKResult(q.reshape(shape + (dof,)), status.reshape(shape).astype(str),
                     reached.reshape(shape + (8,)), position_error.reshape(shape),
                     rotation_error.reshape(shape), tried.reshape(shape), iterations)
+
+
+@functools.lru_cache(maxsize=64)
+def _settings(position_tolerance, rotation_tolerance, max_iterations):
+    """The search's numbers in the order of ``kernels.dls_kernel``'s names
+    (kept: making the array costs a tenth of a solve from a nearby seed)."""
+    return _read_only(np.array([position_tolerance, rotation_tolerance, max_iterations,
+                                MU_START, MU_MIN, MU_MAX, DAMPING_FLOOR, STALLED_STEP],
+                               dtype=float))
 
 
 def _backend(problem, backend, compiled):
