@@ -15,7 +15,7 @@ import pytest
 
 pytest.importorskip("numba")   # (a skip fails in CI: test/conftest.py)
 
-from dq_fk import DHChain, KinematicTree, ModifiedDHChain  # noqa: E402
+from dq_fk import DHChain, InputError, KinematicTree, ModifiedDHChain  # noqa: E402
 from dq_fk.kinematics.kernels import kernel_set  # noqa: E402
 from oracle import (LIRL15_ROWS, PANDA_MDH_BASE, PANDA_MDH_ROWS, PANDA_MDH_TOOL,  # noqa: E402
                     chain_matrices, dq_of_matrix)
@@ -150,6 +150,18 @@ def test_targets_out_of_reach_are_unreachable_and_report_the_closest_pose():
                                 abs_tol=1e-9)
     one = chain.ik((positions[0], quaternions[0]), seeds=10, backend="numba")
     assert one.status == "unreachable" and one.seeds == 10
+
+
+def test_bad_input_gets_the_numpy_backends_message():
+    chain, matrix = panda()
+    target = dq_of_matrix(matrix(np.full(7, 0.1)))
+    for q0 in (np.zeros(6), np.array([0.1] * 6 + [np.nan])):
+        for backend in ("numba", "numpy"):
+            with pytest.raises(InputError, match="q0"):
+                chain.ik(target, q0=q0, backend=backend)
+    for backend in ("numba", "numpy"):
+        with pytest.raises(InputError, match="not a unit dual quaternion"):
+            chain.ik(2.0 * target, q0=np.zeros(7), backend=backend)
 
 
 def test_beyond_the_limits_is_limited_and_without_limits_converges():

@@ -67,7 +67,7 @@ def solve_one(target, q0, lower, upper, revolute, settings, slack, farthest, q, 
     and clipped into the limits. The steps made where the descent
     converges (``q``, ``errors`` and the tool pose ``pose`` filled), else
     -1: bad input, or more seeds needed (the search then says or does)."""
-    dof = q.shape[0]
+    dof = lower.shape[0]
     goal = np.empty(8)
     if q0.shape[0] != dof or not unit_target(target, slack, farthest, goal):  # noqa: F821
         return -1

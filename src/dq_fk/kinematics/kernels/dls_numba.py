@@ -62,7 +62,7 @@ class CompiledSearch:
         compiled call (``dls_kernel.solve_one``): ``(q, pose, errors
         (dls_kernel.SIZE, POSITION, ROTATION), iterations)`` where that
         converges, else None."""
-        q, errors, pose = np.empty(q0.shape[0]), np.empty(3), np.empty(8)
+        q, errors, pose = np.empty(lower.shape[0]), np.empty(3), np.empty(8)
         steps = self._one(target, q0, lower, upper, revolute, settings, slack, farthest,
                           q, errors, pose)
         return None if steps < 0 else (q, pose, errors, steps)
