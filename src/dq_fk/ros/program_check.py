@@ -44,8 +44,7 @@ def check_program(trajectory, loop, limits):
     warning = read_parameter("~warning_distance", DEFAULT_WARNING, float, minimum=0)
     model, scene, _, _ = collision_from_parameters("trajectory_player")
     report = verify(trajectory, model, scene, limits, loop=loop, backend=COLLISION_BACKEND)
-    problems = [line for line in report.text().splitlines()
-                if line.startswith(("COLLISION", "LIMIT"))]
+    problems = report.problems()
     if problems and not allow:
         more = f" (and {len(problems) - 1} more)" if len(problems) > 1 else ""
         raise InputError(f"{trajectory.source}: refused: {problems[0]}{more}; "

@@ -116,6 +116,24 @@ class Report:
                 "sphere_configurations": self.sweep.sphere_checks},
             "seconds": self.seconds}
 
+    def problems(self):
+        """One line per contact, then per limit violation: what the table
+        ends with, and what the trajectory player logs."""
+        problems = []
+        for c in self.contacts:
+            problems.append(f"COLLISION {c.pair[0]} - {c.pair[1]} from t = {c.start:.3f} "
+                            f"to {c.end:.3f} s ({self.segment_at(c.start)}), deepest "
+                            f"{1000 * c.depth:.1f} mm at {c.deepest_at:.3f} s")
+        for v in self.violations:
+            unit = _UNITS[v.kind]
+            what = (f"the velocity steps by {v.step:+.4g} rad/s" if v.step is not None
+                    else f"the loop jumps by {v.jump:+.4g} rad from its end to its start"
+                    if v.jump is not None else f"{v.value:+.4g} {unit}, limit {v.limit:+.4g}")
+            problems.append(f"LIMIT {v.kind} {v.joint} at t = {v.time:.3f} s "
+                            f"({self.segment_at(v.start)}; {v.start:.3f} to {v.end:.3f} "
+                            f"s): {what}")
+        return problems
+
     def text(self):
         lines = [f"{self.robot}: {self.source}" + (f" in {self.scene}" if self.scene else ""),
                  f"{'segment':<34} {'start s':>8} {'time s':>7} {'clearance mm':>12}  "
@@ -135,18 +153,7 @@ class Report:
             lines.append(f"least clearance {1000 * least.clearance:.1f} mm at t = "
                          f"{least.clearance_time:.3f} s ({least.label}), "
                          f"{' - '.join(least.clearance_pair)}")
-        for c in self.contacts:
-            lines.append(f"COLLISION {c.pair[0]} - {c.pair[1]} from t = {c.start:.3f} to "
-                         f"{c.end:.3f} s ({self.segment_at(c.start)}), deepest "
-                         f"{1000 * c.depth:.1f} mm at {c.deepest_at:.3f} s")
-        for v in self.violations:
-            unit = _UNITS[v.kind]
-            what = (f"the velocity steps by {v.step:+.4g} rad/s" if v.step is not None
-                    else f"the loop jumps by {v.jump:+.4g} rad from its end to its start"
-                    if v.jump is not None else f"{v.value:+.4g} {unit}, limit {v.limit:+.4g}")
-            lines.append(f"LIMIT {v.kind} {v.joint} at t = {v.time:.3f} s "
-                         f"({self.segment_at(v.start)}; {v.start:.3f} to {v.end:.3f} s): "
-                         f"{what}")
+        lines += self.problems()
         lines.append("ok: no collision, every limit kept" if self.ok else
                      f"NOT OK: {len(self.contacts)} collision(s), "
                      f"{len(self.violations)} limit violation(s)")
