@@ -27,7 +27,7 @@ from ..algebra.backend import check_backend
 from ..algebra.dual_quaternion import dq_multiply, dq_quaternion_conjugate
 from . import arm_configurations, closed_form_arms, inverse_kinematics
 from .arm_configurations import Configuration
-from .kernels import closed_form_io
+from .kernels import closed_form_call, closed_form_io
 from .kernels import closed_form_kernel as kernel
 
 CHECK_POSITION = 1e-12   # m
@@ -96,6 +96,7 @@ class ClosedForm:
         self.chain = chain
         self.lower, self.upper = chain.lower_limits, chain.upper_limits
         self._modules = {}   # (backend, module) -> the module that runs
+        self._no_preference = np.zeros(6)
 
     def _run(self, backend, module=kernel):
         """``module`` as ``backend`` runs it: compiled for numba, else as
@@ -104,7 +105,7 @@ class ClosedForm:
         if key not in self._modules:
             if key[0] == "numba":
                 from .kernels.closed_form_numba import compiled  # (numba only then)
-                self._modules[key] = compiled(module)
+                self._modules[key] = compiled()
             else:
                 self._modules[key] = module
         return self._modules[key]
@@ -165,6 +166,23 @@ class ClosedForm:
             q, rows = self._run(backend, closed_form_io).every_turn(q, self.lower, self.upper)
             code, errors, target = code[rows], errors[rows], target[rows]
         return IKSolutions(q, code, errors, target, len(goal))
+
+    def every(self, target, prefer=None, respect_limits=True, backend=None):
+        """``all(goal(target)[0], prefer, respect_limits)``; one float array
+        ``(8,)`` with ``prefer`` None or ``(6,)`` in one compiled call
+        (``closed_form_call``), unless a solution needs repair."""
+        if type(target) is np.ndarray and target.shape == (8,) and \
+                target.dtype == np.float64 and (prefer is None or prefer.shape == (6,)):
+            status, goal, *solutions = self._run(backend, closed_form_call).every_solution(
+                self.geometry, target, inverse_kinematics.UNIT_SLACK,
+                inverse_kinematics.MAX_TARGET_DISTANCE,
+                self._no_preference if prefer is None else prefer, CHECK_POSITION,
+                CHECK_ROTATION, self.lower, self.upper, respect_limits)
+            if status == closed_form_call.DONE:
+                return IKSolutions(*solutions, 1)
+            if status == closed_form_call.REPAIR:
+                return self.all(goal, prefer, respect_limits, backend)
+        return self.all(self.goal(target, backend)[0], prefer, respect_limits, backend)
 
     def _repair(self, goal, q, backend):
         """``q`` moved onto ``goal`` by damped least squares, and the errors."""

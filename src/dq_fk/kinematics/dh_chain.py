@@ -267,8 +267,7 @@ class DHChain:
         without a closed form raises ``NoClosedForm`` saying why."""
         closed_form = self._require_closed_form()
         prefer = None if q0 is None else self.check_configuration(q0)
-        return closed_form.all(closed_form.goal(target, backend)[0], prefer,
-                               respect_limits, backend)
+        return closed_form.every(target, prefer, respect_limits, backend)
 
     def _require_closed_form(self):
         if self.closed_form is None:

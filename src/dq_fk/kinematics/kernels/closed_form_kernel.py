@@ -10,12 +10,15 @@ Rz(f6)``: ``fi = theta_i + q_i``, ``Zi = Rz(fi) Tz(di)``, ``Xi = Tx(ai)
 Rx(alpha_i)``, ``M`` the target with the base and tool folded off. A
 rotation is a tuple of 9 floats, row by row. Angles are carried as their
 cosine and sine, each pair made of a normalised vector of the geometry
-(no trigonometric call on the way, where the cost is); ``atan2`` gives
-the joint values at the end, and the FK check runs on the same pairs
-(``cos(atan2(s, c))`` is ``c`` to an ulp).
+(no trigonometric call on the way, where the cost is); ``atan2``
+(``closed_form_trig``'s, without libm) gives the joint values at the end,
+and the FK check runs on the same pairs (``cos(atan2(s, c))`` is ``c`` to
+an ulp).
 """
 
 import math
+
+from .closed_form_trig import asin, atan2
 
 # g: the geometry array (closed_form_arms.GEOMETRY_FIELDS, in this order)
 KIND, SIGMA1, A1, A2, A3, B3, EPS2, KAPPA, LATERAL, D5 = range(10)
@@ -132,7 +135,7 @@ def wrist_fk(g, arm, cs):
 
 def angle(g, i, c, s):
     """Joint ``i``'s value (from 0) in (-pi, pi] at ``cos fi = c``, ``sin fi = s``."""
-    return wrap(math.atan2(s, c) - g[THETA + i])
+    return wrap(atan2(s, c) - g[THETA + i])
 
 
 def shoulder(g, prefer, px, py, branch):
@@ -235,7 +238,7 @@ def keep(g, q, cs, arm, r, plane_turn, sin_elbow, target, out_q, out_code, out_e
     for i in range(9):
         chord += (r_fk[i] - rg[i]) ** 2
     out_error[count, 0] = math.sqrt((px - gx) ** 2 + (py - gy) ** 2 + (pz - gz) ** 2)
-    out_error[count, 1] = 2.0 * math.asin(min(1.0, math.sqrt(chord) / (2.0 * math.sqrt(2.0))))
+    out_error[count, 1] = 2.0 * asin(min(1.0, math.sqrt(chord) / (2.0 * math.sqrt(2.0))))
     side = 1.0 if r >= 0.0 else -1.0
     s5 = cs[3]
     code = 0

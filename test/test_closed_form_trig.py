@@ -1,0 +1,65 @@
+"""The closed-form kernel's own ``atan2`` and ``asin``
+(kinematics/kernels/closed_form_trig.py) against libm (Python's ``math``,
+which shares no code with them): ``atan2`` within ``ULPS`` of the result
+in every octant, on the lines between them, next to the switch of its
+rational function (t = 0.66) and for signed zeros; ``asin`` on both sides
+of where it leaves the series. Both as Python runs them and as numba
+compiles them (with the kernel, FMA allowed)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from dq_fk.algebra import backend as backends
+from dq_fk.kinematics.kernels import closed_form_trig
+
+ULPS = 2
+BACKENDS = ["numpy"] + (["numba"] if backends.numba_available() else [])
+
+
+def module(backend):
+    if backend == "numba":
+        from dq_fk.kinematics.kernels.closed_form_numba import compiled
+        return compiled()
+    return closed_form_trig
+
+
+def ulp_distance(a, b):
+    bits = np.array([a, b], dtype=float).view(np.int64)
+    ordered = np.where(bits < 0, np.int64(-2 ** 63) - bits, bits)
+    return int(abs(ordered[0] - ordered[1]))
+
+
+def arguments():
+    rng = np.random.default_rng(191)
+    points = list(rng.normal(size=(3000, 2)))
+    points += list(rng.uniform(-1, 1, (1000, 2)) * 10.0 ** rng.integers(-300, 300, (1000, 1)))
+    for angle in np.arange(-4, 5) * math.pi / 4:            # the octants' lines
+        for nudge in (-1e-15, 0.0, 1e-15):
+            points.append((math.sin(angle + nudge), math.cos(angle + nudge)))
+    for t in (0.66, np.nextafter(0.66, 0), np.nextafter(0.66, 1), 1e-310, 1.0):
+        for sy in (1, -1):
+            for sx in (1, -1):
+                points += [(sy * t, sx * 1.0), (sy * 1.0, sx * t)]
+    points += [(0.0, 1.0), (-0.0, 1.0), (0.0, -1.0), (-0.0, -1.0), (1.0, 0.0),
+               (-1.0, 0.0), (1.0, -0.0), (-1.0, -0.0)]
+    return points
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_atan2_is_libms_to_2_ulp_in_every_octant(backend):
+    atan2 = module(backend).atan2
+    for y, x in arguments():
+        got, expected = atan2(float(y), float(x)), math.atan2(y, x)
+        assert ulp_distance(got, expected) <= ULPS, (y, x, got, expected)
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_asin_is_libms_on_both_sides_of_the_series(backend):
+    asin = module(backend).asin
+    edge = closed_form_trig.SERIES
+    values = np.concatenate([np.geomspace(1e-300, 1.0, 2000),
+                             np.linspace(edge * 0.99, edge * 1.01, 201), [0.0, 1.0]])
+    for x in values:
+        assert ulp_distance(asin(float(x)), math.asin(x)) <= 1, x
