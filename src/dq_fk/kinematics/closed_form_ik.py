@@ -112,15 +112,17 @@ class ClosedForm:
 
     def goal(self, target, backend=None):
         """``target`` as unit dual quaternions ``(N, 8)``, and the shape of
-        the batch (``()`` for one) (``inverse_kinematics.target_poses``; one
-        float array ``(8,)`` by ``closed_form_io.unit_target``, faster)."""
-        if type(target) is np.ndarray and target.shape == (8,) and \
-                target.dtype == np.float64:
-            out = np.empty((1, 8))
-            check = self._run(backend, closed_form_io).unit_target
-            if check(target, inverse_kinematics.UNIT_SLACK,
-                     inverse_kinematics.MAX_TARGET_DISTANCE, out[0]):
-                return out, ()
+        the batch (``()`` for one) (``inverse_kinematics.target_poses``; a
+        float array ``(..., 8)`` by ``closed_form_io.unit_targets``, faster,
+        unless it finds a row that function is to say what is wrong with)."""
+        if type(target) is np.ndarray and target.dtype == np.float64 and \
+                target.ndim and target.shape[-1] == 8:
+            rows = np.ascontiguousarray(target.reshape(-1, 8))
+            out = np.empty(rows.shape)
+            if self._run(backend, closed_form_io).unit_targets(
+                    rows, inverse_kinematics.UNIT_SLACK,
+                    inverse_kinematics.MAX_TARGET_DISTANCE, out):
+                return out, target.shape[:-1]
         targets = inverse_kinematics.target_poses(target)
         return targets.reshape(-1, 8), targets.shape[:-1]
 
@@ -146,22 +148,16 @@ class ClosedForm:
         the solutions in ``(-pi, pi]`` alone)."""
         prefer = np.zeros((len(goal), 6)) if prefer is None else \
             np.ascontiguousarray(np.broadcast_to(prefer, (len(goal), 6)), dtype=float)
-        q, code, errors, count = self.raw(np.ascontiguousarray(goal), prefer, backend)
-        if len(goal) == 1:
-            q, code, errors = q[0, :count[0]], code[0, :count[0]], errors[0, :count[0]]
-            target = np.zeros(count[0], dtype=int)
-        else:
-            kept = np.arange(MOST)[None, :] < count[:, None]
-            target = np.nonzero(kept)[0]
-            q, code, errors = q[kept], code[kept], errors[kept]
-        if len(q) and (errors[:, 0].max() > CHECK_POSITION or
-                       errors[:, 1].max() > CHECK_ROTATION):
-            failed = np.flatnonzero((errors[:, 0] > CHECK_POSITION) |
-                                    (errors[:, 1] > CHECK_ROTATION))
-            q[failed], errors[failed] = self._repair(goal[target[failed]], q[failed],
-                                                     backend)
-            good = (errors[:, 0] <= CHECK_POSITION) & (errors[:, 1] <= CHECK_ROTATION)
-            q, code, errors, target = q[good], code[good], errors[good], target[good]
+        passed, q, code, errors, target = self._run(backend, closed_form_call).gathered(
+            *self.raw(np.ascontiguousarray(goal), prefer, backend), CHECK_POSITION,
+            CHECK_ROTATION, self.lower, self.upper, respect_limits)
+        if passed:
+            return IKSolutions(q, code, errors, target, len(goal))
+        failed = np.flatnonzero((errors[:, 0] > CHECK_POSITION) |
+                                (errors[:, 1] > CHECK_ROTATION))
+        q[failed], errors[failed] = self._repair(goal[target[failed]], q[failed], backend)
+        good = (errors[:, 0] <= CHECK_POSITION) & (errors[:, 1] <= CHECK_ROTATION)
+        q, code, errors, target = q[good], code[good], errors[good], target[good]
         if respect_limits:
             q, rows = self._run(backend, closed_form_io).every_turn(q, self.lower, self.upper)
             code, errors, target = code[rows], errors[rows], target[rows]

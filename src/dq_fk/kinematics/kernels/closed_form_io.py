@@ -1,6 +1,6 @@
 """What comes before and after the closed-form kernel, on floats: the input
-check of one target (``unit_target``) and every turn of the solutions
-(``every_turn``). Compiled like the kernel (``closed_form_numba``)."""
+check of targets (``unit_target``, ``unit_targets``) and every turn of the
+solutions (``every_turn``). Compiled like the kernel (``closed_form_numba``)."""
 
 import math
 
@@ -33,20 +33,26 @@ def every_turn(q, lower, upper):
             counts[k, i] = max(int(last - first) + 1, 0)
             product *= counts[k, i]
         total += product
-    values = np.zeros((total, 6))
-    source = np.zeros(total, dtype=np.int64)
+    values = np.empty((total, 6))
+    source = np.empty(total, dtype=np.int64)
+    turn = np.zeros(6, dtype=np.int64)   # of each joint, counted like an odometer
     n = 0
     for k in range(rows):
         product = 1
         for i in range(6):
             product *= counts[k, i]
-        for index in range(product):
-            rest = index
-            for i in range(5, -1, -1):
-                values[n, i] = q[k, i] + TWO_PI * (low[k, i] + rest % counts[k, i])
-                rest //= counts[k, i]
+            turn[i] = 0
+        for _ in range(product):
+            for i in range(6):
+                values[n, i] = q[k, i] + TWO_PI * (low[k, i] + turn[i])
             source[n] = k
             n += 1
+            i = 5
+            while i >= 0 and turn[i] + 1 == counts[k, i]:
+                turn[i] = 0
+                i -= 1
+            if i >= 0:
+                turn[i] += 1
     return values, source
 
 
@@ -67,4 +73,12 @@ def unit_target(dq, slack, farthest, out):
     for i in range(4):
         out[i] = dq[i] / nr
         out[i + 4] = dq[i + 4] / nr - dot * out[i]
+    return True
+
+
+def unit_targets(dqs, slack, farthest, out):
+    """``unit_target`` on each row of ``dqs (N, 8)`` into ``out``: all taken?"""
+    for n in range(dqs.shape[0]):
+        if not unit_target(dqs[n], slack, farthest, out[n]):
+            return False
     return True
