@@ -60,9 +60,35 @@ class IKSolutions:
     them); ``for_target(i)`` the solutions of target ``i``."""
 
     def __init__(self, q, code, errors, target, count):
-        self.q, self.code, self.target = q, code, target
-        self.position_error, self.rotation_error = errors[:, 0], errors[:, 1]
+        self.q, self._code, self._errors, self._target = q, code, errors, target
         self.targets = count
+
+    @classmethod
+    def of_one(cls, q, more):
+        """The solutions of one target from ``closed_form_call.every_solution``
+        (``more``: the errors, then the codes and targets as floats, made
+        integers when first read)."""
+        return cls(q, None, more, None, 1)
+
+    @property
+    def position_error(self):
+        return self._errors[:, 0]
+
+    @property
+    def rotation_error(self):
+        return self._errors[:, 1]
+
+    @property
+    def code(self):
+        if self._code is None:
+            self._code = self._errors[:, closed_form_call.CODE].astype(np.int64)
+        return self._code
+
+    @property
+    def target(self):
+        if self._target is None:
+            self._target = self._errors[:, closed_form_call.TARGET].astype(np.int64)
+        return self._target
 
     def __len__(self):
         return len(self.q)
@@ -169,15 +195,13 @@ class ClosedForm:
         (``closed_form_call``), unless a solution needs repair."""
         if type(target) is np.ndarray and target.shape == (8,) and \
                 target.dtype == np.float64 and (prefer is None or prefer.shape == (6,)):
-            status, goal, *solutions = self._run(backend, closed_form_call).every_solution(
+            status, q, more = self._run(backend, closed_form_call).every_solution(
                 self.geometry, target, inverse_kinematics.UNIT_SLACK,
                 inverse_kinematics.MAX_TARGET_DISTANCE,
                 self._no_preference if prefer is None else prefer, CHECK_POSITION,
                 CHECK_ROTATION, self.lower, self.upper, respect_limits)
             if status == closed_form_call.DONE:
-                return IKSolutions(*solutions, 1)
-            if status == closed_form_call.REPAIR:
-                return self.all(goal, prefer, respect_limits, backend)
+                return IKSolutions.of_one(q, more)
         return self.all(self.goal(target, backend)[0], prefer, respect_limits, backend)
 
     def _repair(self, goal, q, backend):

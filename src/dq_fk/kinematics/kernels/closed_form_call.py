@@ -8,10 +8,12 @@ several, and no numpy indexing between them. Compiled with the kernel
 
 import numpy as np
 
-from .closed_form_io import every_turn, unit_target
+from .closed_form_io import every_turn, turn_ranges, unit_target, write_turns
 from .closed_form_kernel import solve
 
 BAD_INPUT, REPAIR, DONE = 0, 1, 2
+CODE, TARGET = 2, 3     # columns of ``every_solution``'s ``more`` after the errors
+MORE = 4
 """What ``every_solution`` found: a target ``unit_target`` does not take
 (``inverse_kinematics.target_poses`` says why), a solution that fails the
 FK check (``ClosedForm.all`` repairs it), or the solutions."""
@@ -52,19 +54,26 @@ def gathered(q, code, errors, count, check_position, check_rotation, lower, uppe
 
 def every_solution(g, dq, slack, farthest, prefer, check_position, check_rotation,
                    lower, upper, respect_limits):
-    """``(status, goal (1, 8), q, code, errors, target)`` of the pose ``dq``
-    (8,): what ``ClosedForm.all`` gives on the goal (``gathered``), when
-    the status is ``DONE``."""
-    goal = np.empty((1, 8))
-    q = np.empty((1, 8, 6))
-    code = np.empty((1, 8), dtype=np.int64)
-    errors = np.empty((1, 8, 2))
-    count = np.zeros(1, dtype=np.int64)
-    taken = unit_target(dq, slack, farthest, goal[0])
-    if taken:
-        count[0] = solve(g, prefer, goal[0], q[0], code[0], errors[0])
-    passed, out_q, out_code, out_errors, target = gathered(
-        q, code, errors, count, check_position, check_rotation, lower, upper,
-        respect_limits)
-    status = BAD_INPUT if not taken else DONE if passed else REPAIR
-    return status, goal, out_q, out_code, out_errors, target
+    """``(status, q (K, 6), more (K, MORE))`` of the pose ``dq`` (8,): what
+    ``ClosedForm.all`` gives on its goal, with the status ``DONE``; ``more``
+    holds each solution's position and rotation error, its code and its
+    target (0), as floats (two arrays to hand over, not five)."""
+    goal = np.empty(8)
+    q = np.empty((8, 6))
+    more = np.zeros((8, MORE))
+    if not unit_target(dq, slack, farthest, goal):
+        return BAD_INPUT, q[:0], more[:0]
+    count = solve(g, prefer, goal, q, more[:, CODE], more[:, :2])
+    for k in range(count):
+        if more[k, 0] > check_position or more[k, 1] > check_rotation:
+            return REPAIR, q[:0], more[:0]
+    if not respect_limits:
+        return DONE, q[:count], more[:count]
+    low, counts, total = turn_ranges(q[:count], lower, upper)
+    turned_q, turned_more = np.empty((total, 6)), np.empty((total, MORE))
+    write_turns(q[:count], low, counts, turned_q, turned_more[:, TARGET])
+    for n in range(total):
+        k = int(turned_more[n, TARGET])
+        turned_more[n, 0], turned_more[n, 1] = more[k, 0], more[k, 1]
+        turned_more[n, CODE], turned_more[n, TARGET] = more[k, CODE], 0.0
+    return DONE, turned_q, turned_more

@@ -14,6 +14,16 @@ def every_turn(q, lower, upper):
     each row of ``q (M, 6)``: ``(values (K, 6), row of q of each (K,))``,
     each row's turns in increasing order, the last joint fastest. A joint
     with an infinite limit keeps its value alone."""
+    low, counts, total = turn_ranges(q, lower, upper)
+    values = np.empty((total, 6))
+    source = np.empty(total, dtype=np.int64)
+    write_turns(q, low, counts, values, source)
+    return values, source
+
+
+def turn_ranges(q, lower, upper):
+    """``every_turn``'s turns: per row of ``q`` and joint the first and how
+    many, ``(low (M, 6), counts (M, 6), total)``."""
     rows = q.shape[0]
     low = np.zeros((rows, 6))
     counts = np.zeros((rows, 6), dtype=np.int64)
@@ -33,11 +43,15 @@ def every_turn(q, lower, upper):
             counts[k, i] = max(int(last - first) + 1, 0)
             product *= counts[k, i]
         total += product
-    values = np.empty((total, 6))
-    source = np.empty(total, dtype=np.int64)
+    return low, counts, total
+
+
+def write_turns(q, low, counts, values, source):
+    """The turns (``turn_ranges``) of each row ``k`` of ``q`` into
+    ``values``, ``k`` into ``source``."""
     turn = np.zeros(6, dtype=np.int64)   # of each joint, counted like an odometer
     n = 0
-    for k in range(rows):
+    for k in range(q.shape[0]):
         product = 1
         for i in range(6):
             product *= counts[k, i]
@@ -53,7 +67,6 @@ def every_turn(q, lower, upper):
                 i -= 1
             if i >= 0:
                 turn[i] += 1
-    return values, source
 
 
 def unit_target(dq, slack, farthest, out):
