@@ -1,0 +1,143 @@
+"""The closed form's compiled paths around its kernel (issue 19's speed):
+one target in one call (kernels/closed_form_call.py: ``every_solution``),
+a batch gathered, checked and turned in one call (``gathered``), the turns
+counted (closed_form_io.every_turn) and a float batch's goal
+(``unit_targets``), each against what it replaces, written here: numpy
+indexing, every turn listed by ``itertools.product``, the goal by
+``dq_normalize``. Both backends; tolerances stated where rounding enters.
+"""
+
+import itertools
+import math
+
+import numpy as np
+import pytest
+
+from dq_fk import DHChain, DHJoint, InputError
+from dq_fk.algebra import backend as backends
+from dq_fk.algebra.dual_quaternion import dq_normalize
+from dq_fk.kinematics import closed_form_ik
+from oracle import LIRL15_ROWS, dq_of_matrix, rot_x, trans
+
+BACKENDS = ["numpy"] + (["numba"] if backends.numba_available() else [])
+LIMITS = [(-2.967, 2.967), (-1.745, 2.705), (-2.618, 1.484), (-3.316, 3.316),
+          (-2.182, 2.182), (-6.283, 6.283)]
+
+
+def lirl15(limits=LIMITS):
+    joints = [DHJoint(f"j{i + 1}", kind, theta, d, a, alpha, *limits[i])
+              for i, (kind, theta, d, a, alpha) in enumerate(LIRL15_ROWS)]
+    return DHChain(joints, base=dq_of_matrix(trans(0.3, -0.2, 0.5) @ rot_x(0.2)))
+
+
+def targets(chain, count, seed):
+    rng = np.random.default_rng(seed)
+    return chain.fk(rng.uniform(chain.lower_limits, chain.upper_limits, (count, 6)))
+
+
+def same(a, b):
+    """The same solutions, bit for bit, integer columns as integers."""
+    assert a.q.shape == b.q.shape
+    np.testing.assert_array_equal(a.q, b.q)
+    for name in ("code", "target"):
+        assert getattr(a, name).dtype == np.int64 == getattr(b, name).dtype
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
+    np.testing.assert_array_equal(a.position_error, b.position_error)
+    np.testing.assert_array_equal(a.rotation_error, b.rotation_error)
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+@pytest.mark.parametrize("respect_limits", [True, False])
+def test_one_target_in_one_call_is_the_general_path(backend, respect_limits):
+    chain = lirl15()
+    closed_form = chain.closed_form
+    rng = np.random.default_rng(41)
+    for k, dq in enumerate(targets(chain, 12, seed=4)):
+        prefer = None if k % 2 else rng.uniform(-1, 1, 6)
+        goal = closed_form.goal(dq, backend)[0]
+        same(closed_form.every(dq, prefer, respect_limits, backend),
+             closed_form.all(goal, prefer, respect_limits, backend))
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_a_batch_gathered_in_one_call_is_numpy_indexing(backend):
+    chain = lirl15()
+    closed_form = chain.closed_form
+    goal = closed_form.goal(targets(chain, 30, seed=5), backend)[0]
+    q, code, errors, count = closed_form.raw(goal, np.zeros((30, 6)), backend)
+    kept = np.arange(8)[None, :] < count[:, None]
+    solutions = closed_form.all(goal, None, False, backend)
+    np.testing.assert_array_equal(solutions.q, q[kept])
+    np.testing.assert_array_equal(solutions.code, code[kept])
+    np.testing.assert_array_equal(solutions.position_error, errors[kept][:, 0])
+    np.testing.assert_array_equal(solutions.target, np.nonzero(kept)[0])
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_every_turn_is_every_product_of_the_turns_that_fit(backend):
+    closed_form = lirl15().closed_form
+    every_turn = closed_form._run(backend, closed_form_ik.closed_form_io).every_turn
+    rng = np.random.default_rng(8)
+    q = rng.uniform(-math.pi, math.pi, (40, 6))
+    q[0] = [math.pi, -3.0, 0.0, 1.0, 2.0, 3.0]
+    lower = np.array([-math.pi, -7.0, -np.inf, -13.0, 0.5, -2 * math.pi])
+    upper = np.array([math.pi, 7.0, np.inf, 13.0, 1.0, 4 * math.pi])
+    values, source = every_turn(q, lower, upper)
+    expected = []
+    for k, row in enumerate(q):
+        options = [[v] if math.isinf(lower[i]) else
+                   [v + 2 * math.pi * t for t in range(-5, 6)
+                    if lower[i] <= v + 2 * math.pi * t <= upper[i]]
+                   for i, v in enumerate(row)]
+        expected += [(k, combination) for combination in itertools.product(*options)]
+    assert len(values) == len(expected)
+    np.testing.assert_array_equal(source, [k for k, _ in expected])
+    np.testing.assert_allclose(values, [c for _, c in expected], rtol=0, atol=1e-15)
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_a_float_batchs_goal_is_the_normalised_dual_quaternion(backend):
+    chain = lirl15()
+    dq = targets(chain, 20, seed=6).reshape(4, 5, 8) * (1 + 1e-9)
+    goal, shape = chain.closed_form.goal(dq, backend)
+    assert shape == (4, 5)
+    np.testing.assert_allclose(goal, dq_normalize(dq.reshape(-1, 8)), rtol=0, atol=1e-15)
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+@pytest.mark.parametrize("shape", [(8,), (3, 8)])
+def test_a_bad_target_on_the_fast_paths_says_what_is_wrong(backend, shape):
+    chain = lirl15()
+    dq = np.broadcast_to(targets(chain, 1, seed=7)[0], shape).copy()
+    dq.reshape(-1, 8)[-1, 2] = np.nan
+    with pytest.raises(InputError, match="target"):
+        chain.ik_all(dq, backend=backend)
+    dq.reshape(-1, 8)[-1, 2] = 5.0
+    with pytest.raises(InputError, match="not a unit dual quaternion"):
+        chain.ik_all(dq, backend=backend)
+
+
+def test_a_batch_solution_that_fails_the_fk_check_is_repaired(monkeypatch):
+    """As test_closed_form_ik's repair, on a batch (one target goes by
+    ``every_solution``, which checks inside the compiled call)."""
+    chain = lirl15()
+    batch = targets(chain, 3, seed=9)
+    exact = chain.ik_all(batch, respect_limits=False)
+    raw, repair = type(chain.closed_form).raw, type(chain.closed_form)._repair
+    repaired_rows = []
+
+    def nudged(self, goal, prefer, backend=None):
+        q, code, errors, count = raw(self, goal, prefer, backend)
+        errors[:] = 1e-7
+        return q + 1e-7, code, errors, count
+
+    def counted(self, goal, q, backend):
+        repaired_rows.append(len(q))
+        return repair(self, goal, q, backend)
+    monkeypatch.setattr(type(chain.closed_form), "raw", nudged)
+    monkeypatch.setattr(type(chain.closed_form), "_repair", counted)
+    repaired = chain.ik_all(batch, respect_limits=False)
+    assert repaired_rows == [len(exact)]
+    assert len(repaired) == len(exact)
+    np.testing.assert_allclose(repaired.q, exact.q, atol=1e-9)
+    assert repaired.position_error.max() <= 1e-12 and repaired.rotation_error.max() <= 1e-12
