@@ -5,16 +5,20 @@ For LIRL15 (spherical wrist) and UR5 (UR wrist), on reachable targets (the
 FK of seeded random joint values within the limits), every solution of
 each target:
 
-* one call, median microseconds: ``chain.ik_all(dq)`` (the whole API:
-  input checks, the compiled kernel, the FK check, the turns, the result
-  object), the compiled kernel's ``solve`` alone, the same kernel run by
+* one call, median microseconds of wall and of this thread's CPU time
+  (``time.thread_time``: what other work on the machine takes is not
+  counted), the contenders interleaved: ``chain.ik_all(dq)`` (the whole
+  API: input checks, the kernel, the FK check, the turns, the result
+  object), the compiled call it makes (``closed_form_call.every_solution``)
+  alone, the compiled kernel's ``solve`` alone, the same kernel run by
   Python (the numpy backend's fallback), and the numerical search that
   ``chain.ik`` did before (``seeds=200``, from the middle of the limits:
   one solution, not all);
-* a batch, ns per target (best round): ``chain.ik_all(D)``, the same
-  without the turns (``respect_limits=False``: the up to 8 solutions in
-  ``(-pi, pi]``), the compiled kernel's ``solve_batch`` alone (one thread),
-  and the numerical batch ``chain.ik(D, seeds=200)``.
+* a batch, ns per target (best round, wall): ``chain.ik_all(D)`` (on
+  every core), the same without the turns (``respect_limits=False``: the
+  up to 8 solutions in ``(-pi, pi]``), the compiled kernel's
+  ``solve_batch`` alone on one thread and on every core, and the numerical
+  batch ``chain.ik(D, seeds=200)``.
 
 Ratios are printed against the issue's targets: one call at most 3 us, a
 batch at most 300 ns a target; and against the numerical search.
@@ -24,6 +28,7 @@ batch at most 300 ns a target; and against the numerical search.
 
 import argparse
 import os
+import statistics
 import sys
 import time
 
@@ -34,10 +39,12 @@ sys.path.insert(0, os.path.join(os.path.dirname(HERE), "src"))
 
 import dq_fk  # noqa: E402
 from bench_support import machine  # noqa: E402
-from fk_bench import CONFIG, best_per_call, median_single  # noqa: E402
+from fk_bench import CONFIG, best_per_call  # noqa: E402
 
+from dq_fk.kinematics import closed_form_ik, inverse_kinematics  # noqa: E402
 from dq_fk.kinematics.kernels import closed_form_kernel  # noqa: E402
 from dq_fk.kinematics.kernels.closed_form_numba import compiled  # noqa: E402
+from dq_fk.kinematics.kernels.numba_backend import in_parallel  # noqa: E402
 
 SINGLE_TARGET_US = 3.0
 BATCH_TARGET_NS = 300.0
@@ -50,11 +57,39 @@ def kernel_call(kernel, geometry):
     return lambda dq: kernel.solve(geometry, prefer, dq, *outputs)
 
 
-def kernel_batch(kernel, geometry, count):
+def one_call(closed):
+    """``f(dq)``: the compiled call ``ik_all(dq)`` makes, alone."""
+    prefer = np.zeros(6)
+    return lambda dq: compiled().every_solution(
+        closed.geometry, dq, inverse_kinematics.UNIT_SLACK,
+        inverse_kinematics.MAX_TARGET_DISTANCE, prefer, closed_form_ik.CHECK_POSITION,
+        closed_form_ik.CHECK_ROTATION, closed.lower, closed.upper, True)
+
+
+def kernel_batch(kernel, geometry, count, every_core=False):
     outputs = (np.zeros((count, 8, 6)), np.zeros((count, 8), dtype=np.int64),
                np.zeros((count, 8, 2)), np.zeros(count, dtype=np.int64))
     prefer = np.zeros((count, 6))
-    return lambda goal: kernel.solve_batch(geometry, prefer, goal, *outputs)
+    if not every_core:
+        return lambda goal: kernel.solve_batch(geometry, prefer, goal, *outputs)
+    return lambda goal: in_parallel(lambda a, b: kernel.solve_batch(
+        geometry, prefer[a:b], goal[a:b], *(o[a:b] for o in outputs)), count)
+
+
+def median_single(contenders, rounds, calls):
+    """Median seconds a call, ``(wall, thread CPU)``, of each (name,
+    function, inputs), interleaved round by round."""
+    samples = {name: ([], []) for name, _, _ in contenders}
+    for r in range(rounds):
+        for name, function, inputs in contenders:
+            block = inputs[(r * calls) % len(inputs):][:calls]
+            wall, cpu = time.perf_counter(), time.thread_time()
+            for dq in block:
+                function(dq)
+            samples[name][1].append((time.thread_time() - cpu) / len(block))
+            samples[name][0].append((time.perf_counter() - wall) / len(block))
+    return {name: tuple(statistics.median(v) for v in values)
+            for name, values in samples.items()}
 
 
 def bench_robot(name, n, rounds, calls, numeric_count):
@@ -65,16 +100,18 @@ def bench_robot(name, n, rounds, calls, numeric_count):
     goal = chain.fk(q)
     chain.ik_all(goal[:2])                          # compiled outside the timing
     single = [("ik_all(dq)", lambda dq: chain.ik_all(dq), goal),
+              ("every_solution (compiled)", one_call(closed), goal),
               ("kernel solve", kernel_call(compiled(), closed.geometry), goal),
               ("kernel in Python", kernel_call(closed_form_kernel, closed.geometry),
                goal[:calls]),
               ("numerical ik, seeds=200", lambda dq: chain.ik(dq, seeds=200),
                goal[:numeric_count])]
-    one = median_single(single[:3], rounds, calls)
-    one.update(median_single(single[3:], 3, min(calls, numeric_count)))
+    one = median_single(single[:4], rounds, calls)
+    one.update(median_single(single[4:], 3, min(calls, numeric_count)))
     batch = {"ik_all(D)": lambda d: chain.ik_all(d),
              "ik_all(D), no turns": lambda d: chain.ik_all(d, respect_limits=False),
-             "kernel solve_batch": kernel_batch(compiled(), closed.geometry, n)}
+             "kernel solve_batch": kernel_batch(compiled(), closed.geometry, n),
+             "kernel, every core": kernel_batch(compiled(), closed.geometry, n, True)}
     many = {k: v / n for k, v in best_per_call(list(batch.items()), goal, rounds).items()}
     numeric = goal[:numeric_count]
     start = time.perf_counter()
@@ -93,28 +130,37 @@ def main():
     args = parser.parse_args()
     n, calls, numeric_count = (500, 50, 5) if args.quick else (args.n, 1000, 50)
     print(f"machine: {machine()}")
-    print(f"load: {os.getloadavg()[0]:.2f} {os.getloadavg()[1]:.2f} "
-          f"{os.getloadavg()[2]:.2f} (1, 5, 15 min)")
+    print(load())
     for name in ("lirl15", "ur5"):
         chain, kind, one, many, per_target, worst = bench_robot(
             name, n, args.rounds, calls, numeric_count)
         print(f"\n{name} ({kind} wrist): {per_target:.2f} solutions a target within the "
               f"limits (turns included), worst FK error {worst:.2g} (m, rad)")
-        print("  one call, median us:")
-        for what, seconds in one.items():
-            print(f"    {what:<28} {seconds * 1e6:12.3f}")
+        print("  one call, median us:            wall    thread CPU")
+        for what, (wall, cpu) in one.items():
+            print(f"    {what:<28} {wall * 1e6:9.3f} {cpu * 1e6:10.3f}")
         print("  batch, ns a target:")
         for what, seconds in many.items():
             print(f"    {what:<28} {seconds * 1e9:12.1f}")
-        numeric = one["numerical ik, seeds=200"]
-        print(f"  ratios: ik_all(dq) {one['ik_all(dq)'] * 1e6 / SINGLE_TARGET_US:.2f}x the "
-              f"3 us target, kernel {one['kernel solve'] * 1e6 / SINGLE_TARGET_US:.2f}x; "
-              f"batch ik_all {many['ik_all(D)'] * 1e9 / BATCH_TARGET_NS:.2f}x the 300 ns "
-              f"target, kernel {many['kernel solve_batch'] * 1e9 / BATCH_TARGET_NS:.2f}x; "
-              f"the numerical search takes {numeric / one['ik_all(dq)']:.0f}x ik_all(dq)'s "
-              f"time (for one solution), the Python kernel "
-              f"{one['kernel in Python'] / one['kernel solve']:.0f}x the compiled one's")
+        print(f"    {'ik_all(D), a solution':<28} {many['ik_all(D)'] * 1e9 / per_target:12.1f}")
+        call, numeric = one["ik_all(dq)"][1], one["numerical ik, seeds=200"][1]
+        print(f"  ratios (CPU): ik_all(dq) {call * 1e6 / SINGLE_TARGET_US:.2f}x the 3 us "
+              f"target, its compiled call "
+              f"{one['every_solution (compiled)'][1] * 1e6 / SINGLE_TARGET_US:.2f}x, the "
+              f"kernel {one['kernel solve'][1] * 1e6 / SINGLE_TARGET_US:.2f}x; batch "
+              f"ik_all {many['ik_all(D)'] * 1e9 / BATCH_TARGET_NS:.2f}x the 300 ns target "
+              f"({many['ik_all(D), no turns'] * 1e9 / BATCH_TARGET_NS:.2f}x without the "
+              f"turns), the kernel on every core "
+              f"{many['kernel, every core'] * 1e9 / BATCH_TARGET_NS:.2f}x; the numerical "
+              f"search takes {numeric / call:.0f}x ik_all(dq)'s time (for one solution), "
+              f"the Python kernel {one['kernel in Python'][1] / one['kernel solve'][1]:.0f}x "
+              f"the compiled one's")
+    print(load())
 
+
+def load():
+    return (f"load: {os.getloadavg()[0]:.2f} {os.getloadavg()[1]:.2f} "
+            f"{os.getloadavg()[2]:.2f} (1, 5, 15 min)")
 
 if __name__ == "__main__":
     main()
