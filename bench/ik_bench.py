@@ -41,7 +41,6 @@ import dq_fk  # noqa: E402
 from bench_support import machine  # noqa: E402
 from fk_bench import CONFIG, best_per_call  # noqa: E402
 
-from dq_fk.kinematics import closed_form_ik, inverse_kinematics  # noqa: E402
 from dq_fk.kinematics.kernels import closed_form_kernel  # noqa: E402
 from dq_fk.kinematics.kernels.closed_form_numba import compiled  # noqa: E402
 from dq_fk.kinematics.kernels.numba_backend import in_parallel  # noqa: E402
@@ -60,10 +59,7 @@ def kernel_call(kernel, geometry):
 def one_call(closed):
     """``f(dq)``: the compiled call ``ik_all(dq)`` makes, alone."""
     prefer = np.zeros(6)
-    return lambda dq: compiled().every_solution(
-        closed.geometry, dq, inverse_kinematics.UNIT_SLACK,
-        inverse_kinematics.MAX_TARGET_DISTANCE, prefer, closed_form_ik.CHECK_POSITION,
-        closed_form_ik.CHECK_ROTATION, closed.lower, closed.upper, True)
+    return lambda dq: compiled().every_solution(closed._one_target, dq, prefer, True)
 
 
 def kernel_batch(kernel, geometry, count, every_core=False):

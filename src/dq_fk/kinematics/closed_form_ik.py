@@ -123,6 +123,10 @@ class ClosedForm:
         self.lower, self.upper = chain.lower_limits, chain.upper_limits
         self._modules = {}   # (backend, module) -> the module that runs
         self._no_preference = np.zeros(6)
+        self._one_target = np.concatenate([     # closed_form_call.every_solution's data
+            self.geometry, self.lower, self.upper,
+            [inverse_kinematics.UNIT_SLACK, inverse_kinematics.MAX_TARGET_DISTANCE,
+             CHECK_POSITION, CHECK_ROTATION]])
 
     def _run(self, backend, module=kernel):
         """``module`` as ``backend`` runs it: compiled for numba, else as
@@ -196,10 +200,8 @@ class ClosedForm:
         if type(target) is np.ndarray and target.shape == (8,) and \
                 target.dtype == np.float64 and (prefer is None or prefer.shape == (6,)):
             status, q, more = self._run(backend, closed_form_call).every_solution(
-                self.geometry, target, inverse_kinematics.UNIT_SLACK,
-                inverse_kinematics.MAX_TARGET_DISTANCE,
-                self._no_preference if prefer is None else prefer, CHECK_POSITION,
-                CHECK_ROTATION, self.lower, self.upper, respect_limits)
+                self._one_target, target, self._no_preference if prefer is None else prefer,
+                respect_limits)
             if status == closed_form_call.DONE:
                 return IKSolutions.of_one(q, more)
         return self.all(self.goal(target, backend)[0], prefer, respect_limits, backend)

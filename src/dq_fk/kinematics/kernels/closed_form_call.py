@@ -9,14 +9,19 @@ several, and no numpy indexing between them. Compiled with the kernel
 import numpy as np
 
 from .closed_form_io import every_turn, turn_ranges, unit_target, write_turns
-from .closed_form_kernel import solve
+from .closed_form_kernel import SIZE, solve
 
 BAD_INPUT, REPAIR, DONE = 0, 1, 2
-CODE, TARGET = 2, 3     # columns of ``every_solution``'s ``more`` after the errors
-MORE = 4
 """What ``every_solution`` found: a target ``unit_target`` does not take
 (``inverse_kinematics.target_poses`` says why), a solution that fails the
 FK check (``ClosedForm.all`` repairs it), or the solutions."""
+CODE, TARGET = 2, 3     # columns of ``every_solution``'s ``more`` after the errors
+MORE = 4
+# ``every_solution``'s ``data``: the geometry array (``closed_form_kernel``),
+# then the limits, the input check's slack and farthest target, and the FK
+# check's tolerances (one array: a call from Python costs by the argument)
+LOWER, UPPER, SLACK, FARTHEST, CHECK_POSITION, CHECK_ROTATION = (
+    SIZE, SIZE + 6, SIZE + 12, SIZE + 13, SIZE + 14, SIZE + 15)
 
 
 def gathered(q, code, errors, count, check_position, check_rotation, lower, upper,
@@ -52,18 +57,19 @@ def gathered(q, code, errors, count, check_position, check_rotation, lower, uppe
     return True, values, out_code[rows], out_errors[rows], target[rows]
 
 
-def every_solution(g, dq, slack, farthest, prefer, check_position, check_rotation,
-                   lower, upper, respect_limits):
+def every_solution(data, dq, prefer, respect_limits):
     """``(status, q (K, 6), more (K, MORE))`` of the pose ``dq`` (8,): what
     ``ClosedForm.all`` gives on its goal, with the status ``DONE``; ``more``
     holds each solution's position and rotation error, its code and its
     target (0), as floats (two arrays to hand over, not five)."""
+    lower, upper = data[LOWER:LOWER + 6], data[UPPER:UPPER + 6]
+    check_position, check_rotation = data[CHECK_POSITION], data[CHECK_ROTATION]
     goal = np.empty(8)
     q = np.empty((8, 6))
     more = np.zeros((8, MORE))
-    if not unit_target(dq, slack, farthest, goal):
+    if not unit_target(dq, data[SLACK], data[FARTHEST], goal):
         return BAD_INPUT, q[:0], more[:0]
-    count = solve(g, prefer, goal, q, more[:, CODE], more[:, :2])
+    count = solve(data, prefer, goal, q, more[:, CODE], more[:, :2])
     for k in range(count):
         if more[k, 0] > check_position or more[k, 1] > check_rotation:
             return REPAIR, q[:0], more[:0]
