@@ -14,7 +14,8 @@ each target:
   Python (the numpy backend's fallback), and the numerical search that
   ``chain.ik`` did before (``seeds=200``, from the middle of the limits:
   one solution, not all);
-* a batch, ns per target (best round, wall): ``chain.ik_all(D)`` (on
+* a batch, ns per target (best round, wall and the CPU time of all the
+  process's threads): ``chain.ik_all(D)`` (on
   every core), the same without the turns (``respect_limits=False``: the
   up to 8 solutions in ``(-pi, pi]``), the compiled kernel's
   ``solve_batch`` alone on one thread and on every core, and the numerical
@@ -27,6 +28,7 @@ batch at most 300 ns a target; and against the numerical search.
 """
 
 import argparse
+import math
 import os
 import statistics
 import sys
@@ -39,7 +41,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(HERE), "src"))
 
 import dq_fk  # noqa: E402
 from bench_support import machine  # noqa: E402
-from fk_bench import CONFIG, best_per_call  # noqa: E402
+from fk_bench import CONFIG  # noqa: E402
 
 from dq_fk.kinematics.kernels import closed_form_kernel  # noqa: E402
 from dq_fk.kinematics.kernels.closed_form_numba import compiled  # noqa: E402
@@ -70,6 +72,19 @@ def kernel_batch(kernel, geometry, count, every_core=False):
         return lambda goal: kernel.solve_batch(geometry, prefer, goal, *outputs)
     return lambda goal: in_parallel(lambda a, b: kernel.solve_batch(
         geometry, prefer[a:b], goal[a:b], *(o[a:b] for o in outputs)), count)
+
+
+def best_batch(contenders, argument, rounds):
+    """Best-of-rounds seconds of one call, ``(wall, CPU of the process's
+    threads)``, of each (name, function), interleaved."""
+    best = {name: (math.inf, math.inf) for name, _ in contenders}
+    for _ in range(rounds):
+        for name, function in contenders:
+            wall, cpu = time.perf_counter(), time.process_time()
+            function(argument)
+            best[name] = tuple(min(b, t) for b, t in zip(best[name], (
+                time.perf_counter() - wall, time.process_time() - cpu)))
+    return best
 
 
 def median_single(contenders, rounds, calls):
@@ -108,11 +123,14 @@ def bench_robot(name, n, rounds, calls, numeric_count):
              "ik_all(D), no turns": lambda d: chain.ik_all(d, respect_limits=False),
              "kernel solve_batch": kernel_batch(compiled(), closed.geometry, n),
              "kernel, every core": kernel_batch(compiled(), closed.geometry, n, True)}
-    many = {k: v / n for k, v in best_per_call(list(batch.items()), goal, rounds).items()}
+    many = {k: (wall / n, cpu / n)
+            for k, (wall, cpu) in best_batch(list(batch.items()), goal, rounds).items()}
     numeric = goal[:numeric_count]
-    start = time.perf_counter()
+    chain.ik(numeric[:2], seeds=200)                # (compiled outside the timing)
+    wall, cpu = time.perf_counter(), time.process_time()
     chain.ik(numeric, seeds=200)
-    many["numerical ik(D), seeds=200"] = (time.perf_counter() - start) / numeric_count
+    many["numerical ik(D), seeds=200"] = ((time.perf_counter() - wall) / numeric_count,
+                                          (time.process_time() - cpu) / numeric_count)
     solutions = chain.ik_all(goal)
     return chain, closed.kind, one, many, len(solutions) / n, \
         float(max(solutions.position_error.max(), solutions.rotation_error.max()))
@@ -135,19 +153,20 @@ def main():
         print("  one call, median us:            wall    thread CPU")
         for what, (wall, cpu) in one.items():
             print(f"    {what:<28} {wall * 1e6:9.3f} {cpu * 1e6:10.3f}")
-        print("  batch, ns a target:")
-        for what, seconds in many.items():
-            print(f"    {what:<28} {seconds * 1e9:12.1f}")
-        print(f"    {'ik_all(D), a solution':<28} {many['ik_all(D)'] * 1e9 / per_target:12.1f}")
+        print("  batch, ns a target:              wall    CPU (all threads)")
+        for what, (wall, cpu) in many.items():
+            print(f"    {what:<28} {wall * 1e9:9.1f} {cpu * 1e9:10.1f}")
+        wall, cpu = (t / per_target for t in many["ik_all(D)"])
+        print(f"    {'ik_all(D), a solution':<28} {wall * 1e9:9.1f} {cpu * 1e9:10.1f}")
         call, numeric = one["ik_all(dq)"][1], one["numerical ik, seeds=200"][1]
         print(f"  ratios (CPU): ik_all(dq) {call * 1e6 / SINGLE_TARGET_US:.2f}x the 3 us "
               f"target, its compiled call "
               f"{one['every_solution (compiled)'][1] * 1e6 / SINGLE_TARGET_US:.2f}x, the "
               f"kernel {one['kernel solve'][1] * 1e6 / SINGLE_TARGET_US:.2f}x; batch "
-              f"ik_all {many['ik_all(D)'] * 1e9 / BATCH_TARGET_NS:.2f}x the 300 ns target "
-              f"({many['ik_all(D), no turns'] * 1e9 / BATCH_TARGET_NS:.2f}x without the "
-              f"turns), the kernel on every core "
-              f"{many['kernel, every core'] * 1e9 / BATCH_TARGET_NS:.2f}x; the numerical "
+              f"ik_all {many['ik_all(D)'][0] * 1e9 / BATCH_TARGET_NS:.2f}x the 300 ns target "
+              f"(wall; {many['ik_all(D), no turns'][0] * 1e9 / BATCH_TARGET_NS:.2f}x without "
+              f"the turns), the kernel on every core "
+              f"{many['kernel, every core'][0] * 1e9 / BATCH_TARGET_NS:.2f}x; the numerical "
               f"search takes {numeric / call:.0f}x ik_all(dq)'s time (for one solution), "
               f"the Python kernel {one['kernel in Python'][1] / one['kernel solve'][1]:.0f}x "
               f"the compiled one's")
