@@ -43,6 +43,7 @@ import dq_fk  # noqa: E402
 from bench_support import machine  # noqa: E402
 from fk_bench import CONFIG  # noqa: E402
 
+from dq_fk.kinematics import closed_form_ik  # noqa: E402
 from dq_fk.kinematics.kernels import closed_form_kernel  # noqa: E402
 from dq_fk.kinematics.kernels.closed_form_numba import compiled  # noqa: E402
 from dq_fk.kinematics.kernels.numba_backend import in_parallel  # noqa: E402
@@ -71,7 +72,8 @@ def kernel_batch(kernel, geometry, count, every_core=False):
     if not every_core:
         return lambda goal: kernel.solve_batch(geometry, prefer, goal, *outputs)
     return lambda goal: in_parallel(lambda a, b: kernel.solve_batch(
-        geometry, prefer[a:b], goal[a:b], *(o[a:b] for o in outputs)), count)
+        geometry, prefer[a:b], goal[a:b], *(o[a:b] for o in outputs)), count,
+        closed_form_ik.PARALLEL_MIN)
 
 
 def best_batch(contenders, argument, rounds):

@@ -34,6 +34,10 @@ CHECK_POSITION = 1e-12   # m
 CHECK_ROTATION = 1e-12   # rad
 REPAIR_TOLERANCE = 2e-13  # m and rad, what a repair aims at (then checked)
 MOST = 8                 # solutions per target before the turns
+PARALLEL_MIN = 64
+"""Targets from which a batch runs on every core: a target is ~1.5 us of
+the kernel's work, starting the pool's threads some 50 us (the FK batches'
+``numba_backend.PARALLEL_MIN`` is 16,384 configurations of ~50 ns)."""
 # What ``inverse_kinematics.solve`` takes besides those ``solve`` names.
 NUMERICAL_OPTIONS = ("position_tolerance", "rotation_tolerance", "seeds",
                      "max_iterations", "seed")
@@ -164,12 +168,13 @@ class ClosedForm:
         out = (np.empty((count, MOST, 6)), np.empty((count, MOST), dtype=np.int64),
                np.empty((count, MOST, 2)), np.empty(count, dtype=np.int64))
         solve_batch = self._run(backend).solve_batch
-        if count == 1 or self._run(backend) is kernel:
+        if count < PARALLEL_MIN or self._run(backend) is kernel:
             solve_batch(self.geometry, prefer, goal, *out)
-        else:   # (large batches on every core)
+        else:
             from .kernels.numba_backend import in_parallel
             in_parallel(lambda a, b: solve_batch(self.geometry, prefer[a:b], goal[a:b],
-                                                 *(o[a:b] for o in out)), count)
+                                                 *(o[a:b] for o in out)), count,
+                        PARALLEL_MIN)
         return out
 
     def all(self, goal, prefer=None, respect_limits=True, backend=None):
