@@ -5,7 +5,8 @@ Holds the DH conventions (``dh_convention``, defined once), DH chains
 kernels generated per model behind their forward kinematics and Jacobians
 (``kernels/``, ``jacobians``), inverse kinematics (``inverse_kinematics``;
 in closed form with the arm's configurations: ``closed_form_arms``,
-``closed_form_ik``, ``arm_configurations``),
+``closed_form_ik``, ``arm_configurations``; for a URDF tree's chain,
+read as a DH table, ``tree_dh`` and ``tree_ik``),
 joint-space trajectories as sampled in time (``trajectory``), robot
 programs (``task_space``, with ``program_segments``: the moves, and
 ``program_events``: attach and detach), their moves made as fast as the

@@ -57,12 +57,14 @@ class IKSolutions:
     """The solutions of one target or a batch: arrays over all solutions,
     ``target`` the index of the target each solves (0 for one target).
     Iterating (or indexing) gives ``IKSolution``s (a slice, a list of
-    them); ``for_target(i)`` the solutions of target ``i``."""
+    them); ``for_target(i)`` the solutions of target ``i``. ``columns``:
+    where in a row of ``q`` the arm's six joints are (a URDF tree's
+    solutions hold its other joints too), for the configuration's turns."""
 
-    def __init__(self, q, code, errors, target, count):
+    def __init__(self, q, code, errors, target, count, columns=slice(None)):
         self.q, self.code, self.target = q, code, target
         self.position_error, self.rotation_error = errors[:, 0], errors[:, 1]
-        self.targets = count
+        self.targets, self.columns = count, columns
 
     def __len__(self):
         return len(self.q)
@@ -71,8 +73,8 @@ class IKSolutions:
         if isinstance(index, slice):
             return [self[i] for i in range(len(self))[index]]
         q = self.q[index]
-        return IKSolution(q.copy(), Configuration.of_code(int(self.code[index]),
-                                                          arm_configurations.turns_of(q)),
+        turns = arm_configurations.turns_of(q[self.columns])
+        return IKSolution(q.copy(), Configuration.of_code(int(self.code[index]), turns),
                           arm_configurations.singular_names(int(self.code[index])),
                           float(self.position_error[index]),
                           float(self.rotation_error[index]))
@@ -85,7 +87,7 @@ class IKSolutions:
         return IKSolutions(self.q[rows], self.code[rows],
                            np.column_stack([self.position_error[rows],
                                             self.rotation_error[rows]]),
-                           np.zeros(int(rows.sum()), dtype=int), 1)
+                           np.zeros(int(rows.sum()), dtype=int), 1, self.columns)
 
 
 class ClosedForm:

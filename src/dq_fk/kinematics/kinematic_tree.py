@@ -22,7 +22,7 @@ import numpy as np
 from ..algebra.checks import joint_values
 from ..algebra.dual_quaternion import IDENTITY
 from ..algebra.errors import InputError
-from . import file_readers, inverse_kinematics, jacobians
+from . import closed_form_ik, file_readers, inverse_kinematics, jacobians, tree_ik
 from .kernels.kernel_set import KernelSet
 from .kernels.program import DualQuaternionState, Program
 
@@ -75,6 +75,7 @@ class KinematicTree:
                                        source)
         self._kernels = KernelSet(self._program, "tree")
         self._ik_problems = {}
+        self._closed_form_chains = {}
         self.urdf_warnings = []
 
     @classmethod
@@ -165,9 +166,36 @@ class KinematicTree:
         return jacobians.smallest_singular_value(self.jacobian(q, link,
                                                                backend=backend))
 
-    def ik(self, target, q0=None, link=None, **options):
-        """Joint values that put ``link`` at ``target``: see ``DHChain.ik``."""
-        return inverse_kinematics.solve(self.ik_problem(link), target, q0, **options)
+    def ik(self, target, q0=None, link=None, configuration=None, **options):
+        """Joint values that put ``link`` at ``target``: see ``DHChain.ik``.
+        With a closed form (``closed_form_chain``) and no ``seeds`` (nor
+        finer tolerances) asked, the solution nearest ``q0`` (in
+        ``configuration``); else the numerical search. ``q`` in the order
+        of ``joint_names`` (``tree_ik`` says how joints off the chain are filled)."""
+        problem = self.ik_problem(link)
+        if configuration is not None or closed_form_ik.routes(
+                tree_ik.closed_form_or_none(self._closed_form_chain, link), options):
+            chain, columns = self._closed_form_chain(link)
+            return tree_ik.ik(chain, columns, problem, target, q0, configuration, options)
+        return inverse_kinematics.solve(problem, target, q0, **options)
+
+    def ik_all(self, target, q0=None, link=None, respect_limits=True, backend=None):
+        """Every solution of ``link`` at ``target`` within the limits, as
+        ``DHChain.ik_all`` gives them, rows in the order of ``joint_names``;
+        ``NoClosedForm`` saying why when the link's chain has none."""
+        chain, columns = self._closed_form_chain(link)
+        return tree_ik.ik_all(chain, columns, self.ik_problem(link), target, q0,
+                              respect_limits, backend)
+
+    def closed_form_chain(self, link=None):
+        """The serial chain from the root to ``link`` (default: ``end_link``)
+        as an equivalent standard ``DHChain`` with a closed form, its FK
+        checked against the tree's (``tree_dh``); else ``NoClosedForm``."""
+        return self._closed_form_chain(link)[0]
+
+    def _closed_form_chain(self, link):
+        """``(chain, columns in joint_names)`` of ``link``, made once per link."""
+        return tree_ik.cached(self._closed_form_chains, self, self.end_link(link))
 
     def end_link(self, link=None):
         """``link``, checked, or the tree's one leaf link when None."""

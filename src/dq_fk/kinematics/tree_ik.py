@@ -1,0 +1,78 @@
+"""A URDF tree's inverse kinematics in closed form, through its DH chain.
+
+``KinematicTree.ik_all`` and ``ik`` hand the link's serial chain
+(``tree_dh.chain_of``) to ``DHChain``'s closed form and give the answers in
+the tree's joint order (``joint_names``). The tree's joints outside the
+chain (another branch, a joint past the link) do not move the link: they
+keep ``q0``'s values, else the middle of their limits (0 without limits),
+as the numerical search leaves them, since it starts there and their
+Jacobian columns are zero.
+"""
+
+import dataclasses
+
+import numpy as np
+
+from ..algebra.checks import as_array, require_finite
+from . import closed_form_ik, inverse_kinematics, tree_dh
+from .closed_form_arms import NoClosedForm
+
+
+def cached(chains, tree, link):
+    """``tree_dh.chain_of(tree, link)`` kept in ``chains``, its
+    ``NoClosedForm`` too (raised again on each call)."""
+    if link not in chains:
+        try:
+            chains[link] = tree_dh.chain_of(tree, link)
+        except NoClosedForm as why:
+            chains[link] = why
+    if isinstance(chains[link], NoClosedForm):
+        raise NoClosedForm(str(chains[link]))
+    return chains[link]
+
+
+def closed_form_or_none(chain_of_link, link):
+    """The closed form of ``chain_of_link(link)``'s chain, or None."""
+    try:
+        return chain_of_link(link)[0].closed_form
+    except NoClosedForm:
+        return None
+
+
+def others(problem, q0):
+    """``q0`` as the tree takes it (clipped into the limits, ``(1 or N, n)``),
+    else the middle of the limits ``(n,)``; ``InputError`` naming ``q0``."""
+    if q0 is not None:
+        q0 = np.asarray(require_finite(as_array(q0, len(problem.joint_names), "q0"),
+                                       "q0"), dtype=float)
+    return q0, inverse_kinematics.first_seed(problem, q0, problem.lower,
+                                             problem.upper, None if q0 is None
+                                             else q0.shape[:-1])
+
+
+def ik_all(chain, columns, problem, target, q0, respect_limits, backend):
+    """``closed_form_ik.IKSolutions`` of the chain, rows in the tree's order."""
+    q0, fill = others(problem, q0)
+    solutions = chain.ik_all(target, None if q0 is None else q0[..., columns],
+                             respect_limits, backend)
+    fill = fill.reshape(-1, len(problem.joint_names))
+    q = fill[np.minimum(solutions.target, len(fill) - 1)].copy()
+    q[:, columns] = solutions.q
+    return closed_form_ik.IKSolutions(
+        q, solutions.code,
+        np.column_stack([solutions.position_error, solutions.rotation_error]),
+        solutions.target, solutions.targets, columns)
+
+
+def ik(chain, columns, problem, target, q0, configuration, options):
+    """``chain.ik`` by its closed form, ``q`` in the tree's order."""
+    q0, fill = others(problem, q0)
+    result = closed_form_ik.solve(chain.closed_form, target,
+                                  None if q0 is None else q0[..., columns],
+                                  configuration, **options)
+    shape, n = result.q.shape[:-1], len(problem.joint_names)
+    fill = fill.reshape(-1, n)
+    fill = fill[0] if len(fill) == 1 else fill.reshape(shape + (n,))
+    q = np.array(np.broadcast_to(fill, shape + (n,)))
+    q[..., columns] = result.q
+    return dataclasses.replace(result, q=q)
