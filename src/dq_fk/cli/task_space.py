@@ -103,7 +103,7 @@ def add_parsers(commands, number):
                                    "middle of the limits)")
             task.add_argument("--all", action="store_true",
                               help="every solution with its configuration (a DH "
-                                   "table with a closed form)")
+                                   "table or URDF arm with a closed form)")
         else:
             task.add_argument("--q", nargs="+", type=number, required=True,
                               metavar="Q", help="joint values: rad (deg with --deg) or m")
@@ -138,13 +138,10 @@ def ik_report(model, pose, rpy=None, seed=None, degrees=False):
 def ik_all_report(model, pose, rpy=None, seed=None, degrees=False):
     """``(record, text, warnings, exit status)`` of every solution (``--all``):
     0 with at least one, 1 with none."""
-    if isinstance(model.model, KinematicTree):
-        raise InputError("--all: lists the closed-form solutions of a DH table "
-                         "(--dh), not of a URDF")
     position, quaternion = target_of(pose, rpy, degrees)
     q0 = None if seed is None else model.values(seed, "--seed", degrees)
     try:
-        solutions = model.model.ik_all((position, quaternion), q0)
+        solutions = model.model.ik_all((position, quaternion), q0, **model.options)
         target = target_poses((position, quaternion))
     except NoClosedForm as error:
         raise InputError(f"--all: {error}") from None
@@ -153,12 +150,13 @@ def ik_all_report(model, pose, rpy=None, seed=None, degrees=False):
     listed = [dict(q=s.q.tolist(), configuration=s.configuration.as_dict(),
                    singular=list(s.singular), position_error=s.position_error,
                    rotation_error=s.rotation_error) for s in solutions]
-    record = dict(model.head(), closed_form=model.model.closed_form.kind,
+    kind = (model.model.closed_form_chain(model.link) if isinstance(
+        model.model, KinematicTree) else model.model).closed_form.kind
+    record = dict(model.head(), closed_form=kind,
                   count=len(listed), solutions=listed,
                   target=pose_record("target", target))
     lines = [f"{model.model.name} ({model.source}), {model.link}: {len(listed)} "
-             f"solution(s) within the limits (closed form, "
-             f"{model.model.closed_form.kind} wrist)"]
+             f"solution(s) within the limits (closed form, {kind} wrist)"]
     for k, solution in enumerate(solutions, 1):
         singular = f", singular: {', '.join(solution.singular)}" if solution.singular else ""
         lines += [f"{k}: {solution.configuration}{singular} (position error "

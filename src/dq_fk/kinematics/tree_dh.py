@@ -119,13 +119,14 @@ def _common_normal(p, u, r, v, previous):
         start = p if previous is None else previous[:3, 3]
         foot = r + ((start - r) @ v) * v
     normal = foot - start
-    if np.linalg.norm(normal) <= MEETING:
-        if np.linalg.norm(cross) > PARALLEL:
-            normal = cross
-        elif previous is not None:
-            normal = previous[:3, 0]
-        else:
-            normal = np.cross(u, np.eye(3)[np.argmin(np.abs(u))])
+    if np.linalg.norm(cross) > PARALLEL:
+        # the normal's direction is the cross product's, exactly: the feet of
+        # axes that (nearly) meet far away differ by rounding alone
+        normal = cross if normal @ cross >= 0 or np.linalg.norm(normal) <= MEETING \
+            else -cross
+    elif np.linalg.norm(normal) <= MEETING:
+        normal = previous[:3, 0] if previous is not None else \
+            np.cross(u, np.eye(3)[np.argmin(np.abs(u))])
     return start, foot, normal
 
 
