@@ -7,7 +7,9 @@ computed by the transform publisher from the teleop's joint states, within
 1e-8; an unreachable target leaves the tool where it was, says why on
 /tool_teleop/status and turns the marker's sphere red; a stream of targets
 (a drag) gives joint velocities, and /tool_teleop/tool_twist is the twist
-that the oracle's matrices give for them. Every wait has a deadline.
+that the oracle's matrices give for them; a target that only another
+configuration reaches holds the arm and the status says so. Every wait
+has a deadline.
 """
 
 import os
@@ -131,6 +133,19 @@ class ToolTeleopTest(unittest.TestCase):
         wait_for(lambda: self.colours and self.colours[-1] != RED, "the marker not red",
                  DEADLINE)
         self.check_twists()
+
+        # behind joint 1's axis, reached by the back shoulder only: the arm
+        # keeps its configuration and holds, the status names both (issue 19)
+        behind = tool(INITIAL)
+        behind[:3, 3] = [-0.1, 0.0, 1.5]
+        self.targets.publish(pose_stamped(behind))
+        wait_for(lambda: self.status and self.status[-1].startswith(
+            "needs another configuration: the arm is front up noflip; the target is "
+            "reached back down"), "status: another configuration", DEADLINE)
+        wait_for(lambda: self.colours and self.colours[-1] == RED, "a red marker", DEADLINE)
+        for _ in range(5):
+            np.testing.assert_allclose(self.tool_on_tf(), step, rtol=0, atol=TOLERANCE)
+            time.sleep(0.1)
 
     def test_joint_states_go_on_while_a_slow_target_is_solved(self):
         """Issue 21, point 16: with many ~seeds one unreachable target

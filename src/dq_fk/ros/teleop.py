@@ -1,13 +1,24 @@
 """The tool teleop node: drag the tool in RViz and the arm follows.
 
 ``ToolTeleop`` is the part without ROS: the joint values it holds,
-inverse kinematics from them to a target pose of the tool link
-(``KinematicTree.ik``, seeded by the current values only, so the arm does
-not jump to another configuration), the joint velocities of the last moves
+inverse kinematics from them to a target pose of the tool link, the joint
+velocities of the last moves
 and the tool's twist ``J qdot``. When inverse kinematics fails, or its
 solution collides (with ``collision``: the arm with itself or the scene,
 ``collision.model.CollisionModel.collisions``), it keeps the last good
 solution.
+
+On an arm with a closed form (``KinematicTree.closed_form_chain``) it keeps
+the configuration the arm starts in (shoulder, elbow and wrist, as
+``kinematics.arm_configurations`` defines them): each target goes to the
+solution in that configuration nearest the current joint values (the turns
+follow). A target that configuration does not reach within the limits, but
+another does, holds the arm like an unreachable one, and the failure names
+the arm's configuration and those that reach it. With
+``keep_configuration`` false, or on a model without a closed form,
+inverse kinematics searches numerically from the current values
+(``KinematicTree.ik`` with ``seeds``), as before, and may change
+configuration on the way through a singularity.
 
 ``ToolTeleopNode`` puts it on ROS. It publishes ``joint_states`` (the
 robot's joints from ``robot_description``, at ``~rate`` Hz on a timer of
@@ -26,8 +37,10 @@ Jacobian's smallest singular value under ``SINGULAR_BELOW``) it warns.
 Private parameters: ``~tool_frame`` (the link dragged; default the tree's
 one leaf), ``~initial_positions`` (joint values, rad or m, in the order of
 the robot's joints; default zero or the nearest limit), ``~rate`` (30 Hz),
-``~seeds`` (1: inverse kinematics starts from the current joint values
-only; at most ``inverse_kinematics.SEEDS``, 200), ``~marker_scale`` (0.4
+``~keep_configuration`` (true: keep the arm's configuration, above;
+false: let it change), ``~seeds`` (1: the numerical search starts from the
+current joint values only; at most ``inverse_kinematics.SEEDS``, 200;
+unused while a closed form keeps the configuration), ``~marker_scale`` (0.4
 m: its sphere, 0.12 m across, is in front of the TF axes at the tool, so a
 drag there grabs it; at 0.25 m they covered it and the camera turned),
 ``~check_collisions`` (true: a target that collides is refused as an
@@ -50,6 +63,7 @@ from visualization_msgs.msg import InteractiveMarkerFeedback
 
 from ..algebra.errors import InputError, shown
 from ..description.trajectory_files import LIMIT_SLACK
+from ..kinematics.closed_form_arms import NoClosedForm
 from ..kinematics.inverse_kinematics import SEEDS as MAX_SEEDS
 from ..kinematics.task_space import SINGULAR_BELOW
 from ..kinematics.trajectory import held_value
@@ -66,6 +80,11 @@ VELOCITY_WINDOW = 0.25
 MARKER_NAME = "tool"
 REACHABLE_RGBA = (1.0, 0.8, 0.0, 0.9)      # yellow: no mesh and no other marker is
 UNREACHABLE_RGBA = (1.0, 0.0, 0.0, 0.9)
+LABELS = ("shoulder", "elbow", "wrist")      # of a configuration, kept while dragging
+# The closed form run as Python: 0.5 to 1 ms a target, against a first
+# compile by numba that kept a cold node from subscribing for a minute on a
+# loaded machine.
+CLOSED_FORM_BACKEND = "numpy"
 
 
 class ToolTeleop:
@@ -76,7 +95,8 @@ class ToolTeleop:
     replaced together, under a lock, so a reader sees one move or the next.
     """
 
-    def __init__(self, tree, link=None, initial=None, seeds=1, collision=None):
+    def __init__(self, tree, link=None, initial=None, seeds=1, collision=None,
+                 keep_configuration=True):
         self.tree = tree
         self.collision = collision   # (CollisionModel, Scene[, backend]), or None
         self.link = tree.end_link(link)
@@ -96,6 +116,8 @@ class ToolTeleop:
                                  f"radians?)")
         self.q = np.clip(q, tree.lower_limits, tree.upper_limits)
         self.seeds = seeds
+        # the labels kept ({shoulder, elbow, wrist}), or None: searched numerically
+        self.configuration = self._configuration() if keep_configuration else None
         self.failure = None          # why the last target failed, or None
         self._step = np.zeros_like(self.q)
         self._moved_at = self._before = None
@@ -113,13 +135,15 @@ class ToolTeleop:
             self.failure = (f"target in frame {shown(frame)} ignored: give it in "
                             f"{self.tree.root}")
             return False
+        how = {"seeds": self.seeds} if self.configuration is None else \
+            {"configuration": self.configuration, "backend": CLOSED_FORM_BACKEND}
         try:
-            result = self.tree.ik(target, q0=self.q, link=self.link, seeds=self.seeds)
+            result = self.tree.ik(target, q0=self.q, link=self.link, **how)
         except InputError as error:   # NaN, a quaternion that is not unit, ...
             self.failure = f"target refused: {error}"
             return False
         if not result.success:
-            self.failure = result.describe()
+            self.failure = self._other_configurations(target) or result.describe()
             return False
         if self.collision is not None:
             model, scene, *backend = self.collision
@@ -135,6 +159,32 @@ class ToolTeleop:
             self._before, self._moved_at = self._moved_at, now
         self.failure = None
         return True
+
+    def _configuration(self):
+        """The shoulder, elbow and wrist of the current joint values
+        (``arm_configurations``: of the closed-form solution they are), or
+        None when the link's chain has no closed form."""
+        try:
+            solutions = self.tree.ik_all(self.pose(), q0=self.q, link=self.link,
+                                         backend=CLOSED_FORM_BACKEND)
+        except NoClosedForm:
+            return None
+        nearest = solutions[int(np.argmin(np.linalg.norm(solutions.q - self.q, axis=1)))]
+        return {name: getattr(nearest.configuration, name) for name in LABELS}
+
+    def _other_configurations(self, target):
+        """What ``~status`` says of a target the kept configuration does not
+        reach within the limits but others do; None if none does."""
+        if self.configuration is None:
+            return None
+        found = {" ".join(getattr(s.configuration, name) for name in LABELS)
+                 for s in self.tree.ik_all(target, q0=self.q, link=self.link,
+                                           backend=CLOSED_FORM_BACKEND)}
+        if not found:
+            return None
+        return (f"needs another configuration: the arm is "
+                f"{' '.join(self.configuration[name] for name in LABELS)}; the target "
+                f"is reached {' or '.join(sorted(found))} (~keep_configuration)")
 
     def state(self, now):
         """``(joint values, joint velocities)`` at ``now``: the velocities are
@@ -159,6 +209,7 @@ class ToolTeleopNode:
             rate = read_parameter("~rate", 30.0, float, above=0)
             link = read_parameter("~tool_frame", "", str) or None
             seeds = read_parameter("~seeds", 1, int, minimum=1, maximum=MAX_SEEDS)
+            keep = read_parameter("~keep_configuration", True, bool)
             self.scale = read_parameter("~marker_scale", 0.4, float, above=0)
             initial = rospy.get_param("~initial_positions", None)
             description_key, tree = robot_model("tool_teleop")
@@ -167,7 +218,7 @@ class ToolTeleopNode:
                 model, scene, _, _ = collision_from_parameters("tool_teleop")
                 collision = (model, scene, COLLISION_BACKEND)
             try:
-                self.core = ToolTeleop(tree, link, initial, seeds, collision)
+                self.core = ToolTeleop(tree, link, initial, seeds, collision, keep)
             except InputError as error:
                 raise InputError(f"parameters {rospy.resolve_name('~tool_frame')}, "
                                  f"{rospy.resolve_name('~initial_positions')}: "
