@@ -75,6 +75,20 @@ def test_a_drag_over_the_top_keeps_the_configuration_then_holds(tree):
     assert configuration(arm.q) == "front up noflip"
 
 
+def test_a_start_at_a_singularity_keeps_the_labels_it_has(tree):
+    """At q = 0 LIRL15's wrist is straight (q5 = 0): noflip and flip are
+    as near. The wrist's label is left open until a move leaves the
+    singularity; keeping "noflip" (the label there) turned joints 4 and 6
+    half a turn for a target of q5 = -0.05."""
+    arm = teleop.ToolTeleop(tree, "tool0", np.zeros(6))
+    assert arm.configuration == {"shoulder": "front", "elbow": "up"}
+    q = np.array([0.0, 0.0, 0.0, 0.3, -0.05, 0.2])
+    assert arm.move_to(target_of(tool(q)), now=1.0), arm.failure
+    np.testing.assert_allclose(arm.q, q, atol=1e-9)
+    assert arm.configuration == {"shoulder": "front", "elbow": "up", "wrist": "flip"}
+    assert configuration(arm.q) == "front up flip"
+
+
 def test_a_target_out_of_reach_of_every_configuration_says_unreachable(tree):
     arm = teleop.ToolTeleop(tree, "tool0", START)
     far = tool(START)

@@ -294,3 +294,22 @@ def test_a_table_that_does_not_reproduce_the_tree_is_refused(monkeypatch):
     tree = KinematicTree.from_file(UR5)
     with pytest.raises(NoClosedForm, match="does not reproduce the tree's poses"):
         tree.closed_form_chain()
+
+
+def test_a_joint_without_limits_takes_the_turn_nearest_q0(ur5):
+    """UR5's wrist_3_joint is continuous: one solution value in (-pi, pi],
+    and ik gives the turn of it nearest q0 (a drag past pi goes on)."""
+    generator = np.random.default_rng(29)
+    for _ in range(5):
+        q = generator.uniform(-3, 3, 6)
+        q[5] += 2 * math.pi * generator.integers(-3, 4)
+        target = ur5.pose(q)
+        result = ur5.tree.ik(dq_of_matrix(target), q0=q + 0.01)
+        np.testing.assert_allclose(result.q, q, atol=SAME)
+        assert_solves(ur5, result.q, target)
+        assert all(-math.pi < s.q[5] <= math.pi
+                   for s in ur5.tree.ik_all(dq_of_matrix(target)))
+    # asked for turns, the turns asked
+    asked = ur5.tree.ik(dq_of_matrix(target), q0=q + 0.01,
+                        configuration={"turns": [0, 0, 0, 0, 0, 0]})
+    assert -math.pi < asked.q[5] <= math.pi or asked.status != "converged"

@@ -6,7 +6,8 @@ the tree's joint order (``joint_names``). The tree's joints outside the
 chain (another branch, a joint past the link) do not move the link: they
 keep ``q0``'s values, else the middle of their limits (0 without limits),
 as the numerical search leaves them, since it starts there and their
-Jacobian columns are zero.
+Jacobian columns are zero. ``ik`` gives a joint without limits (continuous)
+the turn nearest ``q0``'s value.
 """
 
 import dataclasses
@@ -14,7 +15,7 @@ import dataclasses
 import numpy as np
 
 from ..algebra.checks import as_array, require_finite
-from . import closed_form_ik, inverse_kinematics, tree_dh
+from . import arm_configurations, closed_form_ik, inverse_kinematics, tree_dh
 from .closed_form_arms import NoClosedForm
 
 
@@ -67,12 +68,23 @@ def ik_all(chain, columns, problem, target, q0, respect_limits, backend):
 def ik(chain, columns, problem, target, q0, configuration, options):
     """``chain.ik`` by its closed form, ``q`` in the tree's order."""
     q0, fill = others(problem, q0)
-    result = closed_form_ik.solve(chain.closed_form, target,
-                                  None if q0 is None else q0[..., columns],
-                                  configuration, **options)
+    asked = {} if configuration is None else arm_configurations.wanted(configuration, 6)
+    # a joint without limits has one solution in (-pi, pi]: it is chosen by
+    # q0's value there, then given the turn nearest q0 (a drag past pi goes on)
+    free = [i for i, c in enumerate(columns) if np.isinf(problem.lower[c]) and
+            np.isinf(problem.upper[c])] if q0 is not None and "turns" not in asked else []
+    start = None if q0 is None else q0[..., columns].copy()
+    if free:
+        start[..., free] -= 2 * np.pi * arm_configurations.turns_of(start[..., free])
+    result = closed_form_ik.solve(chain.closed_form, target, start, configuration,
+                                  **options)
+    chosen = result.q.copy()
+    if free:
+        chosen[..., free] += 2 * np.pi * np.round(
+            (q0[..., columns][..., free] - chosen[..., free]) / (2 * np.pi))
     shape, n = result.q.shape[:-1], len(problem.joint_names)
     fill = fill.reshape(-1, n)
     fill = fill[0] if len(fill) == 1 else fill.reshape(shape + (n,))
     q = np.array(np.broadcast_to(fill, shape + (n,)))
-    q[..., columns] = result.q
+    q[..., columns] = chosen
     return dataclasses.replace(result, q=q)

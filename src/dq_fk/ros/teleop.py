@@ -157,20 +157,26 @@ class ToolTeleop:
             self._step = result.q - self.q
             self.q = result.q
             self._before, self._moved_at = self._moved_at, now
+        if self.configuration is not None and len(self.configuration) < len(LABELS):
+            self.configuration = self._configuration()   # (left the singularity?)
         self.failure = None
         return True
 
     def _configuration(self):
         """The shoulder, elbow and wrist of the current joint values
         (``arm_configurations``: of the closed-form solution they are), or
-        None when the link's chain has no closed form."""
+        None when the link's chain has no closed form. A label at its
+        singularity (the wrist straight, ...) is left out until a move
+        leaves it: either side is as near, and keeping the one the label
+        names there would turn joints 4 and 6 half a turn at the first move."""
         try:
             solutions = self.tree.ik_all(self.pose(), q0=self.q, link=self.link,
                                          backend=CLOSED_FORM_BACKEND)
         except NoClosedForm:
             return None
         nearest = solutions[int(np.argmin(np.linalg.norm(solutions.q - self.q, axis=1)))]
-        return {name: getattr(nearest.configuration, name) for name in LABELS}
+        return {name: getattr(nearest.configuration, name) for name in LABELS
+                if name not in nearest.singular}
 
     def _other_configurations(self, target):
         """What ``~status`` says of a target the kept configuration does not
@@ -183,7 +189,7 @@ class ToolTeleop:
         if not found:
             return None
         return (f"needs another configuration: the arm is "
-                f"{' '.join(self.configuration[name] for name in LABELS)}; the target "
+                f"{' '.join(self.configuration.values())}; the target "
                 f"is reached {' or '.join(sorted(found))} (~keep_configuration)")
 
     def state(self, now):
