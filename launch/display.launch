@@ -24,6 +24,8 @@
        doc="drag the tool in RViz (scripts/tool_teleop: an interactive marker at tool0, inverse kinematics publishes joint_states) instead of the player or the sliders"/>
   <arg name="teleop_start" default="[0, 0, 0, 0, 1.5707963, 0]"
        doc="joint values (rad, m) the teleop starts from: LIRL15's home, tool down"/>
+  <arg name="teleop_keep_configuration" default="true"
+       doc="the teleop keeps the arm's configuration (shoulder, elbow, wrist) and holds at a target only another one reaches; false: it may change"/>
   <arg name="controller" default="none"
        doc="sim: the player sends the trajectory to a simulated controller (scripts/trajectory_controller_sim, serving the FollowJointTrajectory action /arm_controller/follow_joint_trajectory), which moves the joints and publishes joint_states; none: the player publishes joint_states itself"/>
   <arg name="player" default="true"
@@ -89,6 +91,7 @@
         pkg="lirl15" type="trajectory_controller_sim" output="screen"/>
   <node if="$(arg teleop)" name="tool_teleop" pkg="lirl15" type="tool_teleop" output="screen">
     <rosparam param="initial_positions" subst_value="true">$(arg teleop_start)</rosparam>
+    <param name="keep_configuration" value="$(arg teleop_keep_configuration)"/>
     <param name="scene" value="$(arg scene)"/>
   </node>
 
