@@ -160,6 +160,20 @@ def test_ur_layout_urdf_is_recognised_and_matches_the_published_table(ur5):
     assert 8 in counts
 
 
+def test_ur_description_s_rounded_quarter_turns_about_y_are_recognised():
+    """ur_description's generated ur5_robot.urdf writes pi/2 as
+    1.570796325: about y, where joints 2 to 4 turn, it tilts no axis that
+    the recognition compares, so the arm is still UR-like; every solution
+    is checked against the file's own (rounded) geometry."""
+    model = Model(text_of(UR5).replace("1.5707963267948966", "1.570796325"), "ee_link")
+    assert model.tree.closed_form_chain().closed_form.kind == "ur"
+    for q, target in model.targets(10, seed=31):
+        solutions = model.tree.ik_all(dq_of_matrix(target))
+        for solution in solutions:
+            assert_solves(model, solution.q, target)
+        assert any(np.max(np.abs(s.q - q)) <= SAME for s in solutions)
+
+
 @pytest.mark.parametrize("configuration", [
     {"shoulder": "back", "elbow": "down", "wrist": "flip"},
     {"elbow": "down"}, {"wrist": "flip"}, {"shoulder": "front", "elbow": "up"}])
@@ -260,6 +274,10 @@ def replaced(text, joint, old, new):
      None, "the axes of joints 4, 5 and 6 are not at right angles"),
     (lambda: replaced(text_of(UR5), "elbow_joint", 'xyz="0 1 0"', 'xyz="0 1 0.3"'),
      None, "the axes of joints 2 and 3 are not parallel"),
+    # a quarter turn written to 9 decimals about x tilts axis 2 by 2e-9 rad:
+    # beyond the recognition's 1e-12
+    (lambda: replaced(text_of(LIRL15), "joint_1_hx", "-1.5707963267948966", "-1.570796325"),
+     None, "the axes of joints 1 and 2 are not perpendicular"),
 ])
 def test_other_models_have_no_closed_form_and_say_why(make, link, why):
     tree = KinematicTree.from_urdf_string(make(), source="test URDF")
