@@ -27,7 +27,9 @@ solves/s, unreachable within 20 ms.
 import argparse
 import os
 import statistics
+import subprocess
 import sys
+import tempfile
 import time
 
 import numpy as np
@@ -44,15 +46,24 @@ ROBOTS = [("LIRL15", dq_fk.DHChain, "config/lirl15_dh.yaml"),
           ("Panda", dq_fk.ModifiedDHChain, "test/config/panda_mdh.yaml")]
 RANDOM_US, NEARBY_US, BATCH_PER_S, UNREACHABLE_MS = 100.0, 10.0, 20000.0, 20.0
 TOLERANCE = 1e-9
+RTB_RATIO = 0.5        # dq_fk's median at most this times ik_LM's, random start
+PEERS_PYTHON = os.path.join(ROOT, ".ws", "peers", "bin", "python")
+# ik_LM's budget as dq_fk's (seeds=200 of at most 100 iterations each); its
+# tol bounds E = 0.5 |e|^2 (e: position error and rotation angle-axis), so
+# E < 5e-19 puts both below 1e-9, the tolerance dq_fk is judged at.
+RTB_SETTINGS = {"slimit": 200, "tol": 5e-19}
+RTB_ILIMITS = (100, 30)   # dq_fk's iterations per seed, and ik_LM's default
 
 
 def median_us(solve, targets, starts):
-    times = []
+    """Median microseconds of one call: ``(thread CPU, wall)``."""
+    cpu, wall = [], []
     for target, start in zip(targets, starts):
-        begin = time.perf_counter()
+        begin, begin_cpu = time.perf_counter_ns(), time.thread_time_ns()
         solve(target, start)
-        times.append(time.perf_counter() - begin)
-    return 1e6 * statistics.median(times)
+        cpu.append(time.thread_time_ns() - begin_cpu)
+        wall.append(time.perf_counter_ns() - begin)
+    return 1e-3 * statistics.median(cpu), 1e-3 * statistics.median(wall)
 
 
 def kdl_solver(chain):
@@ -101,6 +112,72 @@ def kdl_solver(chain):
     return solve
 
 
+def rtb_peer(chain, targets, starts, settings):
+    """The Robotics Toolbox's ``ik_LM`` (bench/ik_peers.py in .ws/peers) on
+    ``targets`` from ``starts``: ``(version, q, its own success flags, thread
+    CPU us per call, wall us per call)``, or None (why printed). Its ETS is
+    built from the chain's table; its FK must agree with dq_fk's first."""
+    from dq_fk.algebra.dual_quaternion import matrix_from_dq
+    if not os.path.exists(PEERS_PYTHON):
+        print("  Robotics Toolbox: not measured, run bench/setup_peers.sh first")
+        return None
+    if any(joint.type != "revolute" for joint in chain.joints):
+        print("  Robotics Toolbox: peer only for revolute chains")
+        return None
+    check_q = np.random.default_rng(7).uniform(chain.lower_limits, chain.upper_limits,
+                                               (20, chain.dof))
+    rows = [[j.theta_offset, j.d, j.a, j.alpha, j.lower, j.upper] for j in chain.joints]
+    with tempfile.TemporaryDirectory(prefix="ik_peers_") as folder:
+        job, out = os.path.join(folder, "job.npz"), os.path.join(folder, "result.npz")
+        np.savez(job, rows=np.array(rows), modified=int(chain.convention == "modified"),
+                 base=matrix_from_dq(chain.base), tool=matrix_from_dq(chain.tool),
+                 targets=matrix_from_dq(targets), starts=starts, check_q=check_q,
+                 **settings)
+        ran = subprocess.run([PEERS_PYTHON, os.path.join(HERE, "ik_peers.py"), job, out],
+                             capture_output=True, text=True)
+        if ran.returncode:
+            print(f"  Robotics Toolbox: ik_peers.py failed: {ran.stderr.strip()[-300:]}")
+            return None
+        result = dict(np.load(out))
+    disagree = np.abs(result["fk"] - matrix_from_dq(chain.fk(check_q))).max()
+    if disagree > 1e-12:
+        print(f"  Robotics Toolbox: its ETS of the table disagrees with dq_fk's FK "
+              f"by {disagree:.2e}, no peer")
+        return None
+    return (str(result["version"]), result["q"], result["success"],
+            result["cpu_ns"] / 1e3, result["wall_ns"] / 1e3)
+
+
+def rtb_compare(chain, targets, starts, calls, solve, ours_us):
+    """``ik_LM`` on all ``targets`` from ``starts``, at each ``ilimit``
+    tried, judged by dq_fk's FK; dq_fk's median (``ours_us``, and again
+    after the peer: the worse of the two) against its best median on the
+    same ``calls`` targets and starts, thread CPU time."""
+    ours_after = median_us(solve, targets[:calls], starts[:calls])[0]
+    best = None
+    for ilimit in RTB_ILIMITS:
+        settings = dict(RTB_SETTINGS, ilimit=ilimit)
+        peer = rtb_peer(chain, targets, starts, settings)
+        if peer is None:
+            return
+        version, q, flag, cpu_us, wall_us = peer
+        position, rotation = errors(chain, q, targets)
+        inside = np.all((q >= chain.lower_limits) & (q <= chain.upper_limits), axis=1)
+        ok = (position <= TOLERANCE) & (rotation <= TOLERANCE) & inside
+        median = statistics.median(cpu_us[:calls])
+        best = median if best is None else min(best, median)
+        print(f"  {version} ik_LM {settings}: {100 * ok.mean():.2f} % of {len(q)} within "
+              f"{TOLERANCE:g} m and rad and the limits by dq_fk's FK (its own flag "
+              f"{100 * flag.mean():.2f} %); median {median:.1f} us "
+              f"({statistics.median(wall_us[:calls]):.1f} wall) on the first {calls}, "
+              f"{statistics.median(cpu_us):.1f} us on all")
+    ours = max(ours_us, ours_after)
+    print(f"  random start, dq_fk / ik_LM (its best): {ours:.1f} / {best:.1f} us = "
+          f"{ours / best:.3f}, target <= {RTB_RATIO:g}: "
+          f"{'met' if ours / best <= RTB_RATIO else 'NOT met'} (dq_fk {ours_us:.1f} before, "
+          f"{ours_after:.1f} after)")
+
+
 def chain_pose(dq):
     """Position and quaternion (w, x, y, z) of a unit dual quaternion."""
     position = dq_fk.algebra.dual_quaternion.position(dq)
@@ -129,9 +206,10 @@ def bench_robot(name, make, path, n, calls, baseline_calls):
     chain.ik(targets[0], q0=starts[0], backend="numba", **seeds)     # the timing
     print(f"{name} ({chain.dof} joints):")
 
-    begin = time.perf_counter()
+    begin, begin_cpu = time.perf_counter(), time.process_time()
     result = chain.ik(targets, q0=starts, backend="numba", **seeds)
-    batch = n / (time.perf_counter() - begin)
+    batch, batch_cpu = (n / (time.perf_counter() - begin),
+                        n / (time.process_time() - begin_cpu))
     statuses = dict(zip(*np.unique(result.status, return_counts=True)))
     converged = float(np.mean(result.status == "converged"))
     print(f"  success: {100 * converged:.3f} % of {n} converged to {TOLERANCE:g} m and "
@@ -146,34 +224,44 @@ def bench_robot(name, make, path, n, calls, baseline_calls):
 
     def single(backend, first):
         return lambda target, start: chain.ik(target, q0=start, backend=backend, **first)
+    random = single("numba", seeds)
     rows = {
         "random start, median us": (
-            median_us(single("numba", seeds), targets[:calls], starts[:calls]),
+            median_us(random, targets[:calls], starts[:calls]),
             median_us(single("numpy", seeds), targets[few], starts[few]), RANDOM_US, "<="),
         "nearby start, median us": (
             median_us(single("numba", seeds), targets[:calls], near[:calls]),
             median_us(single("numpy", seeds), targets[few], near[few]), NEARBY_US, "<="),
-        "batch, solves/s": (batch, batch_numpy, BATCH_PER_S, ">=")}
+        "batch, solves/s": ((batch, batch_cpu), (batch_numpy, batch_numpy), BATCH_PER_S,
+                            ">=")}
     far = np.array([3.5, 0.0, 0.0]), np.array([1.0, 0.0, 0.0, 0.0])
     times = {}
     for backend in ("numba", "numpy"):
-        begin = time.perf_counter()
+        begin, begin_cpu = time.perf_counter(), time.process_time()
         answer = chain.ik(far, backend=backend, **seeds)
-        times[backend] = (1e3 * (time.perf_counter() - begin), answer.status)
-    rows["unreachable, ms"] = (times["numba"][0], times["numpy"][0], UNREACHABLE_MS, "<=")
+        times[backend] = (1e3 * (time.process_time() - begin_cpu),
+                          1e3 * (time.perf_counter() - begin), answer.status)
+    rows["unreachable, ms"] = (times["numba"][:2], times["numpy"][:2], UNREACHABLE_MS, "<=")
     for label, (compiled, numpy_time, target, sense) in rows.items():
-        met = compiled <= target if sense == "<=" else compiled >= target
-        print(f"  {label:26s} compiled {compiled:10.1f}   numpy {numpy_time:10.1f}   "
-              f"compiled/numpy {compiled / numpy_time:8.3g}   target {sense} {target:g}: "
-              f"{'met' if met else 'NOT met'}")
-    print(f"  (unreachable: compiled says {times['numba'][1]}, numpy {times['numpy'][1]})")
+        # (single calls by thread CPU time, the batch by wall time: it runs
+        # on every core; the other figure in brackets)
+        judged = compiled[1] if label.startswith("batch") else compiled[0]
+        other = compiled[0] if label.startswith("batch") else compiled[1]
+        met = judged <= target if sense == "<=" else judged >= target
+        print(f"  {label:26s} compiled {judged:10.1f} ({other:10.1f})   numpy "
+              f"{numpy_time[0]:10.1f}   compiled/numpy {judged / numpy_time[0]:8.3g}   "
+              f"target {sense} {target:g}: {'met' if met else 'NOT met'}")
+    print(f"  (single calls: thread CPU (wall); batch: wall (per CPU second, all cores); "
+          f"unreachable: process CPU (wall), compiled says {times['numba'][2]}, numpy "
+          f"{times['numpy'][2]})")
+    rtb_compare(chain, targets, starts, calls, random, rows["random start, median us"][0][0])
     kdl = kdl_solver(chain)
     if kdl is not None:
         solved = np.array([kdl(t, s) for t, s in zip(targets[:calls], starts[:calls])])
         position, rotation = errors(chain, solved, targets[:calls])
         ok = (position <= TOLERANCE) & (rotation <= TOLERANCE)
         inside = np.all((solved >= lower) & (solved <= upper), axis=1)
-        print(f"  PyKDL LMA: median {median_us(kdl, targets[:calls], starts[:calls]):.1f} "
+        print(f"  PyKDL LMA: median {median_us(kdl, targets[:calls], starts[:calls])[0]:.1f} "
               f"us from a random start, {100 * ok.mean():.1f} % of {calls} within "
               f"{TOLERANCE:g} ({100 * (ok & inside).mean():.1f} % also within the limits, "
               f"which LMA does not know)")
