@@ -79,6 +79,7 @@ FREE_RANGE = math.pi
 # No robot reaches this far (m): a target farther is a wrong unit or junk,
 # and at 1e308 m its arithmetic overflows (NaN errors, numpy warnings).
 MAX_TARGET_DISTANCE = 1e9
+SINGLE_KEPT = 16            # option sets a problem keeps its one-target solver for
 
 
 @dataclass
@@ -104,6 +105,26 @@ class Problem:
         self.lower, self.upper = (_read_only(np.array(v, dtype=float))
                                   for v in (self.lower, self.upper))
         self.revolute = _read_only(np.array(self.revolute, dtype=bool))
+        self._single = {}
+
+    def single(self, respect_limits, position_tolerance, rotation_tolerance,
+               max_iterations):
+        """The compiled ``one(target, q0)`` of ``dls_numba.CompiledSearch.
+        single`` with these options, made once per options (binding them
+        costs more than the solve from a nearby seed); None where numba
+        does not compile the search."""
+        key = (respect_limits, position_tolerance, rotation_tolerance, max_iterations)
+        one = self._single.get(key, False)
+        if one is False:
+            compiled = self.search()
+            one = None if compiled is None else compiled.single(
+                *_limits(self, respect_limits), self.revolute,
+                _settings(position_tolerance, rotation_tolerance, max_iterations),
+                UNIT_SLACK, MAX_TARGET_DISTANCE)
+            if len(self._single) >= SINGLE_KEPT:
+                self._single.clear()
+            self._single[key] = one
+        return one
 
 
 def _read_only(array):
@@ -208,23 +229,24 @@ def solve(problem, target, q0=None, position_tolerance=POSITION_TOLERANCE,
     ``respect_limits=False`` ignores the limits.
     """
     check_options(position_tolerance, rotation_tolerance, seeds, max_iterations)
-    dof = len(problem.joint_names)
-    lower, upper = (problem.lower, problem.upper) if respect_limits else \
-        (_read_only(np.full(dof, -np.inf)), _read_only(np.full(dof, np.inf)))
-    settings = _settings(position_tolerance, rotation_tolerance, max_iterations)
     backend = check_backend(backend)
-    compiled = problem.search() if backend == "numba" else None
-    if compiled is not None and type(target) is np.ndarray and target.shape == (8,) and \
+    if backend == "numba" and type(target) is np.ndarray and target.shape == (8,) and \
             type(q0) is np.ndarray and q0.ndim == 1 and q0.dtype == np.float64 and \
             target.dtype == np.float64:
         # One target from one seed (the teleop's case): all in one compiled
         # call where that converges; else the search below, from the start.
-        quick = compiled.one(target, q0, lower, upper, problem.revolute, settings,
-                             UNIT_SLACK, MAX_TARGET_DISTANCE)
+        one = problem.single(respect_limits, position_tolerance, rotation_tolerance,
+                             max_iterations)
+        quick = None if one is None else one(target, q0)
         if quick is not None:
-            q, pose, errors, steps = quick
-            return IKResult(q, CONVERGED, pose, float(errors[POSITION]),
-                            float(errors[ROTATION]), 1, steps)
+            out, steps = quick
+            dof = q0.shape[0]
+            return IKResult(out[:dof], CONVERGED, out[dof + 3:dof + 11],
+                            float(out[dof + POSITION]), float(out[dof + ROTATION]), 1, steps)
+    dof = len(problem.joint_names)
+    lower, upper = _limits(problem, respect_limits)
+    settings = _settings(position_tolerance, rotation_tolerance, max_iterations)
+    compiled = problem.search() if backend == "numba" else None
     targets = target_poses(target)
     single = targets.ndim == 1
     goal = targets.reshape(-1, 8)
@@ -251,6 +273,14 @@ def solve(problem, target, q0=None, position_tolerance=POSITION_TOLERANCE,
     return IKResult(q.reshape(shape + (dof,)), status.reshape(shape).astype(str),
                     reached.reshape(shape + (8,)), position_error.reshape(shape),
                     rotation_error.reshape(shape), tried.reshape(shape), iterations)
+
+
+def _limits(problem, respect_limits):
+    """``(lower, upper)``: the problem's, or none (infinite) at all."""
+    if respect_limits:
+        return problem.lower, problem.upper
+    free = _read_only(np.full(len(problem.joint_names), np.inf))
+    return -free, free
 
 
 @functools.lru_cache(maxsize=64)

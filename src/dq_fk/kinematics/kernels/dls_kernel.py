@@ -43,7 +43,8 @@ def search(rows, goal, starts, lower, upper, revolute, settings, best_q, best_er
     the steps that seed ``s`` made (0 where it did not run).
     """
     dof = lower.shape[0]
-    q, errors, work = np.empty(dof), np.empty(3), workspace(dof)
+    q, errors = np.empty(dof), np.empty(3)
+    work = workspace(dof, np.empty(workspace_size(dof)))
     for k in range(rows.shape[0]):
         i = rows[k]
         for s in range(starts.shape[1]):
@@ -59,37 +60,54 @@ def search(rows, goal, starts, lower, upper, revolute, settings, best_q, best_er
             tried[i] += 1
 
 
-def solve_one(target, q0, lower, upper, revolute, settings, slack, farthest, q, errors,
-              pose):
+def solve_one(target, q0, model, out):
     """One target from ``q0`` alone, its checks compiled too: ``target``
     taken as ``inverse_kinematics.target_poses`` takes it (``unit_target``,
     which the compiled module has from ``closed_form_io``), ``q0`` finite
-    and clipped into the limits. The steps made where the descent
-    converges (``q``, ``errors`` and the tool pose ``pose`` filled), else
-    -1: bad input, or more seeds needed (the search then says or does)."""
-    dof = lower.shape[0]
-    goal = np.empty(8)
-    if q0.shape[0] != dof or not unit_target(target, slack, farthest, goal):  # noqa: F821
+    and clipped into the limits. ``model``: the lower and upper limits, 1
+    per revolute joint (else 0), the settings, the unit slack and the
+    farthest target (``dls_numba.CompiledSearch.single`` packs them: one
+    argument where six cost a microsecond to pass); ``out`` (``one_size``):
+    ``q``, ``errors`` and the tool pose, then room for the descent. The
+    steps made where the descent converges (those filled), else -1: bad
+    input, or more seeds needed (the search then says or does)."""
+    dof = (model.shape[0] - 10) // 3
+    lower, upper, revolute = model[:dof], model[dof:2 * dof], model[2 * dof:3 * dof]
+    settings = model[3 * dof:3 * dof + 8]
+    q, errors, pose = out[:dof], out[dof:dof + 3], out[dof + 3:dof + 11]
+    goal, start = out[dof + 11:dof + 19], out[dof + 19:2 * dof + 19]
+    if q0.shape[0] != dof or not unit_target(  # noqa: F821
+            target, model[3 * dof + 8], model[3 * dof + 9], goal):
         return -1
-    start = np.empty(dof)
     for j in range(dof):
         if not math.isfinite(q0[j]):
             return -1
         start[j] = min(max(q0[j], lower[j]), upper[j])
     steps, done = descend(goal, start, lower, upper, revolute, settings, q, errors,
-                          workspace(dof))
+                          workspace(dof, out[2 * dof + 19:]))
     if not done:
         return -1
-    tool_pose(q, np.empty(dof + 8), np.empty(8 + 6 * dof), pose)
+    tool_pose(q, out[2 * dof + 19:3 * dof + 27], out[3 * dof + 27:9 * dof + 35], pose)
     return steps
 
 
-def workspace(dof):
-    """``descend``'s work arrays for ``dof`` joints: views of one buffer
-    (one allocation, where seventeen cost more than a step's arithmetic)."""
+def one_size(dof):
+    """``solve_one``'s ``out``: its results, goal and start, then the work space."""
+    return 2 * dof + 19 + workspace_size(dof)
+
+
+def workspace_size(dof):
+    """The length of ``workspace``'s buffer (``tool_pose`` fits in it too)."""
+    size = min(dof, 6)
+    return 2 * (8 + 6 * dof) + 15 * dof + 23 + 3 * size * size + 3 * size
+
+
+def workspace(dof, buffer):
+    """``descend``'s work arrays for ``dof`` joints: views of ``buffer``
+    (``workspace_size``; one allocation, where seventeen cost more than a
+    step's arithmetic)."""
     width, size = 8 + 6 * dof, min(dof, 6)
     shape = (dof, 6) if dof <= 6 else (6, dof)
-    buffer = np.empty(2 * width + 15 * dof + 23 + 3 * size * size + 3 * size)
     x, at = piece(buffer, 0, dof + 8)
     here, at = piece(buffer, at, width)
     there, at = piece(buffer, at, width)
@@ -169,7 +187,8 @@ def descend(goal, start, lower, upper, revolute, settings, q, errors, work):
             done = within(errors, settings)
             mu = max(mu / 10.0, settings[MU_MIN])
             blocked[:] = False
-            normal_equations(here, e, blocked, factor, gram, rhs)
+            if not done:
+                normal_equations(here, e, blocked, factor, gram, rhs)
         else:
             mu *= 10.0
         if moved < settings[STALLED_STEP] or mu > settings[MU_MAX]:
@@ -293,8 +312,9 @@ def damped_step(factor, gram, rhs, damping, normal, y, step):
 
 def cholesky_solve(a, b):
     """``b`` overwritten by ``a^-1 b`` for the symmetric positive definite
-    ``a`` (its lower triangle read, overwritten by the factor); False (a
-    pivot not positive: no step) where it is not positive definite."""
+    ``a`` (its lower triangle read, overwritten by the factor, its diagonal
+    by the pivots' inverses: a product costs a fraction of a division);
+    False (a pivot not positive: no step) where it is not positive definite."""
     m = b.shape[0]
     for j in range(m):
         pivot = a[j, j]
@@ -302,23 +322,23 @@ def cholesky_solve(a, b):
             pivot -= a[j, k] * a[j, k]
         if not pivot > 0.0:
             return False
-        pivot = math.sqrt(pivot)
-        a[j, j] = pivot
+        inverse = 1.0 / math.sqrt(pivot)
+        a[j, j] = inverse
         for i in range(j + 1, m):
             total = a[i, j]
             for k in range(j):
                 total -= a[i, k] * a[j, k]
-            a[i, j] = total / pivot
+            a[i, j] = total * inverse
     for i in range(m):
         total = b[i]
         for k in range(i):
             total -= a[i, k] * b[k]
-        b[i] = total / a[i, i]
+        b[i] = total * a[i, i]
     for i in range(m - 1, -1, -1):
         total = b[i]
         for k in range(i + 1, m):
             total -= a[k, i] * b[k]
-        b[i] = total / a[i, i]
+        b[i] = total * a[i, i]
     return True
 
 

@@ -49,7 +49,7 @@ def render_dls(program, name):
 
 
 class CompiledSearch:
-    """One model's compiled search: ``search``, ``one`` and ``poses``."""
+    """One model's compiled search: ``search``, ``single`` and ``poses``."""
 
     def __init__(self, module, source):
         self._search = module.search
@@ -57,15 +57,22 @@ class CompiledSearch:
         self._poses = module.poses
         self.source = source
 
-    def one(self, target, q0, lower, upper, revolute, settings, slack, farthest):
-        """``target`` (a float array (8,)) from ``q0`` (n,) alone, in one
-        compiled call (``dls_kernel.solve_one``): ``(q, pose, errors
-        (dls_kernel.SIZE, POSITION, ROTATION), iterations)`` where that
-        converges, else None."""
-        q, errors, pose = np.empty(lower.shape[0]), np.empty(3), np.empty(8)
-        steps = self._one(target, q0, lower, upper, revolute, settings, slack, farthest,
-                          q, errors, pose)
-        return None if steps < 0 else (q, pose, errors, steps)
+    def single(self, lower, upper, revolute, settings, slack, farthest):
+        """``one(target, q0)``: ``target`` (a float array (8,)) from ``q0``
+        (n,) alone, in one compiled call (``dls_kernel.solve_one``), with
+        these limits, joints' kinds and settings: ``(out, iterations)``
+        where that converges (``out``: ``q``, then the errors as
+        ``dls_kernel.SIZE, POSITION, ROTATION`` order them, then the tool
+        pose), else None."""
+        model = np.concatenate([lower, upper, np.asarray(revolute, dtype=float), settings,
+                                [slack, farthest]])
+        size, solve, empty = dls_kernel.one_size(len(lower)), self._one, np.empty
+
+        def one(target, q0):
+            out = empty(size)
+            steps = solve(target, q0, model, out)
+            return None if steps < 0 else (out, steps)
+        return one
 
     def search(self, goal, first, lower, upper, revolute, settings, seeds, draw):
         """Every target's best pose from up to ``seeds`` seeds: ``first (N,
