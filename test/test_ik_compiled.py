@@ -19,7 +19,7 @@ from dq_fk import DHChain, InputError, KinematicTree, ModifiedDHChain  # noqa: E
 from dq_fk.kinematics.kernels import kernel_set  # noqa: E402
 from oracle import (LIRL15_ROWS, PANDA_MDH_BASE, PANDA_MDH_ROWS, PANDA_MDH_TOOL,  # noqa: E402
                     chain_matrices, dq_of_matrix)
-from test_inverse_kinematics import pose_distance, planar_arm, planar_target  # noqa: E402
+from test_inverse_kinematics import REACH, pose_distance, planar_arm, planar_target  # noqa: E402
 from urdf_oracle import MatrixURDF  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -150,6 +150,25 @@ def test_targets_out_of_reach_are_unreachable_and_report_the_closest_pose():
                                 abs_tol=1e-9)
     one = chain.ik((positions[0], quaternions[0]), seeds=10, backend="numba")
     assert one.status == "unreachable" and one.seeds == 10
+
+
+def test_a_seed_that_does_not_close_in_gives_way_to_the_next():
+    """Out of reach, no seed quarters its error in 5 steps for long: each
+    stops within a few checks, on both backends alike (without the check a
+    seed there runs until its steps no longer move it: 1,289 steps for
+    these 40 seeds), and the closest pose is still reported honestly."""
+    chain = DHChain.from_yaml(os.path.join(ROOT, "config", "lirl15_dh.yaml"))
+    target = np.array([3.5, 0.0, 0.0]), np.array([1.0, 0.0, 0.0, 0.0])
+    answers = [chain.ik(target, seeds=40, backend=backend) for backend in ("numba", "numpy")]
+    for result in answers:
+        assert result.status == "unreachable" and result.seeds == 40
+        assert result.iterations <= 40 * 2 * 5
+        reached = chain_matrices(LIRL15_ROWS, result.q)[-1]
+        assert math.isclose(result.position_error, np.linalg.norm(reached[:3, 3] - target[0]),
+                            abs_tol=1e-9)
+        assert result.position_error >= 3.5 - REACH
+    # (one target: both backends draw the same seeds, and take the same steps)
+    assert answers[0].iterations == answers[1].iterations
 
 
 def test_bad_input_gets_the_numpy_backends_message():

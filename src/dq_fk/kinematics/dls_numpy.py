@@ -13,7 +13,8 @@ import numpy as np
 
 from ..algebra.dual_quaternion import dq_log, dq_quaternion_conjugate, position
 from .kernels.dls_kernel import (DAMPING_FLOOR, MAX_ITERATIONS, MU_MAX, MU_MIN,
-                                 MU_START, POSITION_TOLERANCE, ROTATION_TOLERANCE,
+                                 MU_START, PATIENT_AFTER, PATIENT_SIZE, POSITION_TOLERANCE,
+                                 PROGRESS_FACTOR, PROGRESS_STEPS, ROTATION_TOLERANCE,
                                  STALLED_STEP)
 
 
@@ -35,14 +36,16 @@ def search(problem, goal, first, lower, upper, settings, seeds, draw, backend):
     seeds at a time for the targets still open (``draw(count, 1)``), the
     kernel evaluated by ``backend``."""
     solver = _Solver(problem, goal, lower, upper, settings, backend)
-    best = solver.run(np.arange(len(goal)), first.copy())
+    best = solver.run(np.arange(len(goal)), first.copy(), np.zeros(len(goal), dtype=bool))
     tried = np.ones(len(goal), dtype=np.int64)
     for _ in range(seeds - 1):
         open_ = np.flatnonzero(~best.converged)
         if not open_.size:
             break
+        # (dls_kernel.patient, on arrays)
+        patient = (tried[open_] >= PATIENT_AFTER) & (best.size[open_] < PATIENT_SIZE)
         tried[open_] += 1
-        best.keep_better(open_, solver.run(open_, draw(open_.size, 1)[:, 0]))
+        best.keep_better(open_, solver.run(open_, draw(open_.size, 1)[:, 0], patient))
     errors = np.column_stack([best.size, best.position_error, best.rotation_error])
     return best.q, errors, best.converged, tried, solver.iterations
 
@@ -109,13 +112,15 @@ class _Solver:
             q = np.where(fits, turned, q)
         return np.clip(q, self.lower, self.upper)
 
-    def run(self, rows, q):
-        """Levenberg-Marquardt from ``q`` for the targets ``rows``."""
+    def run(self, rows, q, patient):
+        """Levenberg-Marquardt from ``q`` for the targets ``rows``, those
+        not ``patient`` held to the progress check."""
         settings = self.settings
         state = self.evaluate(rows, self.into_limits(q))
         mu = np.full(len(rows), settings[MU_START])
         going = np.ones(len(rows), dtype=bool)
-        for _ in range(self.max_iterations):
+        checkpoint, every = state.size.copy(), int(settings[PROGRESS_STEPS])
+        for iteration in range(1, self.max_iterations + 1):
             active = np.flatnonzero(~state.converged & going)
             if not active.size:
                 break
@@ -138,6 +143,11 @@ class _Solver:
             mu[active[~better]] *= 10.0
             stalled = (np.abs(trial_q - q).max(axis=1) < settings[STALLED_STEP]) | \
                 (mu[active] > settings[MU_MAX])
+            if iteration % every == 0:
+                size = state.size[active]
+                stalled |= ~patient[active] & ~state.converged[active] & \
+                    (size > settings[PROGRESS_FACTOR] * checkpoint[active])
+                checkpoint[active] = size
             going[active[stalled]] = False
         return state
 

@@ -18,9 +18,15 @@ limit that the step pushes outwards is held and the step made again without
 it. A seed stops when the position error is at most ``position_tolerance``
 (m) and the rotation error at most ``rotation_tolerance`` (rad), or when it
 stops moving (a minimum of the error that is not the target, or a limit in
-the way). Then the next seed starts: ``q0``, then seeded random
-configurations within the limits, up to ``seeds`` (200: 30,000 random
-reachable LIRL15 targets needed at most 88, a few in 10,000 more than 40).
+the way), or when ``|e|^2`` has not fallen to ``PROGRESS_FACTOR`` of itself
+within ``PROGRESS_STEPS`` steps (near a solution it falls quadratically:
+such a seed is on its way to a minimum that is not the target, where it
+would spend most of the search's steps); from a target's 17th seed on,
+once a seed has come within ``|e|^2 < 1e-2`` of it, the seeds run without
+that check (``kernels.dls_kernel.patient``). Then the next seed starts:
+``q0``, then seeded random configurations within the limits, up to
+``seeds`` (200: 5,000 random reachable LIRL15 targets needed at most 43,
+as many Panda targets at most 22).
 
 Each target ends with an honest status, measured at the ``q`` returned:
 
@@ -71,6 +77,10 @@ DAMPING_FLOOR = 1e-14
 # A seed whose step moves no joint by this much (rad, m) has stopped: a
 # minimum of the error that is not the target, or a limit in the way.
 STALLED_STEP = 1e-13
+# A seed stops if its |e|^2 has not fallen to a quarter within 5 steps:
+# of 5,000 random LIRL15 and Panda targets none was lost, a batch solved
+# twice as fast, an unreachable target was given up on 3 to 4 times sooner.
+PROGRESS_STEPS, PROGRESS_FACTOR = 5, 0.25
 # How far from unit a given target may be and still be taken (normalised):
 # enough for poses printed to 7 digits, not for a mistake.
 UNIT_SLACK = 1e-6
@@ -288,7 +298,8 @@ def _settings(position_tolerance, rotation_tolerance, max_iterations):
     """The search's numbers in the order of ``kernels.dls_kernel``'s names
     (kept: making the array costs a tenth of a solve from a nearby seed)."""
     return _read_only(np.array([position_tolerance, rotation_tolerance, max_iterations,
-                                MU_START, MU_MIN, MU_MAX, DAMPING_FLOOR, STALLED_STEP],
+                                MU_START, MU_MIN, MU_MAX, DAMPING_FLOOR, STALLED_STEP,
+                                PROGRESS_STEPS, PROGRESS_FACTOR],
                                dtype=float))
 
 

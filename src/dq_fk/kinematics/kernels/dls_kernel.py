@@ -23,7 +23,14 @@ import numpy as np
 
 # ``settings``: the search's numbers, in this order
 (POSITION_TOLERANCE, ROTATION_TOLERANCE, MAX_ITERATIONS, MU_START, MU_MIN, MU_MAX,
- DAMPING_FLOOR, STALLED_STEP) = range(8)
+ DAMPING_FLOOR, STALLED_STEP, PROGRESS_STEPS, PROGRESS_FACTOR) = range(10)
+SETTINGS = 10
+# A target's seeds from this one on run without the progress check where
+# the closest pose so far is within PATIENT_SIZE (|e|^2) of it: a target
+# that only slow descents reach still gets there, one out of reach (no
+# seed comes near) is given up on as fast as before.
+PATIENT_AFTER = 16
+PATIENT_SIZE = 1e-2
 # ``errors``: |e|^2, the position error (m), the rotation error (rad)
 SIZE, POSITION, ROTATION = range(3)
 TWO_PI = 2.0 * math.pi
@@ -51,13 +58,18 @@ def search(rows, goal, starts, lower, upper, revolute, settings, best_q, best_er
             if converged[i]:
                 break
             steps, done = descend(goal[i], starts[k, s], lower, upper, revolute, settings,
-                                  q, errors, work)
+                                  patient(tried[i], best_errors[i, SIZE]), q, errors, work)
             iterations[k, s] = steps
             if tried[i] == 0 or done or errors[SIZE] < best_errors[i, SIZE]:
                 best_q[i, :] = q
                 best_errors[i, :] = errors
                 converged[i] = done
             tried[i] += 1
+
+
+def patient(tried, size):
+    """Does the next seed of a target run without the progress check?"""
+    return tried >= PATIENT_AFTER and size < PATIENT_SIZE
 
 
 def solve_one(target, q0, model, out):
@@ -71,19 +83,19 @@ def solve_one(target, q0, model, out):
     ``q``, ``errors`` and the tool pose, then room for the descent. The
     steps made where the descent converges (those filled), else -1: bad
     input, or more seeds needed (the search then says or does)."""
-    dof = (model.shape[0] - 10) // 3
+    dof = (model.shape[0] - SETTINGS - 2) // 3
     lower, upper, revolute = model[:dof], model[dof:2 * dof], model[2 * dof:3 * dof]
-    settings = model[3 * dof:3 * dof + 8]
+    settings = model[3 * dof:3 * dof + SETTINGS]
     q, errors, pose = out[:dof], out[dof:dof + 3], out[dof + 3:dof + 11]
     goal, start = out[dof + 11:dof + 19], out[dof + 19:2 * dof + 19]
     if q0.shape[0] != dof or not unit_target(  # noqa: F821
-            target, model[3 * dof + 8], model[3 * dof + 9], goal):
+            target, model[3 * dof + SETTINGS], model[3 * dof + SETTINGS + 1], goal):
         return -1
     for j in range(dof):
         if not math.isfinite(q0[j]):
             return -1
         start[j] = min(max(q0[j], lower[j]), upper[j])
-    steps, done = descend(goal, start, lower, upper, revolute, settings, q, errors,
+    steps, done = descend(goal, start, lower, upper, revolute, settings, False, q, errors,
                           workspace(dof, out[2 * dof + 19:]))
     if not done:
         return -1
@@ -135,7 +147,7 @@ def piece(buffer, start, length):
     return buffer[start:start + length], start + length
 
 
-def descend(goal, start, lower, upper, revolute, settings, q, errors, work):
+def descend(goal, start, lower, upper, revolute, settings, patient, q, errors, work):
     """Levenberg-Marquardt from ``start``: ``(steps made, converged)``, the
     pose reached in ``q`` and ``errors`` (``work``: ``workspace``).
 
@@ -155,7 +167,7 @@ def descend(goal, start, lower, upper, revolute, settings, q, errors, work):
     if not done:
         normal_equations(here, e, blocked, factor, gram, rhs)
     mu = settings[MU_START]
-    steps = 0
+    steps, checkpoint, every = 0, errors[SIZE], int(settings[PROGRESS_STEPS])
     for _ in range(int(settings[MAX_ITERATIONS])):
         if done:
             break
@@ -193,6 +205,10 @@ def descend(goal, start, lower, upper, revolute, settings, q, errors, work):
             mu *= 10.0
         if moved < settings[STALLED_STEP] or mu > settings[MU_MAX]:
             break
+        if steps % every == 0 and not patient:
+            if not done and errors[SIZE] > settings[PROGRESS_FACTOR] * checkpoint:
+                break
+            checkpoint = errors[SIZE]
     return steps, done
 
 
