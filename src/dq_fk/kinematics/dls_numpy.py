@@ -36,7 +36,7 @@ def search(problem, goal, first, lower, upper, settings, seeds, draw, backend):
     seeds at a time for the targets still open (``draw(count, 1)``), the
     kernel evaluated by ``backend``."""
     solver = _Solver(problem, goal, lower, upper, settings, backend)
-    best = solver.run(np.arange(len(goal)), first.copy(), np.zeros(len(goal), dtype=bool))
+    best = solver.run(np.arange(len(goal)), first.copy(), np.ones(len(goal), dtype=bool))
     tried = np.ones(len(goal), dtype=np.int64)
     for _ in range(seeds - 1):
         open_ = np.flatnonzero(~best.converged)

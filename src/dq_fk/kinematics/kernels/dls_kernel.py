@@ -68,8 +68,11 @@ def search(rows, goal, starts, lower, upper, revolute, settings, best_q, best_er
 
 
 def patient(tried, size):
-    """Does the next seed of a target run without the progress check?"""
-    return tried >= PATIENT_AFTER and size < PATIENT_SIZE
+    """Does the next seed of a target run without the progress check? Its
+    first (``q0``: a solution near it is wanted, and one call converges
+    from there or searches on in Python, at many times the cost), and those
+    of ``PATIENT_AFTER`` and ``PATIENT_SIZE``."""
+    return tried == 0 or (tried >= PATIENT_AFTER and size < PATIENT_SIZE)
 
 
 def solve_one(target, q0, model, out):
@@ -95,7 +98,7 @@ def solve_one(target, q0, model, out):
         if not math.isfinite(q0[j]):
             return -1
         start[j] = min(max(q0[j], lower[j]), upper[j])
-    steps, done = descend(goal, start, lower, upper, revolute, settings, False, q, errors,
+    steps, done = descend(goal, start, lower, upper, revolute, settings, True, q, errors,
                           workspace(dof, out[2 * dof + 19:]))
     if not done:
         return -1
