@@ -21,9 +21,10 @@ stops moving (a minimum of the error that is not the target, or a limit in
 the way), or when ``|e|^2`` has not fallen to ``PROGRESS_FACTOR`` of itself
 within ``PROGRESS_STEPS`` steps (near a solution it falls quadratically:
 such a seed is on its way to a minimum that is not the target, where it
-would spend most of the search's steps); from a target's 17th seed on,
-once a seed has come within ``|e|^2 < 1e-2`` of it, the seeds run without
-that check (``kernels.dls_kernel.patient``). Then the next seed starts:
+would spend most of the search's steps). A target's first seed, ``q0``,
+runs without that check (a solution near it is wanted), and so do its
+seeds from the 17th on once one has come within ``|e|^2 < 1e-2`` of it
+(``kernels.dls_kernel.patient``). Then the next seed starts:
 ``q0``, then seeded random configurations within the limits, up to
 ``seeds`` (200: 5,000 random reachable LIRL15 targets needed at most 43,
 as many Panda targets at most 22).
@@ -78,8 +79,9 @@ DAMPING_FLOOR = 1e-14
 # minimum of the error that is not the target, or a limit in the way.
 STALLED_STEP = 1e-13
 # A seed stops if its |e|^2 has not fallen to a quarter within 5 steps:
-# of 5,000 random LIRL15 and Panda targets none was lost, a batch solved
-# twice as fast, an unreachable target was given up on 3 to 4 times sooner.
+# of 5,000 random LIRL15 and Panda targets none was lost, a batch took a
+# third less CPU time, an unreachable target was given up on 3 to 5 times
+# sooner.
 PROGRESS_STEPS, PROGRESS_FACTOR = 5, 0.25
 # How far from unit a given target may be and still be taken (normalised):
 # enough for poses printed to 7 digits, not for a mistake.
