@@ -17,9 +17,17 @@ The numpy backend of the same solver is the baseline, measured in the same
 run on fewer targets; PyKDL's ``ChainIkSolverPos_LMA`` is a peer where
 PyKDL imports and its chain of the table agrees with dq_fk's FK (standard
 DH tables; no joint limits in LMA: its success is judged by dq_fk's FK to
-the same tolerances). Ratios are printed against the issue's targets:
-random start at most 100 us, nearby at most 10 us, a batch at least 20,000
-solves/s, unreachable within 20 ms.
+the same tolerances). The Robotics Toolbox's ``ik_LM`` (C++) is the other
+peer, where bench/setup_peers.sh has made .ws/peers (bench/ik_peers.py
+runs it there): on all the same targets from the same random starts, 200
+searches (``slimit``) at ``ilimit`` 100 (dq_fk's iterations per seed) and
+30 (its default), ``tol`` 5e-19 on its ``0.5 |e|^2``, the joint limits on;
+each answer judged by dq_fk's FK. Ratios are printed against the issue's
+targets: random start at most 100 us and at most 0.5 x ``ik_LM``'s best
+median, nearby at most 10 us, a batch at least 20,000 solves/s,
+unreachable within 20 ms. Single calls are timed by thread CPU time (the
+machine is shared), the batch by wall time (it runs on every core) and
+per CPU second.
 
     .ws/venv/bin/python bench/ik_solver_bench.py [--n 10000] [--calls 300] [--quick]
 """
@@ -245,13 +253,13 @@ def bench_robot(name, make, path, n, calls, baseline_calls):
     for label, (compiled, numpy_time, target, sense) in rows.items():
         # (single calls by thread CPU time, the batch by wall time: it runs
         # on every core; the other figure in brackets)
-        judged = compiled[1] if label.startswith("batch") else compiled[0]
-        other = compiled[0] if label.startswith("batch") else compiled[1]
+        judged, other = compiled
         met = judged <= target if sense == "<=" else judged >= target
         print(f"  {label:26s} compiled {judged:10.1f} ({other:10.1f})   numpy "
               f"{numpy_time[0]:10.1f}   compiled/numpy {judged / numpy_time[0]:8.3g}   "
               f"target {sense} {target:g}: {'met' if met else 'NOT met'}")
-    print(f"  (single calls: thread CPU (wall); batch: wall (per CPU second, all cores); "
+    print(f"  (single calls: thread CPU (wall); batch: wall (per CPU second, all cores, "
+          f"{os.cpu_count()}); "
           f"unreachable: process CPU (wall), compiled says {times['numba'][2]}, numpy "
           f"{times['numpy'][2]})")
     rtb_compare(chain, targets, starts, calls, random, rows["random start, median us"][0][0])
