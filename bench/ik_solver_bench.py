@@ -117,6 +117,10 @@ def kdl_solver(chain):
         out = PyKDL.JntArray(dof)
         lma.CartToJnt(array(start), goal, out)
         return np.array([out[i] for i in range(dof)])
+    # LMA keeps only a C++ reference to the chain: without this the chain is
+    # freed on return and LMA reads and writes freed memory (the heap
+    # corrupted, a crash some runs later).
+    solve.chain = kdl
     return solve
 
 
