@@ -12,8 +12,9 @@ import math
 import numpy as np
 
 from ..algebra.dual_quaternion import dq_log, dq_quaternion_conjugate, position
-from .kernels.dls_kernel import (DAMPING_FLOOR, MAX_ITERATIONS, MU_MAX, MU_MIN,
-                                 MU_START, PATIENT_AFTER, PATIENT_SIZE, POSITION_TOLERANCE,
+from .kernels.dls_kernel import (DAMPING_FLOOR, FIRST_WINDOW, MAX_ITERATIONS, MU_MAX,
+                                 MU_MIN, MU_START, PATIENT_AFTER, PATIENT_SIZE,
+                                 POSITION_TOLERANCE,
                                  PROGRESS_FACTOR, PROGRESS_STEPS, ROTATION_TOLERANCE,
                                  STALLED_STEP)
 
@@ -36,16 +37,17 @@ def search(problem, goal, first, lower, upper, settings, seeds, draw, backend):
     seeds at a time for the targets still open (``draw(count, 1)``), the
     kernel evaluated by ``backend``."""
     solver = _Solver(problem, goal, lower, upper, settings, backend)
-    best = solver.run(np.arange(len(goal)), first.copy(), np.ones(len(goal), dtype=bool))
+    best = solver.run(np.arange(len(goal)), first.copy(), np.full(len(goal), FIRST_WINDOW))
     tried = np.ones(len(goal), dtype=np.int64)
     for _ in range(seeds - 1):
         open_ = np.flatnonzero(~best.converged)
         if not open_.size:
             break
-        # (dls_kernel.patient, on arrays)
+        # (dls_kernel.window, on arrays)
         patient = (tried[open_] >= PATIENT_AFTER) & (best.size[open_] < PATIENT_SIZE)
+        window = np.where(patient, 0, int(settings[PROGRESS_STEPS]))
         tried[open_] += 1
-        best.keep_better(open_, solver.run(open_, draw(open_.size, 1)[:, 0], patient))
+        best.keep_better(open_, solver.run(open_, draw(open_.size, 1)[:, 0], window))
     errors = np.column_stack([best.size, best.position_error, best.rotation_error])
     return best.q, errors, best.converged, tried, solver.iterations
 
@@ -112,14 +114,14 @@ class _Solver:
             q = np.where(fits, turned, q)
         return np.clip(q, self.lower, self.upper)
 
-    def run(self, rows, q, patient):
-        """Levenberg-Marquardt from ``q`` for the targets ``rows``, those
-        not ``patient`` held to the progress check."""
+    def run(self, rows, q, window):
+        """Levenberg-Marquardt from ``q`` for the targets ``rows``, each to
+        quarter its error every ``window`` steps (0: no check)."""
         settings = self.settings
         state = self.evaluate(rows, self.into_limits(q))
         mu = np.full(len(rows), settings[MU_START])
         going = np.ones(len(rows), dtype=bool)
-        checkpoint, every = state.size.copy(), int(settings[PROGRESS_STEPS])
+        checkpoint = state.size.copy()
         for iteration in range(1, self.max_iterations + 1):
             active = np.flatnonzero(~state.converged & going)
             if not active.size:
@@ -143,11 +145,11 @@ class _Solver:
             mu[active[~better]] *= 10.0
             stalled = (np.abs(trial_q - q).max(axis=1) < settings[STALLED_STEP]) | \
                 (mu[active] > settings[MU_MAX])
-            if iteration % every == 0:
-                size = state.size[active]
-                stalled |= ~patient[active] & ~state.converged[active] & \
-                    (size > settings[PROGRESS_FACTOR] * checkpoint[active])
-                checkpoint[active] = size
+            checked = (window[active] > 0) & (iteration % np.maximum(window[active], 1) == 0)
+            size = state.size[active]
+            stalled |= checked & ~state.converged[active] & \
+                (size > settings[PROGRESS_FACTOR] * checkpoint[active])
+            checkpoint[active] = np.where(checked, size, checkpoint[active])
             going[active[stalled]] = False
         return state
 

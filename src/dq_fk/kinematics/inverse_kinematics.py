@@ -22,9 +22,9 @@ the way), or when ``|e|^2`` has not fallen to ``PROGRESS_FACTOR`` of itself
 within ``PROGRESS_STEPS`` steps (near a solution it falls quadratically:
 such a seed is on its way to a minimum that is not the target, where it
 would spend most of the search's steps). A target's first seed, ``q0``,
-runs without that check (a solution near it is wanted), and so do its
-seeds from the 17th on once one has come within ``|e|^2 < 1e-2`` of it
-(``kernels.dls_kernel.patient``). Then the next seed starts:
+has 20 steps for each quarter (a solution near it is wanted), its seeds
+from the 17th on no check once one has come within ``|e|^2 < 1e-2`` of it
+(``kernels.dls_kernel.window``). Then the next seed starts:
 ``q0``, then seeded random configurations within the limits, up to
 ``seeds`` (200: 5,000 random reachable LIRL15 targets needed at most 43,
 as many Panda targets at most 22).

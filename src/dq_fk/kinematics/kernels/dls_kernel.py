@@ -31,6 +31,10 @@ SETTINGS = 10
 # seed comes near) is given up on as fast as before.
 PATIENT_AFTER = 16
 PATIENT_SIZE = 1e-2
+# The first seed (q0: a solution near it is wanted) has this many steps to
+# quarter its error: of 5,000 random starts 1 in 100 that would have
+# converged from q0 went to other seeds; a batch took 10 to 30 % less CPU.
+FIRST_WINDOW = 20
 # ``errors``: |e|^2, the position error (m), the rotation error (rad)
 SIZE, POSITION, ROTATION = range(3)
 TWO_PI = 2.0 * math.pi
@@ -58,7 +62,8 @@ def search(rows, goal, starts, lower, upper, revolute, settings, best_q, best_er
             if converged[i]:
                 break
             steps, done = descend(goal[i], starts[k, s], lower, upper, revolute, settings,
-                                  patient(tried[i], best_errors[i, SIZE]), q, errors, work)
+                                  window(tried[i], best_errors[i, SIZE], settings), q, errors,
+                                  work)
             iterations[k, s] = steps
             if tried[i] == 0 or done or errors[SIZE] < best_errors[i, SIZE]:
                 best_q[i, :] = q
@@ -67,12 +72,15 @@ def search(rows, goal, starts, lower, upper, revolute, settings, best_q, best_er
             tried[i] += 1
 
 
-def patient(tried, size):
-    """Does the next seed of a target run without the progress check? Its
-    first (``q0``: a solution near it is wanted, and one call converges
-    from there or searches on in Python, at many times the cost), and those
-    of ``PATIENT_AFTER`` and ``PATIENT_SIZE``."""
-    return tried == 0 or (tried >= PATIENT_AFTER and size < PATIENT_SIZE)
+def window(tried, size, settings):
+    """How many steps the next seed of a target has to quarter its error
+    (0: no check): ``FIRST_WINDOW`` for its first, none for those of
+    ``PATIENT_AFTER`` and ``PATIENT_SIZE``, else ``PROGRESS_STEPS``."""
+    if tried == 0:
+        return FIRST_WINDOW
+    if tried >= PATIENT_AFTER and size < PATIENT_SIZE:
+        return 0
+    return int(settings[PROGRESS_STEPS])
 
 
 def solve_one(target, q0, model, out):
@@ -98,7 +106,7 @@ def solve_one(target, q0, model, out):
         if not math.isfinite(q0[j]):
             return -1
         start[j] = min(max(q0[j], lower[j]), upper[j])
-    steps, done = descend(goal, start, lower, upper, revolute, settings, True, q, errors,
+    steps, done = descend(goal, start, lower, upper, revolute, settings, FIRST_WINDOW, q, errors,
                           workspace(dof, out[2 * dof + 19:]))
     if not done:
         return -1
@@ -150,7 +158,7 @@ def piece(buffer, start, length):
     return buffer[start:start + length], start + length
 
 
-def descend(goal, start, lower, upper, revolute, settings, patient, q, errors, work):
+def descend(goal, start, lower, upper, revolute, settings, every, q, errors, work):
     """Levenberg-Marquardt from ``start``: ``(steps made, converged)``, the
     pose reached in ``q`` and ``errors`` (``work``: ``workspace``).
 
@@ -170,7 +178,7 @@ def descend(goal, start, lower, upper, revolute, settings, patient, q, errors, w
     if not done:
         normal_equations(here, e, blocked, factor, gram, rhs)
     mu = settings[MU_START]
-    steps, checkpoint, every = 0, errors[SIZE], int(settings[PROGRESS_STEPS])
+    steps, checkpoint = 0, errors[SIZE]
     for _ in range(int(settings[MAX_ITERATIONS])):
         if done:
             break
@@ -208,7 +216,7 @@ def descend(goal, start, lower, upper, revolute, settings, patient, q, errors, w
             mu *= 10.0
         if moved < settings[STALLED_STEP] or mu > settings[MU_MAX]:
             break
-        if steps % every == 0 and not patient:
+        if every and steps % every == 0:
             if not done and errors[SIZE] > settings[PROGRESS_FACTOR] * checkpoint:
                 break
             checkpoint = errors[SIZE]
