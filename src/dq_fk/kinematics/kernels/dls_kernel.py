@@ -91,9 +91,10 @@ def solve_one(target, q0, model, out):
     per revolute joint (else 0), the settings, the unit slack and the
     farthest target (``dls_numba.CompiledSearch.single`` packs them: one
     argument where six cost a microsecond to pass); ``out`` (``one_size``):
-    ``q``, ``errors`` and the tool pose, then room for the descent. The
-    steps made where the descent converges (those filled), else -1: bad
-    input, or more seeds needed (the search then says or does)."""
+    ``q``, ``errors`` and the tool pose, then room for the goal and start
+    (the result's arrays are views of it: small, where a result is kept).
+    The steps made where the descent converges (those filled), else -1:
+    bad input, or more seeds needed (the search then says or does)."""
     dof = (model.shape[0] - SETTINGS - 2) // 3
     lower, upper, revolute = model[:dof], model[dof:2 * dof], model[2 * dof:3 * dof]
     settings = model[3 * dof:3 * dof + SETTINGS]
@@ -106,21 +107,22 @@ def solve_one(target, q0, model, out):
         if not math.isfinite(q0[j]):
             return -1
         start[j] = min(max(q0[j], lower[j]), upper[j])
+    buffer = np.empty(workspace_size(dof))
     steps, done = descend(goal, start, lower, upper, revolute, settings, FIRST_WINDOW, q, errors,
-                          workspace(dof, out[2 * dof + 19:]))
+                          workspace(dof, buffer))
     if not done:
         return -1
-    tool_pose(q, out[2 * dof + 19:3 * dof + 27], out[3 * dof + 27:9 * dof + 35], pose)
+    tool_pose(q, buffer[:dof + 8], buffer[dof + 8:7 * dof + 16], pose)
     return steps
 
 
 def one_size(dof):
-    """``solve_one``'s ``out``: its results, goal and start, then the work space."""
-    return 2 * dof + 19 + workspace_size(dof)
+    """``solve_one``'s ``out``: its results, goal and start."""
+    return 2 * dof + 19
 
 
 def workspace_size(dof):
-    """The length of ``workspace``'s buffer (``tool_pose`` fits in it too)."""
+    """The length of ``workspace``'s buffer (``tool_pose``'s fit in it too)."""
     size = min(dof, 6)
     return 2 * (8 + 6 * dof) + 15 * dof + 23 + 3 * size * size + 3 * size
 
