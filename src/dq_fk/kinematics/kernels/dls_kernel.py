@@ -33,7 +33,7 @@ PATIENT_AFTER = 16
 PATIENT_SIZE = 1e-2
 # The first seed (q0: a solution near it is wanted) has this many steps to
 # quarter its error: of 5,000 random starts 1 in 100 that would have
-# converged from q0 went to other seeds; a batch took 10 to 30 % less CPU.
+# converged from q0 went to other seeds; a batch took 10 to 20 % less CPU.
 FIRST_WINDOW = 20
 # ``errors``: |e|^2, the position error (m), the rotation error (rad)
 SIZE, POSITION, ROTATION = range(3)
