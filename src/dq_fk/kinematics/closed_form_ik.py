@@ -9,7 +9,10 @@ is checked by the table's forward kinematics: position within
 it is repaired (a few damped least-squares steps from it, checked again)
 or dropped. Then every turn of every joint that fits its limits is added
 (``closed_form_io.every_turn``): a joint with a range beyond +-pi gives one
-solution per turn.
+solution per turn. What follows the kernel is one compiled call
+(``closed_form_call.gathered``); ``every(target)`` on one float target
+makes one compiled call of all of it, its input check included
+(``closed_form_call.every_solution``): ``chain.ik_all(dq)``'s path.
 
 At a singularity with infinitely many solutions (joint 1 free with the
 wrist centre on its axis, joints 4 and 6 in line) the free joint takes the
@@ -27,13 +30,17 @@ from ..algebra.backend import check_backend
 from ..algebra.dual_quaternion import dq_multiply, dq_quaternion_conjugate
 from . import arm_configurations, closed_form_arms, inverse_kinematics
 from .arm_configurations import Configuration
-from .kernels import closed_form_io
+from .kernels import closed_form_call, closed_form_io
 from .kernels import closed_form_kernel as kernel
 
 CHECK_POSITION = 1e-12   # m
 CHECK_ROTATION = 1e-12   # rad
 REPAIR_TOLERANCE = 2e-13  # m and rad, what a repair aims at (then checked)
 MOST = 8                 # solutions per target before the turns
+PARALLEL_MIN = 64
+"""Targets from which a batch runs on every core: a target is ~1.5 us of
+the kernel's work, starting the pool's threads some 50 us (the FK batches'
+``numba_backend.PARALLEL_MIN`` is 16,384 configurations of ~50 ns)."""
 # What ``inverse_kinematics.solve`` takes besides those ``solve`` names.
 NUMERICAL_OPTIONS = ("position_tolerance", "rotation_tolerance", "seeds",
                      "max_iterations", "seed")
@@ -62,9 +69,35 @@ class IKSolutions:
     solutions hold its other joints too), for the configuration's turns."""
 
     def __init__(self, q, code, errors, target, count, columns=slice(None)):
-        self.q, self.code, self.target = q, code, target
-        self.position_error, self.rotation_error = errors[:, 0], errors[:, 1]
+        self.q, self._code, self._errors, self._target = q, code, errors, target
         self.targets, self.columns = count, columns
+
+    @classmethod
+    def of_one(cls, q, more):
+        """The solutions of one target from ``closed_form_call.every_solution``
+        (``more``: the errors, then the codes and targets as floats, made
+        integers when first read)."""
+        return cls(q, None, more, None, 1)
+
+    @property
+    def position_error(self):
+        return self._errors[:, 0]
+
+    @property
+    def rotation_error(self):
+        return self._errors[:, 1]
+
+    @property
+    def code(self):
+        if self._code is None:
+            self._code = self._errors[:, closed_form_call.CODE].astype(np.int64)
+        return self._code
+
+    @property
+    def target(self):
+        if self._target is None:
+            self._target = self._errors[:, closed_form_call.TARGET].astype(np.int64)
+        return self._target
 
     def __len__(self):
         return len(self.q)
@@ -98,6 +131,11 @@ class ClosedForm:
         self.chain = chain
         self.lower, self.upper = chain.lower_limits, chain.upper_limits
         self._modules = {}   # (backend, module) -> the module that runs
+        self._no_preference = np.zeros(6)
+        self._one_target = np.concatenate([     # closed_form_call.every_solution's data
+            self.geometry, self.lower, self.upper,
+            [inverse_kinematics.UNIT_SLACK, inverse_kinematics.MAX_TARGET_DISTANCE,
+             CHECK_POSITION, CHECK_ROTATION]])
 
     def _run(self, backend, module=kernel):
         """``module`` as ``backend`` runs it: compiled for numba, else as
@@ -106,22 +144,24 @@ class ClosedForm:
         if key not in self._modules:
             if key[0] == "numba":
                 from .kernels.closed_form_numba import compiled  # (numba only then)
-                self._modules[key] = compiled(module)
+                self._modules[key] = compiled()
             else:
                 self._modules[key] = module
         return self._modules[key]
 
     def goal(self, target, backend=None):
         """``target`` as unit dual quaternions ``(N, 8)``, and the shape of
-        the batch (``()`` for one) (``inverse_kinematics.target_poses``; one
-        float array ``(8,)`` by ``closed_form_io.unit_target``, faster)."""
-        if type(target) is np.ndarray and target.shape == (8,) and \
-                target.dtype == np.float64:
-            out = np.empty((1, 8))
-            check = self._run(backend, closed_form_io).unit_target
-            if check(target, inverse_kinematics.UNIT_SLACK,
-                     inverse_kinematics.MAX_TARGET_DISTANCE, out[0]):
-                return out, ()
+        the batch (``()`` for one) (``inverse_kinematics.target_poses``; a
+        float array ``(..., 8)`` by ``closed_form_io.unit_targets``, faster,
+        unless it finds a row that function is to say what is wrong with)."""
+        if type(target) is np.ndarray and target.dtype == np.float64 and \
+                target.ndim and target.shape[-1] == 8:
+            rows = np.ascontiguousarray(target.reshape(-1, 8))
+            out = np.empty(rows.shape)
+            if self._run(backend, closed_form_io).unit_targets(
+                    rows, inverse_kinematics.UNIT_SLACK,
+                    inverse_kinematics.MAX_TARGET_DISTANCE, out):
+                return out, target.shape[:-1]
         targets = inverse_kinematics.target_poses(target)
         return targets.reshape(-1, 8), targets.shape[:-1]
 
@@ -133,12 +173,13 @@ class ClosedForm:
         out = (np.empty((count, MOST, 6)), np.empty((count, MOST), dtype=np.int64),
                np.empty((count, MOST, 2)), np.empty(count, dtype=np.int64))
         solve_batch = self._run(backend).solve_batch
-        if count == 1 or self._run(backend) is kernel:
+        if count < PARALLEL_MIN or self._run(backend) is kernel:
             solve_batch(self.geometry, prefer, goal, *out)
-        else:   # (large batches on every core)
+        else:
             from .kernels.numba_backend import in_parallel
             in_parallel(lambda a, b: solve_batch(self.geometry, prefer[a:b], goal[a:b],
-                                                 *(o[a:b] for o in out)), count)
+                                                 *(o[a:b] for o in out)), count,
+                        PARALLEL_MIN)
         return out
 
     def all(self, goal, prefer=None, respect_limits=True, backend=None):
@@ -147,26 +188,33 @@ class ClosedForm:
         the solutions in ``(-pi, pi]`` alone)."""
         prefer = np.zeros((len(goal), 6)) if prefer is None else \
             np.ascontiguousarray(np.broadcast_to(prefer, (len(goal), 6)), dtype=float)
-        q, code, errors, count = self.raw(np.ascontiguousarray(goal), prefer, backend)
-        if len(goal) == 1:
-            q, code, errors = q[0, :count[0]], code[0, :count[0]], errors[0, :count[0]]
-            target = np.zeros(count[0], dtype=int)
-        else:
-            kept = np.arange(MOST)[None, :] < count[:, None]
-            target = np.nonzero(kept)[0]
-            q, code, errors = q[kept], code[kept], errors[kept]
-        if len(q) and (errors[:, 0].max() > CHECK_POSITION or
-                       errors[:, 1].max() > CHECK_ROTATION):
-            failed = np.flatnonzero((errors[:, 0] > CHECK_POSITION) |
-                                    (errors[:, 1] > CHECK_ROTATION))
-            q[failed], errors[failed] = self._repair(goal[target[failed]], q[failed],
-                                                     backend)
-            good = (errors[:, 0] <= CHECK_POSITION) & (errors[:, 1] <= CHECK_ROTATION)
-            q, code, errors, target = q[good], code[good], errors[good], target[good]
+        passed, q, code, errors, target = self._run(backend, closed_form_call).gathered(
+            *self.raw(np.ascontiguousarray(goal), prefer, backend), CHECK_POSITION,
+            CHECK_ROTATION, self.lower, self.upper, respect_limits)
+        if passed:
+            return IKSolutions(q, code, errors, target, len(goal))
+        failed = np.flatnonzero((errors[:, 0] > CHECK_POSITION) |
+                                (errors[:, 1] > CHECK_ROTATION))
+        q[failed], errors[failed] = self._repair(goal[target[failed]], q[failed], backend)
+        good = (errors[:, 0] <= CHECK_POSITION) & (errors[:, 1] <= CHECK_ROTATION)
+        q, code, errors, target = q[good], code[good], errors[good], target[good]
         if respect_limits:
             q, rows = self._run(backend, closed_form_io).every_turn(q, self.lower, self.upper)
             code, errors, target = code[rows], errors[rows], target[rows]
         return IKSolutions(q, code, errors, target, len(goal))
+
+    def every(self, target, prefer=None, respect_limits=True, backend=None):
+        """``all(goal(target)[0], prefer, respect_limits)``; one float array
+        ``(8,)`` with ``prefer`` None or ``(6,)`` in one compiled call
+        (``closed_form_call``), unless a solution needs repair."""
+        if type(target) is np.ndarray and target.shape == (8,) and \
+                target.dtype == np.float64 and (prefer is None or prefer.shape == (6,)):
+            status, q, more = self._run(backend, closed_form_call).every_solution(
+                self._one_target, target, self._no_preference if prefer is None else prefer,
+                respect_limits)
+            if status == closed_form_call.DONE:
+                return IKSolutions.of_one(q, more)
+        return self.all(self.goal(target, backend)[0], prefer, respect_limits, backend)
 
     def _repair(self, goal, q, backend):
         """``q`` moved onto ``goal`` by damped least squares, and the errors."""
