@@ -410,7 +410,9 @@ def test_a_batch_on_every_core_is_the_batch_in_pieces():
 def test_a_solution_that_fails_the_fk_check_is_repaired(monkeypatch):
     """The kernel's answer nudged by 1e-7 rad (as rounding near a
     singularity might leave it): the check refuses it, a few damped
-    least-squares steps bring it back to 1e-12, and it is returned."""
+    least-squares steps bring it back to 1e-12, and it is returned. A batch
+    of one target: a single target's compiled call checks inside itself
+    and would not meet the nudged ``raw``."""
     arm = ARMS["puma560"]()
     target = dq_of_matrix(arm.pose([0.3, 0.2, -0.4, 0.7, 0.9, 0.5]))
     exact = arm.chain.ik_all(target, respect_limits=False)
@@ -422,7 +424,7 @@ def test_a_solution_that_fails_the_fk_check_is_repaired(monkeypatch):
         errors[:] = 1e-7
         return q + 1e-7, code, errors, count
     monkeypatch.setattr(type(closed_form), "raw", nudged)
-    repaired = arm.chain.ik_all(target, respect_limits=False)
+    repaired = arm.chain.ik_all(target[None], respect_limits=False)
     assert len(repaired) == len(exact)
     np.testing.assert_allclose(repaired.q, exact.q, atol=1e-9)
     for s in repaired:
