@@ -84,3 +84,21 @@ def _scale(reader, content, field, default):
         reader.fail(field, f"{value:g} is not in (0, 1]: a scale slows the fastest "
                            f"timing (0.5: half the speed, twice the time)")
     return value
+
+
+def bounded(reader, body, key, where, bounds, unit, scale=1.0):
+    """``body[key]`` (None if absent) times ``scale``, within ``bounds``
+    (lowest, highest: after scaling); ``unit`` is the file's."""
+    if key not in body:
+        return None
+    field = f"{where}.{key}"
+    value = reader.number(body[key], field)
+    if not value > 0:
+        reader.fail(field, f"{value:g} is not positive")
+    low, high = bounds
+    if not low <= value * scale <= high:
+        side = "below" if value * scale < low else "above"
+        reader.fail(field, f"{value:g} {unit} is {side} the range of a {key}, "
+                           f"{low / scale:g} to {high / scale:g} {unit} (a wrong "
+                           f"unit?)")
+    return value * scale

@@ -73,7 +73,8 @@ from .dh_urdf_names import TOOL_LINK
 from .files import (ANGLE_UNITS, LENGTH_UNITS, MIB, FieldReader, read_text,
                     read_yaml)
 from .pose_fields import POSE_FIELDS, read_pose
-from .program_timing_fields import (MOVE_FIELDS, TOP_FIELDS, check_timing_limits,
+from .program_configuration_fields import FIELD, move_configuration, read_configuration
+from .program_timing_fields import (MOVE_FIELDS, TOP_FIELDS, bounded, check_timing_limits,
                                     read_move_timing, read_program_timing)
 
 # The largest trajectory files read, which bounds the time a read takes:
@@ -94,10 +95,11 @@ LIMIT_SLACK = 1e-9
 
 _TOP_FIELDS = {"joint_names", "units", "interpolation", "waypoints"}
 _PROGRAM_FIELDS = {"joint_names", "units", "interpolation", "tool_frame",
-                   "segments"} | TOP_FIELDS
-_SEGMENT_FIELDS = {"move_joint": {"positions", "duration"} | MOVE_FIELDS,
-                   "move_linear": POSE_FIELDS | {"duration", "speed"} | MOVE_FIELDS,
-                   "move_circular": POSE_FIELDS | {"via", "duration", "speed"} | MOVE_FIELDS,
+                   "segments", FIELD} | TOP_FIELDS
+_MOVE = MOVE_FIELDS | {"duration", FIELD}
+_SEGMENT_FIELDS = {"move_joint": POSE_FIELDS | {"positions"} | _MOVE,
+                   "move_linear": POSE_FIELDS | {"speed"} | _MOVE,
+                   "move_circular": POSE_FIELDS | {"via", "speed"} | _MOVE,
                    "wait": {"duration"},
                    "attach": {"object", "link"},
                    "detach": {"object"}}
@@ -298,8 +300,9 @@ def _read_program(reader, document, joints, interpolation, model, limits):
         reader.fail("segments", f"expected a non-empty list, got {shown(raw)}")
     scales = [_UNITS_BY_JOINT_TYPE[j.type][u] for j, u in zip(columns, column_units)]
     timing = read_program_timing(reader, content)
-    segments = [_segment(reader, item, k, columns, column_units, scales, units, timing)
-                for k, item in enumerate(raw)]
+    configuration = read_configuration(reader, content, "")
+    segments = [_segment(reader, item, k, columns, column_units, scales, units, timing,
+                         configuration) for k, item in enumerate(raw)]
     first = segments[0]
     if not isinstance(first, program_segments.MoveJoint) or first.duration is not None:
         reader.fail("segments[0]", "expected the start: a move_joint without a "
@@ -312,12 +315,13 @@ def _read_program(reader, document, joints, interpolation, model, limits):
     limits = check_timing_limits(reader, segments[1:], timing[0], limits,
                                  [j.name for j in joints])
     return task_space.sample_program(
-        joints, first.positions, segments[1:],
+        joints, first if first.target else first.positions, segments[1:],
         interpolation or content.get("interpolation") or "quintic", reader.path,
         model, link, limits=limits)
 
 
-def _segment(reader, raw, k, columns, column_units, scales, units, timing):
+def _segment(reader, raw, k, columns, column_units, scales, units, timing,
+             configuration):
     field = f"segments[{k}]"
     if not isinstance(raw, dict) or len(raw) != 1:
         reader.fail(field, f"expected one of {', '.join(_SEGMENT_FIELDS)} with its "
@@ -338,8 +342,21 @@ def _segment(reader, raw, k, columns, column_units, scales, units, timing):
     fastest = None
     if kind != "wait":
         fastest, body = read_move_timing(reader, body, where, timing, start=k == 0)
-    duration = _bounded(reader, body, "duration", where, DURATIONS, "s")
+    duration = bounded(reader, body, "duration", where, DURATIONS, "s")
+    if kind != "wait":
+        configuration = move_configuration(read_configuration(
+            reader, body, where, turns=kind == "move_joint"), configuration,
+            turns=kind == "move_joint")
+    if kind == "move_joint" and "positions" not in body and "position" in body:
+        return program_segments.MoveJoint(label, {}, duration, fastest,
+                                          read_pose(reader, body, where, units),
+                                          configuration)   # (a pose: solved in it)
     if kind == "move_joint":
+        extra = sorted(set(body) & (POSE_FIELDS | {FIELD}))
+        if extra:
+            reader.fail(f"{where}.{extra[0]}", "a move_joint to joint values "
+                        "(positions) takes no pose or configuration: its joint "
+                        "values are both")
         row = reader.numbers(body.get("positions"), f"{where}.positions", len(columns))
         _check_limits(reader, columns, column_units, scales, [row], [where])
         if "speed" in body:
@@ -352,7 +369,7 @@ def _segment(reader, raw, k, columns, column_units, scales, units, timing):
         if duration is None:
             reader.fail(f"{where}.duration", "missing")
         return program_segments.Wait(label, duration)
-    speed = _bounded(reader, body, "speed", where, SPEEDS, f"{units[1]}/s",
+    speed = bounded(reader, body, "speed", where, SPEEDS, f"{units[1]}/s",
                      LENGTH_UNITS[units[1]])
     if duration is not None and speed is not None or \
             duration is None and speed is None and fastest is None:
@@ -360,30 +377,12 @@ def _segment(reader, raw, k, columns, column_units, scales, units, timing):
     position, rotation = read_pose(reader, body, where, units)
     if kind == "move_linear":
         return program_segments.MoveLinear(label, position, rotation, duration, speed,
-                                           fastest)
+                                           fastest, configuration)
     via = reader.mapping(body.get("via"), f"{where}.via", POSE_FIELDS,
                          required=("position",))
     via_position, via_rotation = read_pose(reader, via, f"{where}.via", units)
     return program_segments.MoveCircular(label, via_position, via_rotation, position,
-                                         rotation, duration, speed, fastest)
-
-
-def _bounded(reader, body, key, where, bounds, unit, scale=1.0):
-    """``body[key]`` (None if absent) times ``scale``, within ``bounds``
-    (lowest, highest: after scaling); ``unit`` is the file's."""
-    if key not in body:
-        return None
-    field = f"{where}.{key}"
-    value = reader.number(body[key], field)
-    if not value > 0:
-        reader.fail(field, f"{value:g} is not positive")
-    low, high = bounds
-    if not low <= value * scale <= high:
-        side = "below" if value * scale < low else "above"
-        reader.fail(field, f"{value:g} {unit} is {side} the range of a {key}, "
-                           f"{low / scale:g} to {high / scale:g} {unit} (a wrong "
-                           f"unit?)")
-    return value * scale
+                                         rotation, duration, speed, fastest, configuration)
 
 
 file_readers.register("trajectory", read_trajectory)

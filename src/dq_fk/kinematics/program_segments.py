@@ -7,6 +7,11 @@ shortest time its path takes within the joints' velocity and acceleration
 limits, those limits times ``fastest`` and ``fastest^2`` (the ``scale``,
 0 to 1: 0.5 takes twice as long). Its duration or speed, if given, then
 only sets how densely its path is sampled (``task_space.NOMINAL_SPEED``).
+
+A ``configuration`` is ``(field, {label: value})`` (labels of
+``arm_configurations.wanted``; the field names it in messages), or None:
+the configuration of a ``MoveJoint``'s pose ``target`` (then ``positions``
+is empty), or the one a task move keeps (``program_configuration``).
 """
 
 from dataclasses import dataclass
@@ -20,6 +25,8 @@ class MoveJoint:
     positions: dict          # joint name -> rad or m
     duration: float
     fastest: float = None     # None, or the scale of the limits
+    target: tuple = None      # or (position (m), quaternion or None): a pose
+    configuration: tuple = None
 
 
 @dataclass
@@ -30,6 +37,7 @@ class MoveLinear:
     duration: float = None
     speed: float = None       # m/s
     fastest: float = None
+    configuration: tuple = None
 
 
 @dataclass
@@ -42,6 +50,7 @@ class MoveCircular:
     duration: float = None
     speed: float = None
     fastest: float = None
+    configuration: tuple = None
 
 
 @dataclass

@@ -166,3 +166,13 @@ class ArcPath:
         velocity = self.radius * self.angle * (-np.sin(phi) * self.e1
                                                + np.cos(phi) * self.e2)
         return np.concatenate([velocity, self.rotation.rate(s)], axis=-1)
+
+
+def farthest(poses, expected):
+    """The largest distance (m or rad) between ``poses (N, 8)`` and
+    ``expected``, in position or in rotation."""
+    position_error = np.linalg.norm(position(poses) - position(expected), axis=1)
+    relative = quat_multiply(quat_conjugate(poses[:, :4]), expected[:, :4])
+    rotation_error = 2 * np.arctan2(np.linalg.norm(relative[:, 1:], axis=1),
+                                    np.abs(relative[:, 0]))
+    return float(max(position_error.max(), rotation_error.max()))

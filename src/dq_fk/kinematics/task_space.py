@@ -27,7 +27,9 @@ and the time, where the pose is out of reach (a position beyond the tool's
 ``reach`` at once), needs a joint beyond its limits, comes nearer a
 singularity than ``SINGULAR_BELOW`` (the Jacobian's smallest singular
 value), makes a joint jump (another configuration of the arm), or moves
-too fast for its knots (``tool_model``).
+too fast for its knots (``tool_model``). On an arm with a closed form the
+knots keep the configuration of the segment's start, and a ``MoveJoint``
+may go to a pose in a configuration (``program_configuration``).
 
 A move that goes as fast as the limits allow (``fastest``) is sampled at
 constant path speed over a nominal duration (its own, or its path at
@@ -39,14 +41,14 @@ import math
 
 import numpy as np
 
-from ..algebra.dual_quaternion import dq_from_rotation_translation, position
+from ..algebra.dual_quaternion import dq_from_rotation_translation
 from ..algebra.errors import InputError, one_line
-from ..algebra.quaternion import quat_conjugate, quat_multiply
+from . import program_configuration
 from .jacobians import smallest_singular_value
 from .program_events import EVENTS, Carried
 from .program_segments import TASK_MOVES, MoveCircular, MoveJoint, MoveLinear, Wait
 from .program_timing import retime_program
-from .task_paths import ArcPath, LinePath
+from .task_paths import ArcPath, LinePath, farthest
 from .tool_model import ToolModel
 from .trajectory import SampledTrajectory, held_value, time_law
 
@@ -87,7 +89,9 @@ def sample_program(joints, start, segments, interpolation, source, model=None,
     """
     names = [j.name for j in joints]
     tool = None
-    if any(isinstance(s, TASK_MOVES) for s in segments):
+    moves = segments + ([start] if isinstance(start, MoveJoint) else [])
+    if any(isinstance(s, TASK_MOVES) or program_configuration.needs_model(s)
+           for s in moves):
         if model is None:
             raise InputError(f"{source}: segments: move_linear and move_circular "
                              f"need the robot's kinematics (a DH table or URDF)")
@@ -99,8 +103,11 @@ def sample_program(joints, start, segments, interpolation, source, model=None,
             raise InputError(f"{source}: the kinematics' joints "
                              f"({', '.join(tool.joint_names)}) are not the "
                              f"trajectory's ({', '.join(names)})")
+        program_configuration.check_model(tool, moves, source)
     sampler = _Sampler(joints, tool, interpolation, source, rate)
-    q = np.array([start.get(j.name, held_value(j)) for j in joints], dtype=float)
+    q = np.array([held_value(j) for j in joints], dtype=float)
+    q = sampler.joint_target(start, q, 0.0) if isinstance(start, MoveJoint) else \
+        np.array([start.get(j.name, held_value(j)) for j in joints], dtype=float)
     sampler.plan(segments, q)
     sampler.begin(q)
     for segment in segments:
@@ -135,8 +142,7 @@ class _Sampler:
                 continue
             step = None
             if isinstance(segment, MoveJoint):
-                target = np.array([segment.positions.get(n, v)
-                                   for n, v in zip(self.names, q)])
+                target = self.joint_target(segment, q, t)
                 q, step, start = target, target - q, None
             path = None
             if isinstance(segment, TASK_MOVES):
@@ -148,6 +154,14 @@ class _Sampler:
             knots += self._knots(segment, duration)
             self._budget(segment, t, knots, have=0)
             t += duration
+
+    def joint_target(self, segment, q, t):
+        """A ``MoveJoint``'s joint values from ``q`` (``program_configuration``)."""
+        if segment.target is None:
+            return np.array([segment.positions.get(n, v) for n, v in zip(self.names, q)])
+        return program_configuration.joint_target(
+            self.tool, segment, q[self.order], lambda m: self._error(segment, t, m)
+        )[np.argsort(self.order)]
 
     def _duration(self, segment, path, t0, step=None):
         """The segment's duration (s), or a move's nominal one when it goes
@@ -205,7 +219,7 @@ class _Sampler:
         if isinstance(segment, TASK_MOVES):
             path = self._path(segment, self.tool.pose(q0[self.order]), t0)
         if isinstance(segment, MoveJoint):
-            q1 = np.array([segment.positions.get(n, v) for n, v in zip(self.names, q0)])
+            q1 = self.joint_target(segment, q0, t0)
         duration = self._duration(segment, path, t0, None if q1 is None else q1 - q0)
         count = self._knots(segment, duration)
         self._budget(segment, t0, count)   # (before ceil, which fails on inf)
@@ -262,12 +276,14 @@ class _Sampler:
         on its path between them too.
         """
         start = q0[self.order]
+        kept = program_configuration.kept(self.tool, segment, start,
+                                          lambda m: self._error(segment, t0, m))
         leaving = self._velocities(path, np.zeros(1), duration,
                                    self.tool.jacobian(start[None]))[0]
         guide_count = max(1, math.ceil(duration * GUIDE_RATE - 1e-9))
         guide_u = np.arange(1, guide_count + 1) / guide_count
         guide_q, guide_v = self._guide(segment, path, t0, duration, start, leaving,
-                                       guide_u)
+                                       guide_u, kept)
         guide = SampledTrajectory(
             self.tool.joint_names, t0 + duration * np.concatenate([[0.0], guide_u]),
             np.vstack([start, guide_q]), np.vstack([leaving, guide_v]),
@@ -275,7 +291,7 @@ class _Sampler:
         for _ in range(REFINEMENTS + 1):
             u = np.arange(1, count + 1) / count
             values, velocities = self._solve_all(segment, path, t0, duration, u,
-                                                 guide.sample(t0 + duration * u)[0])
+                                                 guide.sample(t0 + duration * u)[0], kept)
             worst = self._worst_between(path, start, values, velocities, leaving,
                                         duration, u)
             if worst <= PATH_TOLERANCE / 2:
@@ -287,41 +303,38 @@ class _Sampler:
                           f"between knots {count / 2 / duration:g} per second: "
                           f"the arm moves too fast here")
 
-    def _guide(self, segment, path, t0, duration, q, velocity, u):
+    def _guide(self, segment, path, t0, duration, q, velocity, u, kept):
         values, velocities = [], []
         s, _ = time_law(u, self.law)
         t_previous = t0
         for k in range(len(u)):
             t = t0 + duration * u[k]
             guess = q + velocity * (t - t_previous)
-            result = self.tool.ik(path.pose(s[k]), q0=guess, seeds=1,
-                                  position_tolerance=KNOT_TOLERANCE,
-                                  rotation_tolerance=KNOT_TOLERANCE)
+            result = self.tool.solve(path.pose(s[k]), guess, kept, KNOT_TOLERANCE)
             if not result.success:
-                raise self._error(segment, t, self.tool.why_unsolved(result, path.pose(s[k])))
+                raise self._error(segment, t, self.tool.why_unsolved(
+                    result, path.pose(s[k]), kept))
             jacobian = self.tool.jacobian(result.q[None])
             s_previous = s[k - 1] if k else 0.0
             self._check(segment, t, result.q[None], guess[None], jacobian, t_previous,
                         lambda i, q=q, s0=s_previous, s1=s[k], dt=t - t_previous:
-                        self._too_fast(path, q, s0, s1, dt, i))
+                        self._too_fast(path, q, s0, s1, dt, i, kept))
             q, t_previous = result.q, t
             velocity = self._velocities(path, u[k:k + 1], duration, jacobian)[0]
             values.append(q)
             velocities.append(velocity)
         return np.array(values), np.array(velocities)
 
-    def _solve_all(self, segment, path, t0, duration, u, seeds):
+    def _solve_all(self, segment, path, t0, duration, u, seeds, kept):
         s, _ = time_law(u, self.law)
         targets = path.pose(s)
-        result = self.tool.ik(targets, q0=seeds, seeds=1,
-                              position_tolerance=KNOT_TOLERANCE,
-                              rotation_tolerance=KNOT_TOLERANCE)
+        result = self.tool.solve(targets, seeds, kept, KNOT_TOLERANCE)
         failed = np.flatnonzero(~result.success)
         if failed.size:
             k = failed[0]
-            single = self.tool.ik(targets[k], q0=seeds[k], seeds=1)
+            single = self.tool.solve(targets[k], seeds[k], kept, KNOT_TOLERANCE)
             raise self._error(segment, t0 + duration * u[k],
-                              self.tool.why_unsolved(single, targets[k]))
+                              self.tool.why_unsolved(single, targets[k], kept))
         jacobian = self.tool.jacobian(result.q)
         self._check(segment, t0 + duration * u, result.q, seeds, jacobian)
         return result.q, self._velocities(path, u, duration, jacobian)
@@ -351,10 +364,10 @@ class _Sampler:
                               f"Jacobian's smallest singular value is {sigma[k]:.2g}, "
                               f"below {SINGULAR_BELOW:g})")
 
-    def _too_fast(self, path, q, s0, s1, dt, i):
+    def _too_fast(self, path, q, s0, s1, dt, i, kept):
         """Why a joint jumped between two knots ``dt`` s apart when small
         steps along the path follow it there (else None): too fast."""
-        end = self.tool.follows(path, q, s0, s1, JUMP, KNOT_TOLERANCE)
+        end = self.tool.follows(path, q, s0, s1, JUMP, KNOT_TOLERANCE, kept)
         if end is None:
             return None
         unit = "m" if self.tool.joints[i].type == "prismatic" else "rad"
@@ -379,12 +392,7 @@ class _Sampler:
         middle = 0.5 * (knots[:-1] + knots[1:]) + step / 8 * (starts - velocities)
         poses = self.tool.pose(middle[:, self.order])
         s, _ = time_law(u - 0.5 / len(u), self.law)
-        expected = path.pose(s)
-        position_error = np.linalg.norm(position(poses) - position(expected), axis=1)
-        relative = quat_multiply(quat_conjugate(poses[:, :4]), expected[:, :4])
-        rotation_error = 2 * np.arctan2(np.linalg.norm(relative[:, 1:], axis=1),
-                                        np.abs(relative[:, 0]))
-        return float(max(position_error.max(), rotation_error.max()))
+        return farthest(poses, path.pose(s))
 
     def trajectory(self):
         return SampledTrajectory(self.names, self.times, self.positions,

@@ -9,6 +9,12 @@ solution continues the path at a knot (out of reach, a limit, a
 singularity), and ``follows`` whether small steps along the path get from
 one knot to the next without a jump (then a jump between them was the
 segment's speed, not another configuration of the arm).
+
+On an arm with a closed form (``closed_form``: a ``DHChain``'s, or a
+tree's ``closed_form_chain`` for the link, where the tree has one) a knot
+is solved by it (``solve``): the solution nearest the knot before among
+those in the segment's configuration, with no seeds and no damped least
+squares; elsewhere by damped least squares from the knot before.
 """
 
 import math
@@ -16,6 +22,7 @@ import math
 import numpy as np
 
 from ..algebra.dual_quaternion import position
+from . import closed_form_arms
 from .kinematic_tree import KinematicTree
 
 AT_LIMIT = 1e-9
@@ -40,6 +47,23 @@ class ToolModel:
             self.link, self._options = None, {}
             self.joints = list(model.joints)
         self.reach = self._reach()
+        self.closed_form, self.no_closed_form = self._closed_form()
+
+    def _closed_form(self):
+        """``(the closed form or None, why there is none or None)``; a tree
+        without ``closed_form_chain`` (not yet written) has none."""
+        try:
+            if isinstance(self.model, KinematicTree):
+                find = getattr(self.model, "closed_form_chain", None)
+                if find is None:
+                    return None, "a URDF model has no closed form here (use a DH table)"
+                return find(self.link).closed_form, None
+            if self.model.closed_form is not None:
+                return self.model.closed_form, None
+            closed_form_arms.recognise(self.model)   # (raises, saying why)
+        except closed_form_arms.NoClosedForm as why:
+            return None, str(why)
+        return None, "no closed form"
 
     def pose(self, q):
         out = self.model.fk(q)
@@ -50,6 +74,31 @@ class ToolModel:
 
     def ik(self, target, q0=None, **options):
         return self.model.ik(target, q0, **self._options, **options)
+
+    def ik_all(self, target, q0=None):
+        return self.model.ik_all(target, q0=q0, **self._options)
+
+    def solve(self, target, q0, configuration, tolerance):
+        """A knot: the closed form's solution in ``configuration`` (labels
+        of ``arm_configurations.wanted``) nearest ``q0``, or without a
+        closed form damped least squares from ``q0`` to ``tolerance``."""
+        if self.closed_form:
+            return self.ik(target, q0, configuration=configuration)
+        return self.ik(target, q0, seeds=1, position_tolerance=tolerance,
+                       rotation_tolerance=tolerance)
+
+    def configuration_of(self, q):
+        """The ``Configuration`` of joint values ``q`` (closed form only)."""
+        solutions = self.ik_all(self.pose(q), q0=q)
+        return solutions[int(np.argmin(np.linalg.norm(solutions.q - q, axis=1)))
+                         ].configuration
+
+    def reaching(self, target, q0=None):
+        """The shoulder, elbow and wrist of the solutions of ``target``
+        within the limits, as text (closed form only)."""
+        labels = dict.fromkeys(f"{c.shoulder} {c.elbow} {c.wrist}" for c in
+                               (s.configuration for s in self.ik_all(target, q0)))
+        return ", ".join(labels) if labels else "none (out of reach, or beyond the limits)"
 
     def _reach(self):
         """The sum of the lengths (m) of every transform of the model, each
@@ -70,10 +119,17 @@ class ToolModel:
         lengths = np.maximum(*(np.linalg.norm(position(m), axis=-1) for m in moving))
         return float(np.sum(lengths) + sum(np.linalg.norm(position(dq)) for dq in fixed))
 
-    def why_unsolved(self, result, target):
+    def why_unsolved(self, result, target, configuration=None):
         """Why no solution continues the path at ``target``, whose solve from
         the knot before gave ``result``: out of reach, a limit, or a
-        singularity on the way."""
+        singularity on the way; or, on an arm with a closed form, the
+        ``configuration`` kept left behind."""
+        if self.closed_form:
+            kept = " ".join(configuration.values())
+            return (f"the pose has no solution in the configuration kept, {kept}"
+                    f"{' within the limits' if result.status == 'limited' else ''}: "
+                    f"the path leaves it (through a singularity or a limit); "
+                    f"configurations that reach the pose: {self.reaching(target)}")
         anywhere = self.ik(target)
         if anywhere.status == "unreachable":
             return (f"the pose is out of reach (the closest pose found is "
@@ -92,13 +148,12 @@ class ToolModel:
         return ("the path takes the arm through a singularity (the pose is "
                 "reachable only in another configuration of the arm)")
 
-    def follows(self, path, q, s0, s1, jump, tolerance):
+    def follows(self, path, q, s0, s1, jump, tolerance, configuration=None):
         """The joint values at ``path``'s ``s1`` reached from ``q`` at ``s0``
-        in ``FOLLOW_STEPS`` steps, none moving a joint by more than
-        ``jump``; None when a step cannot be solved or jumps."""
+        in ``FOLLOW_STEPS`` steps (``solve``), none moving a joint by more
+        than ``jump``; None when a step cannot be solved or jumps."""
         for s in np.linspace(s0, s1, FOLLOW_STEPS + 1)[1:]:
-            result = self.ik(path.pose(s), q0=q, seeds=1, position_tolerance=tolerance,
-                             rotation_tolerance=tolerance)
+            result = self.solve(path.pose(s), q, configuration, tolerance)
             if not result.success or np.abs(result.q - q).max() > jump:
                 return None
             q = result.q
