@@ -39,7 +39,7 @@ def joint_target(tool, segment, q, fail):
         wanted = " ".join(str(v) for v in asked(segment).values())
         raise fail(f"{segment.configuration[0]}: no solution in {wanted} "
                          f"within the limits; configurations that reach the pose: "
-                         f"{tool.reaching(target, q)}")
+                         f"{tool.reaching(target, q) or 'none (out of reach within the limits)'}")
     return result.q
 
 

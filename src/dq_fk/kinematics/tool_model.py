@@ -22,7 +22,7 @@ import math
 import numpy as np
 
 from ..algebra.dual_quaternion import position
-from . import closed_form_arms
+from . import arm_configurations, closed_form_arms
 from .kinematic_tree import KinematicTree
 
 AT_LIMIT = 1e-9
@@ -75,8 +75,9 @@ class ToolModel:
     def ik(self, target, q0=None, **options):
         return self.model.ik(target, q0, **self._options, **options)
 
-    def ik_all(self, target, q0=None):
-        return self.model.ik_all(target, q0=q0, **self._options)
+    def ik_all(self, target, q0=None, respect_limits=True):
+        return self.model.ik_all(target, q0=q0, respect_limits=respect_limits,
+                                 **self._options)
 
     def solve(self, target, q0, configuration, tolerance):
         """A knot: the closed form's solution in ``configuration`` (labels
@@ -95,10 +96,10 @@ class ToolModel:
 
     def reaching(self, target, q0=None):
         """The shoulder, elbow and wrist of the solutions of ``target``
-        within the limits, as text (closed form only)."""
+        within the limits, as text (``""``: none; closed form only)."""
         labels = dict.fromkeys(f"{c.shoulder} {c.elbow} {c.wrist}" for c in
                                (s.configuration for s in self.ik_all(target, q0)))
-        return ", ".join(labels) if labels else "none (out of reach, or beyond the limits)"
+        return ", ".join(labels)
 
     def _reach(self):
         """The sum of the lengths (m) of every transform of the model, each
@@ -125,11 +126,19 @@ class ToolModel:
         singularity on the way; or, on an arm with a closed form, the
         ``configuration`` kept left behind."""
         if self.closed_form:
-            kept = " ".join(configuration.values())
-            return (f"the pose has no solution in the configuration kept, {kept}"
-                    f"{' within the limits' if result.status == 'limited' else ''}: "
-                    f"the path leaves it (through a singularity or a limit); "
-                    f"configurations that reach the pose: {self.reaching(target)}")
+            kept, reach = " ".join(configuration.values()), self.reaching(target)
+            others = f"; configurations that reach the pose: {reach}" if reach else ""
+            limit = result.status == "limited" and \
+                self._limit(target, result.q, configuration)
+            if limit and not reach:
+                return (f"{limit}: the configuration kept, {kept}, reaches the pose "
+                        f"only beyond it")
+            if reach:
+                beyond = f" ({kept} reaches it only where {limit})" if limit else ""
+                return (f"the path leaves the configuration kept, {kept}, through a "
+                        f"singularity: the pose has no solution in it{beyond}{others}")
+            return ("the pose is out of reach (no configuration of the arm reaches "
+                    "it within the limits)")
         anywhere = self.ik(target)
         if anywhere.status == "unreachable":
             return (f"the pose is out of reach (the closest pose found is "
@@ -147,6 +156,20 @@ class ToolModel:
             return "the pose needs a joint beyond its limits"
         return ("the path takes the arm through a singularity (the pose is "
                 "reachable only in another configuration of the arm)")
+
+    def _limit(self, target, q, configuration):
+        """Which limit the solution of ``target`` in ``configuration`` nearest
+        ``q`` is beyond, as text (every turn of the joint tried)."""
+        free = [s.q for s in self.ik_all(target, q, respect_limits=False)
+                if arm_configurations.matches(s.configuration, configuration)]
+        nearest = min(free, key=lambda value: np.linalg.norm(value - q))
+        for i, value in enumerate(nearest):
+            turns = np.arange(-3, 4) * 2 * math.pi   # (LIRL15's joint 6: +-2 pi)
+            if not np.any((value + turns >= self.lower[i]) & (value + turns <= self.upper[i])):
+                side, limit = min((abs(value - b), s, b) for s, b in
+                                  (("lower", self.lower[i]), ("upper", self.upper[i])))[1:]
+                return f"{self.joint_names[i]} reaches its {side} limit ({limit:.6g} rad)"
+        return "a joint reaches its limit"
 
     def follows(self, path, q, s0, s1, jump, tolerance, configuration=None):
         """The joint values at ``path``'s ``s1`` reached from ``q`` at ``s0``
