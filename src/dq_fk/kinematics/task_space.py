@@ -96,7 +96,7 @@ def sample_program(joints, start, segments, interpolation, source, model=None,
             raise InputError(f"{source}: segments: move_linear and move_circular "
                              f"need the robot's kinematics (a DH table or URDF)")
         try:
-            tool = ToolModel(model, link)
+            tool = ToolModel(model, link, JUMP)
         except InputError as error:
             raise InputError(f"{source}: tool_frame: {error}") from None
         if sorted(tool.joint_names) != sorted(names):

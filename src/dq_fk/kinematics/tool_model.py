@@ -34,8 +34,8 @@ class ToolModel:
     """The pose, Jacobian and IK of a model's tool: a chain's tool, or a
     tree's ``link`` (default its one leaf)."""
 
-    def __init__(self, model, link=None):
-        self.model = model
+    def __init__(self, model, link=None, jump=math.inf):
+        self.model, self.jump = model, jump   # (jump: see ``solve``)
         self.joint_names = list(model.joint_names)
         self.lower, self.upper = model.lower_limits, model.upper_limits
         if isinstance(model, KinematicTree):
@@ -82,11 +82,31 @@ class ToolModel:
     def solve(self, target, q0, configuration, tolerance):
         """A knot: the closed form's solution in ``configuration`` (labels
         of ``arm_configurations.wanted``) nearest ``q0``, or without a
-        closed form damped least squares from ``q0`` to ``tolerance``."""
-        if self.closed_form:
-            return self.ik(target, q0, configuration=configuration)
-        return self.ik(target, q0, seeds=1, position_tolerance=tolerance,
-                       rotation_tolerance=tolerance)
+        closed form damped least squares from ``q0`` to ``tolerance``. A
+        closed-form solution farther than ``jump`` from ``q0`` where the
+        configuration goes on beyond a limit is ``limited`` (``q`` then
+        ``q0``): the limit, not another branch, stopped the path."""
+        if not self.closed_form:
+            return self.ik(target, q0, seeds=1, position_tolerance=tolerance,
+                           rotation_tolerance=tolerance)
+        result = self.ik(target, q0, configuration=configuration)
+        q, goals = np.atleast_2d(result.q), np.reshape(target, (-1, 8))
+        start = np.broadcast_to(q0, q.shape)
+        status = np.atleast_1d(np.array(result.status, dtype=object))
+        for k in np.flatnonzero(np.abs(q - start).max(axis=1) > self.jump):
+            if self._beyond(goals[k], start[k], configuration) is not None:
+                status[k], q[k] = "limited", start[k]
+        result.status = status.astype(str) if np.ndim(result.q) == 2 else str(status[0])
+        return result
+
+    def _beyond(self, target, q, configuration):
+        """The solution of ``target`` in ``configuration`` without limits
+        nearest ``q`` (each joint by whole turns), if within ``jump``."""
+        free = [s.q for s in self.ik_all(target, q, respect_limits=False)
+                if arm_configurations.matches(s.configuration, configuration)]
+        free = [v + 2 * math.pi * np.round((q - v) / (2 * math.pi)) for v in free]
+        near = min(free, key=lambda v: np.abs(v - q).max(), default=None)
+        return near if near is not None and np.abs(near - q).max() <= self.jump else None
 
     def configuration_of(self, q):
         """The ``Configuration`` of joint values ``q`` (closed form only)."""
@@ -128,15 +148,16 @@ class ToolModel:
         if self.closed_form:
             kept, reach = " ".join(configuration.values()), self.reaching(target)
             others = f"; configurations that reach the pose: {reach}" if reach else ""
-            limit = result.status == "limited" and \
-                self._limit(target, result.q, configuration)
-            if limit and not reach:
-                return (f"{limit}: the configuration kept, {kept}, reaches the pose "
-                        f"only beyond it")
+            near = self._beyond(target, result.q, configuration)
+            for i in [] if near is None else range(len(near)):
+                for limit, side in ((self.lower[i], "lower"), (self.upper[i], "upper")):
+                    if (near[i] - limit) * (1 if side == "upper" else -1) > 0:
+                        return (f"{self.joint_names[i]} reaches its {side} limit "
+                                f"({limit:.6g} rad); the configuration kept, {kept}, "
+                                f"goes on only beyond it{others}")
             if reach:
-                beyond = f" ({kept} reaches it only where {limit})" if limit else ""
                 return (f"the path leaves the configuration kept, {kept}, through a "
-                        f"singularity: the pose has no solution in it{beyond}{others}")
+                        f"singularity: the pose has no solution in it{others}")
             return ("the pose is out of reach (no configuration of the arm reaches "
                     "it within the limits)")
         anywhere = self.ik(target)
@@ -156,20 +177,6 @@ class ToolModel:
             return "the pose needs a joint beyond its limits"
         return ("the path takes the arm through a singularity (the pose is "
                 "reachable only in another configuration of the arm)")
-
-    def _limit(self, target, q, configuration):
-        """Which limit the solution of ``target`` in ``configuration`` nearest
-        ``q`` is beyond, as text (every turn of the joint tried)."""
-        free = [s.q for s in self.ik_all(target, q, respect_limits=False)
-                if arm_configurations.matches(s.configuration, configuration)]
-        nearest = min(free, key=lambda value: np.linalg.norm(value - q))
-        for i, value in enumerate(nearest):
-            turns = np.arange(-3, 4) * 2 * math.pi   # (LIRL15's joint 6: +-2 pi)
-            if not np.any((value + turns >= self.lower[i]) & (value + turns <= self.upper[i])):
-                side, limit = min((abs(value - b), s, b) for s, b in
-                                  (("lower", self.lower[i]), ("upper", self.upper[i])))[1:]
-                return f"{self.joint_names[i]} reaches its {side} limit ({limit:.6g} rad)"
-        return "a joint reaches its limit"
 
     def follows(self, path, q, s0, s1, jump, tolerance, configuration=None):
         """The joint values at ``path``'s ``s1`` reached from ``q`` at ``s0``
