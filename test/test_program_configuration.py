@@ -1,0 +1,202 @@
+"""Programs that keep the arm's configuration (``configuration:``), judged by
+the matrix oracle: each knot's labels recomputed here from the joint values
+by the definitions of kinematics/arm_configurations.py, with frames from
+test/oracle.py's 4x4 DH product; each knot's pose against the oracle's FK."""
+
+import itertools
+import math
+import os
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+
+from dq_fk import DHChain, InputError, JointTrajectory, KinematicTree
+from oracle import LIRL15_ROWS, chain_matrices, quaternion_of_matrix
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+LIRL15 = os.path.join(ROOT, "config", "lirl15_dh.yaml")
+HEADER = ("joint_names: [joint_1, joint_2, joint_3, joint_4, joint_5, joint_6]\n"
+          "units: {angle: deg, length: m}\n")
+POSE_TOLERANCE = 1e-9    # m and rad: the program's path tolerance
+KNOT_STEP = 0.05         # rad: the most a joint moves between knots 10 ms apart here
+TOOL_DOWN = np.diag([1.0, -1.0, -1.0])
+CHOICES = {"shoulder": ("front", "back"), "elbow": ("up", "down"),
+           "wrist": ("noflip", "flip")}
+
+
+@pytest.fixture(scope="module")
+def chain():
+    return DHChain.from_yaml(LIRL15)
+
+
+def labels(q):
+    """(shoulder, elbow, wrist) of LIRL15 at ``q`` by the definitions: ``W``
+    the wrist centre (origin of DH frame 4), ``O_i``, ``z_i`` joint i's
+    axis (frame i-1's origin and z), ``x1`` frame 1's x axis."""
+    frames = [np.eye(4)] + chain_matrices(LIRL15_ROWS, q)
+    origin, z = (lambda i: frames[i - 1][:3, 3]), (lambda i: frames[i - 1][:3, 2])
+    x1, wrist = frames[1][:3, 0], frames[4][:3, 3]
+    r = x1 @ (wrist - origin(1))
+    bend = math.copysign(1, r) * np.cross(wrist - origin(2), origin(3) - origin(2)) @ \
+        np.cross(x1, z(1))
+    flip = np.cross(z(4), z(6)) @ z(5)
+    return ("front" if r >= 0 else "back", "up" if bend >= 0 else "down",
+            "noflip" if flip >= 0 else "flip")
+
+
+def program(tmp_path, body, top=""):
+    path = tmp_path / "program.yaml"
+    path.write_text(HEADER + top + "segments:\n" + textwrap.indent(textwrap.dedent(body), "  "))
+    return str(path)
+
+
+def refused(chain, path):
+    with pytest.raises(InputError) as caught:
+        JointTrajectory.from_file(path, chain.joints, model=chain)
+    return str(caught.value)
+
+
+def test_the_labels_here_are_the_libraries_on_random_solutions(chain):
+    """The test's own labels agree with every solution ik_all gives (so
+    either could not be wrong alone the same way)."""
+    rng = np.random.default_rng(19)
+    for _ in range(50):
+        q = rng.uniform(chain.lower_limits, chain.upper_limits)
+        for s in chain.ik_all(chain.fk(q)):
+            if not s.singular:
+                c = s.configuration
+                assert labels(s.q) == (c.shoulder, c.elbow, c.wrist)
+
+
+def test_a_program_keeps_its_configuration_at_every_knot(chain, tmp_path):
+    path = program(tmp_path, """\
+        - move_joint: {position: [0.9, -0.3, 0.35], rpy: [180, 0, 0]}
+        - move_linear: {position: [0.9, -0.3, 0.10], speed: 0.25}
+        - move_linear: {position: [0.9, 0.3, 0.10], duration: 2}
+        - move_joint: {position: [0.7, 0.3, 0.35], rpy: [180, 0, 0], duration: 2,
+                       configuration: {wrist: flip}}
+        - move_linear: {position: [0.7, 0.3, 0.15], speed: 0.2, configuration: {wrist: flip}}
+        """, top="configuration: {shoulder: front, elbow: up, wrist: noflip}\n")
+    trajectory = JointTrajectory.from_file(path, chain.joints, model=chain)
+    (_, _, first_end), (_, _, second_end), (_, flip_start, flip_end), _ = \
+        trajectory.segments
+    for t, q in zip(trajectory.times, trajectory.positions):
+        if not flip_start < t < flip_end:   # (the joint move itself may pass anywhere)
+            assert labels(q) == ("front", "up", "flip" if t >= flip_end else "noflip"), t
+        tool = chain_matrices(LIRL15_ROWS, q)[-1]
+        if not flip_start < t < flip_end:   # the linear moves, their ends
+            assert np.abs(tool[:3, :3] - TOOL_DOWN).max() < POSE_TOLERANCE
+        if first_end - 1e-9 <= t <= second_end + 1e-9:
+            assert abs(tool[2, 3] - 0.10) < POSE_TOLERANCE and abs(tool[0, 3] - 0.9) < POSE_TOLERANCE
+    assert np.abs(np.diff(trajectory.positions, axis=0)).max() < KNOT_STEP
+    end = chain_matrices(LIRL15_ROWS, trajectory.positions[-1])[-1]
+    assert np.linalg.norm(end[:3, 3] - [0.7, 0.3, 0.15]) < POSE_TOLERANCE
+
+
+def test_the_first_move_takes_its_configuration_or_lists_those_that_reach_it(chain, tmp_path):
+    """Every choice of the three labels at a pose just left of joint 1's
+    reach behind (back would need joint_1 beyond 170 deg): the start has
+    it, or the refusal names exactly the choices that load."""
+    loaded, listed = set(), None
+    for choice in itertools.product(*CHOICES.values()):
+        asked = dict(zip(CHOICES, choice))
+        path = program(tmp_path, f"""\
+            - move_joint: {{position: [0.9, 0.05, 0.35], rpy: [180, 0, 0],
+                           configuration: {{shoulder: {asked['shoulder']}, elbow: {asked['elbow']}, wrist: {asked['wrist']}}}}}
+            - wait: {{duration: 0.1}}
+            """)
+        try:
+            trajectory = JointTrajectory.from_file(path, chain.joints, model=chain)
+        except InputError as error:
+            message = str(error)
+            assert "segments[0].move_joint.configuration: no solution in" in message
+            listed = set(message.split("configurations that reach the pose: ")[1].split(", "))
+            continue
+        q = trajectory.positions[0]
+        assert labels(q) == choice
+        tool = chain_matrices(LIRL15_ROWS, q)[-1]
+        assert np.linalg.norm(tool[:3, 3] - [0.9, 0.05, 0.35]) < POSE_TOLERANCE
+        assert np.abs(tool[:3, :3] - TOOL_DOWN).max() < POSE_TOLERANCE
+        loaded.add(" ".join(choice))
+    assert listed is not None and loaded == listed and 0 < len(loaded) < 8
+
+
+def test_a_linear_move_that_crosses_out_of_its_configuration_is_refused(chain, tmp_path):
+    """The wrist straightens and would bend the other way (joint_5 from +0.3
+    to -0.3 rad, the rest alike): the noflip knots cannot follow past the
+    middle of the move."""
+    start = np.degrees([0.2, 0.5, -0.3, 0.0, 0.3, 0.0])
+    end = chain_matrices(LIRL15_ROWS, [0.2, 0.5, -0.3, 0.0, -0.3, 0.0])[-1]
+    path = program(tmp_path, f"""\
+        - move_joint: {{positions: {start.tolist()}}}
+        - move_linear: {{position: {end[:3, 3].tolist()},
+                        quaternion_wxyz: {quaternion_of_matrix(end[:3, :3]).tolist()}, duration: 4}}
+        """)
+    message = refused(chain, path)
+    assert "segments[1] (move_linear) at t = " in message
+    assert 1.5 < float(message.split(" at t = ")[1].split(" s:")[0]) < 2.5
+    assert "singularity" in message
+
+
+@pytest.mark.parametrize("field, value, message", [
+    ("configuration", "{elbow: sideways}",
+     "segments[1].move_linear.configuration.elbow: expected up or down, got 'sideways' (valid:"),
+    ("configuration", "{knee: up}", "segments[1].move_linear.configuration: unknown key(s) knee"),
+    ("configuration", "{turns: [0, 0, 0, 0, 0, 0]}",
+     "segments[1].move_linear.configuration.turns: a move_linear or move_circular keeps"),
+])
+def test_bad_configuration_fields_name_the_file_move_and_field(chain, tmp_path, field, value,
+                                                               message):
+    path = program(tmp_path, f"""\
+        - move_joint: {{positions: [0, 0, 0, 0, 90, 0]}}
+        - move_linear: {{position: [0.9, -0.3, 0.35], duration: 2, {field}: {value}}}
+        """)
+    assert refused(chain, path).startswith(f"{path}: {message}")
+
+
+def test_a_configuration_on_joint_values_and_on_an_arm_without_closed_form(chain, tmp_path):
+    path = program(tmp_path, """\
+        - move_joint: {positions: [0, 0, 0, 0, 90, 0], configuration: {wrist: flip}}
+        """)
+    assert refused(chain, path).startswith(f"{path}: segments[0].move_joint.configuration: "
+                                           f"a move_joint to joint values")
+    table = open(LIRL15).read().replace("d: 0.660, a: 0.0,", "d: 0.660, a: 0.01,")
+    bent = tmp_path / "bent.yaml"
+    bent.write_text(table)
+    other = DHChain.from_yaml(str(bent))
+    assert other.closed_form is None
+    path = program(tmp_path, """\
+        - move_joint: {positions: [0, 0, 0, 0, 90, 0]}
+        - move_linear: {position: [0.9, -0.3, 0.35], duration: 2}
+        """, top="configuration: {elbow: up}\n")
+    with pytest.raises(InputError) as caught:
+        JointTrajectory.from_file(path, other.joints, model=other)
+    assert str(caught.value).startswith(f"{path}: configuration: needs an arm with a "
+                                        f"closed form, and this model has none: ")
+
+
+@pytest.mark.parametrize("command", ["plot", "verify"])
+def test_dq_fk_plot_and_verify_take_a_program_with_a_configuration(tmp_path, command):
+    path = program(tmp_path, """\
+        - move_joint: {position: [0.9, -0.3, 0.35], rpy: [180, 0, 0]}
+        - move_linear: {position: [0.9, -0.3, 0.10], speed: 0.25}
+        - move_joint: {position: [0.9, -0.3, 0.35], rpy: [180, 0, 0], duration: 2,
+                       configuration: {wrist: flip}}
+        """, top="configuration: {shoulder: front, elbow: up, wrist: noflip}\n")
+    args = (["plot", "--dh", LIRL15, "--trajectory", path, "--output", tmp_path / "p.png"]
+            if command == "plot" else ["verify", path, "--dh", LIRL15])
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(
+        [os.path.join(ROOT, "src")] + [p for p in [os.environ.get("PYTHONPATH")] if p]))
+    result = subprocess.run([sys.executable, "-m", "dq_fk", *map(str, args)], env=env,
+                            capture_output=True, text=True, timeout=300)
+    if command == "verify" and not hasattr(KinematicTree, "closed_form_chain"):
+        # (verify works on the URDF made from the table: closed form not there yet)
+        assert result.returncode == 2 and "a URDF model has no closed form" in result.stderr
+        return
+    assert result.returncode == 0, result.stderr
+    if command == "plot":
+        assert (tmp_path / "p.png").stat().st_size > 0
