@@ -113,7 +113,8 @@ def test_the_first_move_takes_its_configuration_or_lists_those_that_reach_it(cha
             trajectory = JointTrajectory.from_file(path, chain.joints, model=chain)
         except InputError as error:
             message = str(error)
-            assert "segments[0].move_joint.configuration: no solution in" in message
+            assert "segments[0] (move_joint) at t = 0.000 s: configuration: no solution in " \
+                f"{' '.join(choice)} within the limits" in message
             listed = set(message.split("configurations that reach the pose: ")[1].split(", "))
             continue
         q = trajectory.positions[0]
@@ -175,8 +176,9 @@ def test_a_configuration_on_joint_values_and_on_an_arm_without_closed_form(chain
         """, top="configuration: {elbow: up}\n")
     with pytest.raises(InputError) as caught:
         JointTrajectory.from_file(path, other.joints, model=other)
-    assert str(caught.value).startswith(f"{path}: configuration: needs an arm with a "
-                                        f"closed form, and this model has none: ")
+    assert str(caught.value).startswith(
+        f"{path}: segments[1] (move_linear): the program's configuration: needs an arm "
+        f"with a closed form, and this model has none: ")
 
 
 @pytest.mark.parametrize("command", ["plot", "verify"])

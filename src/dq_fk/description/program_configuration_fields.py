@@ -11,8 +11,8 @@ A configuration names any of ``shoulder`` (front, back), ``elbow`` (up,
 down), ``wrist`` (noflip, flip) and ``turns`` (a whole number per joint),
 as ``kinematics.arm_configurations`` defines them, and needs an arm with a
 closed form. A move's configuration is that of its target (what an
-industrial controller's confdata is); a move without one takes the
-program's. A ``move_joint`` to a pose solves its target in it; one to
+industrial controller's confdata is); the labels it does not give are
+the program's. A ``move_joint`` to a pose solves its target in it; one to
 joint values has the configuration of those and takes none. A
 ``move_linear`` or ``move_circular`` keeps its start's shoulder, elbow and
 wrist at every knot (the turns follow by continuity, so it takes no
@@ -30,9 +30,10 @@ _VALID = ", ".join(f"{name}: {' | '.join(values)}"
 
 
 def read_configuration(reader, body, where, turns=True):
-    """``(field, {label: value})`` of ``body``'s configuration (``where``:
-    its field, ``""`` at the top level), or None without one; ``turns``:
-    whether this move takes turns."""
+    """``(name, {label: value})`` of ``body``'s configuration (``where``:
+    its field, ``""`` at the top level; ``name`` what messages after the
+    move's label call it), or None without one; ``turns``: whether this
+    move takes turns."""
     if FIELD not in body:
         return None
     field = f"{where}.{FIELD}" if where else FIELD
@@ -47,15 +48,15 @@ def read_configuration(reader, body, where, turns=True):
         reader.fail(f"{field}.turns", "a move_linear or move_circular keeps its "
                                       "start's turns by continuity; give turns on "
                                       "a move_joint to a pose")
-    return field, asked
+    return (FIELD if where else f"the program's {FIELD}"), asked
 
 
 def move_configuration(own, program, turns=True):
-    """A move's configuration: its ``own``, else the ``program``'s (without
-    the turns on a move that takes none)."""
-    if own is not None or program is None:
+    """A move's configuration: the ``program``'s labels (without the turns
+    on a move that takes none), those of its ``own`` in their place."""
+    if program is None:
         return own
-    field, asked = program
-    if not turns:
-        asked = {k: v for k, v in asked.items() if k != "turns"}
-    return (field, asked) if asked else None
+    name, asked = program if own is None else own
+    labels = {k: v for k, v in program[1].items() if turns or k != "turns"}
+    labels.update({} if own is None else own[1])
+    return (name, labels) if labels else None

@@ -64,11 +64,11 @@ def kept(tool, segment, q, fail):
 def check_model(tool, segments, source):
     """``InputError`` if a move asks for a configuration and the model has
     no closed form, naming the field and why."""
-    fields = [s.configuration[0] for s in segments
-              if getattr(s, "configuration", None) is not None]
-    if fields and not tool.closed_form:
-        raise InputError(f"{source}: {fields[0]}: needs an arm with a closed form, "
-                         f"and this model has none: {tool.no_closed_form}")
+    asking = [s for s in segments if getattr(s, "configuration", None) is not None]
+    if asking and not tool.closed_form:
+        raise InputError(f"{source}: {asking[0].label}: {asking[0].configuration[0]}: "
+                         f"needs an arm with a closed form, and this model has none: "
+                         f"{tool.no_closed_form}")
 
 
 def needs_model(segment):
