@@ -47,7 +47,10 @@ length unit per second, along the path, on average; 1 um/s to 10 m/s). Poses are
 unit, the orientation as ``rpy`` (roll, pitch, yaw about the fixed x, y, z
 axes, in the angle unit) or ``quaternion_wxyz``; without either the tool
 keeps its orientation. A ``via`` takes ``position`` and optionally an
-orientation the tool passes through there. The robot's joints that
+orientation the tool passes through there. A ``move_joint`` may go to a
+pose instead of ``positions``, and ``configuration:`` (top level, or on a
+move) says which configuration of the arm (``program_configuration_fields``).
+The robot's joints that
 ``joint_names`` leaves out start at zero (or the nearest limit), and the
 whole robot is in the trajectory. Every problem is an ``InputError`` whose
 message starts with the file, then the field (``waypoints[2].positions
