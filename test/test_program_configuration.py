@@ -97,6 +97,44 @@ def test_a_program_keeps_its_configuration_at_every_knot(chain, tmp_path):
     assert np.linalg.norm(end[:3, 3] - [0.7, 0.3, 0.15]) < POSE_TOLERANCE
 
 
+# Found by a seeded search (random starts within the limits, lines to random
+# nearby poses): a 1 s line towards the elbow's stretch, where damped least
+# squares from the knot before slid from elbow up to elbow down near the end
+# (steps of 0.08 rad, under the sampler's jump check) and the program was
+# refused at t = 0 for leaving its path; the target is up's.
+START = [-1.0852968172302973, 1.6012090501055865, -1.2165201420043998,
+         1.8436569910872311, -1.6301170240164293, -2.043116373890286]
+TARGET = [-1.712206994817872, 2.4345000000000003, -1.3723105283947223,
+          1.2745732299539998, -0.9370776492645305, -1.211650855269794]
+
+
+def test_a_move_linear_the_numerical_search_made_jump_keeps_its_configuration(chain, tmp_path):
+    end = chain_matrices(LIRL15_ROWS, TARGET)[-1]
+    start = chain_matrices(LIRL15_ROWS, START)[-1]
+    path = tmp_path / "program.yaml"
+    path.write_text(HEADER.replace("deg", "rad") + f"""segments:
+  - move_joint: {{positions: {START}}}
+  - move_linear: {{position: {end[:3, 3].tolist()},
+                  quaternion_wxyz: {quaternion_of_matrix(end[:3, :3]).tolist()}, duration: 1}}
+""")
+    # the same arm, 1 nm off a spherical wrist: no closed form, the numerical search
+    table = open(LIRL15).read().replace("d: 0.660, a: 0.0,", "d: 0.660, a: 1.0e-9,")
+    (tmp_path / "nearly.yaml").write_text(table)
+    nearly = DHChain.from_yaml(str(tmp_path / "nearly.yaml"))
+    assert nearly.closed_form is None
+    assert "leaves its path" in refused(nearly, str(path))
+    trajectory = JointTrajectory.from_file(str(path), chain.joints, model=chain)
+    kept = labels(START)
+    assert kept == labels(TARGET) == ("front", "up", "flip")
+    line = end[:3, 3] - start[:3, 3]
+    for q in trajectory.positions:
+        assert labels(q) == kept
+        offset = chain_matrices(LIRL15_ROWS, q)[-1][:3, 3] - start[:3, 3]
+        assert np.linalg.norm(np.cross(offset, line)) / np.linalg.norm(line) < POSE_TOLERANCE
+    assert np.abs(np.diff(trajectory.positions, axis=0)).max() < KNOT_STEP
+    assert np.abs(trajectory.positions[-1] - TARGET).max() < 1e-9
+
+
 def test_the_first_move_takes_its_configuration_or_lists_those_that_reach_it(chain, tmp_path):
     """Every choice of the three labels at a pose just left of joint 1's
     reach behind (back would need joint_1 beyond 170 deg): the start has
