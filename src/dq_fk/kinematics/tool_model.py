@@ -52,18 +52,18 @@ class ToolModel:
     def _closed_form(self):
         """``(the closed form or None, why there is none or None)``; a tree
         without ``closed_form_chain`` (not yet written) has none."""
+        chain = self.model
         try:
             if isinstance(self.model, KinematicTree):
                 find = getattr(self.model, "closed_form_chain", None)
                 if find is None:
                     return None, "a URDF model has no closed form here (use a DH table)"
-                return find(self.link).closed_form, None
-            if self.model.closed_form is not None:
-                return self.model.closed_form, None
-            closed_form_arms.recognise(self.model)   # (raises, saying why)
+                chain = find(link=self.link)
+            if chain.closed_form is None:
+                closed_form_arms.recognise(chain)   # (raises, saying why)
         except closed_form_arms.NoClosedForm as why:
             return None, str(why)
-        return None, "no closed form"
+        return chain.closed_form, None if chain.closed_form else "no closed form"
 
     def pose(self, q):
         out = self.model.fk(q)
