@@ -240,3 +240,27 @@ def test_dq_fk_plot_and_verify_take_a_program_with_a_configuration(tmp_path, com
     assert result.returncode == 0, result.stderr
     if command == "plot":
         assert (tmp_path / "p.png").stat().st_size > 0
+
+
+def test_turns_on_a_joint_move_to_a_pose(chain, tmp_path):
+    """joint_6's range is +-2 pi: turns 1 is the same pose a whole turn on,
+    q = wrap(q) + 2 pi turns with wrap(q) in (-pi, pi]."""
+    ends = []
+    for turns in (0, 1):
+        path = program(tmp_path, f"""\
+            - move_joint: {{position: [0.9, -0.3, 0.35], rpy: [180, 0, 0],
+                           configuration: {{turns: [0, 0, 0, 0, 0, {turns}]}}}}
+            - move_linear: {{position: [0.9, -0.3, 0.10], speed: 0.25}}
+            """, top="configuration: {shoulder: front, elbow: up, wrist: noflip}\n")
+        trajectory = JointTrajectory.from_file(path, chain.joints, model=chain)
+        q = trajectory.positions[0]
+        assert math.ceil((q[5] - math.pi) / (2 * math.pi)) == turns
+        assert all(-math.pi < v <= math.pi for v in q[:5])
+        assert labels(q) == ("front", "up", "noflip")
+        ends.append(trajectory.positions[-1])
+    # the same knots a turn of joint_6 apart: the line follows the start's turn
+    assert np.abs(ends[1] - ends[0] - [0, 0, 0, 0, 0, 2 * math.pi]).max() < 1e-9
+    assert "configuration.turns: expected 6 whole numbers" in refused(chain, program(
+        tmp_path, """\
+        - move_joint: {position: [0.9, -0.3, 0.35], configuration: {turns: [0, 1]}}
+        """))
