@@ -8,7 +8,9 @@
 # (joint_4 turned half a turn, joint_5 the other way), asked for on the
 # joint move that goes there and on the lines from it; the last joint move
 # goes back over the pick in the program's configuration, where the program
-# starts, so it loops without a jump.
+# starts, so it loops without a jump. A configuration needs a model with a
+# closed form: LIRL15's DH table (dq-fk plot --dh config/lirl15_dh.yaml);
+# the URDF model refuses it, saying so, until URDF models have one.
 joint_names: [joint_1, joint_2, joint_3, joint_4, joint_5, joint_6]
 units: {angle: deg, length: m}
 interpolation: quintic
