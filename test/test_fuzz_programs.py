@@ -86,6 +86,6 @@ def test_programs_with_mutated_structure(folder, case):   # noqa: F811
 
 
 def test_the_original_programs_load_and_pass_the_checks(folder):   # noqa: F811
-    assert len(PROGRAMS) == 3
+    assert len(PROGRAMS) == 4
     for path in PROGRAMS:
         assert check_program(target(folder, path), ORIGINALS[path]) is not None
