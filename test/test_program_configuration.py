@@ -33,15 +33,28 @@ def chain():
     return DHChain.from_yaml(LIRL15)
 
 
-def labels(q):
-    """(shoulder, elbow, wrist) of LIRL15 at ``q`` by the definitions: ``W``
-    the wrist centre (origin of DH frame 4), ``O_i``, ``z_i`` joint i's
-    axis (frame i-1's origin and z), ``x1`` frame 1's x axis."""
-    frames = [np.eye(4)] + chain_matrices(LIRL15_ROWS, q)
+# UR5's table, as config/ur5_dh.yaml gives it (type, theta_offset, d, a, alpha)
+UR5_ROWS = [("revolute", 0.0, 0.089159, 0.0, math.pi / 2), ("revolute", 0.0, 0.0, -0.425, 0.0),
+            ("revolute", 0.0, 0.0, -0.39225, 0.0), ("revolute", 0.0, 0.10915, 0.0, math.pi / 2),
+            ("revolute", 0.0, 0.09465, 0.0, -math.pi / 2), ("revolute", 0.0, 0.0823, 0.0, 0.0)]
+UR5_HEADER = ("joint_names: [shoulder_pan_joint, shoulder_lift_joint, elbow_joint, "
+              "wrist_1_joint, wrist_2_joint, wrist_3_joint]\nunits: {angle: rad, length: m}\n")
+
+
+def labels(q, rows=LIRL15_ROWS):
+    """(shoulder, elbow, wrist) at ``q`` by the definitions: ``O_i``, ``z_i``
+    joint i's axis (frame i-1's origin and z), ``x1`` frame 1's x axis, ``W``
+    the wrist point: LIRL15's wrist centre (frame 4's origin), on UR5 where
+    the axes of joints 5 and 6 meet (frame 5's origin: d6 along axis 6 from
+    it, a5 = 0 and d5 along axis 5 to it), and ``P`` the point of the elbow's
+    sign: ``W``, on UR5 a point of joint 4's axis (``O_4``)."""
+    frames = [np.eye(4)] + chain_matrices(rows, q)
     origin, z = (lambda i: frames[i - 1][:3, 3]), (lambda i: frames[i - 1][:3, 2])
-    x1, wrist = frames[1][:3, 0], frames[4][:3, 3]
+    ur = rows is UR5_ROWS
+    x1, wrist = frames[1][:3, 0], frames[5 if ur else 4][:3, 3]
+    point = origin(4) if ur else wrist
     r = x1 @ (wrist - origin(1))
-    bend = math.copysign(1, r) * np.cross(wrist - origin(2), origin(3) - origin(2)) @ \
+    bend = math.copysign(1, r) * np.cross(point - origin(2), origin(3) - origin(2)) @ \
         np.cross(x1, z(1))
     flip = np.cross(z(4), z(6)) @ z(5)
     return ("front" if r >= 0 else "back", "up" if bend >= 0 else "down",
@@ -60,16 +73,19 @@ def refused(chain, path):
     return str(caught.value)
 
 
-def test_the_labels_here_are_the_libraries_on_random_solutions(chain):
+@pytest.mark.parametrize("table, rows", [("lirl15_dh.yaml", LIRL15_ROWS),
+                                         ("ur5_dh.yaml", UR5_ROWS)])
+def test_the_labels_here_are_the_libraries_on_random_solutions(table, rows):
     """The test's own labels agree with every solution ik_all gives (so
     either could not be wrong alone the same way)."""
+    arm = DHChain.from_yaml(os.path.join(ROOT, "config", table))
     rng = np.random.default_rng(19)
     for _ in range(50):
-        q = rng.uniform(chain.lower_limits, chain.upper_limits)
-        for s in chain.ik_all(chain.fk(q)):
+        q = rng.uniform(arm.lower_limits, arm.upper_limits)
+        for s in arm.ik_all(arm.fk(q), respect_limits=False):
             if not s.singular:
                 c = s.configuration
-                assert labels(s.q) == (c.shoulder, c.elbow, c.wrist)
+                assert labels(s.q, rows) == (c.shoulder, c.elbow, c.wrist)
 
 
 def test_a_program_keeps_its_configuration_at_every_knot(chain, tmp_path):
@@ -264,3 +280,31 @@ def test_turns_on_a_joint_move_to_a_pose(chain, tmp_path):
         tmp_path, """\
         - move_joint: {position: [0.9, -0.3, 0.35], configuration: {turns: [0, 1]}}
         """))
+
+
+@pytest.mark.parametrize("choice", [("front", "up", "noflip"), ("back", "down", "flip")])
+def test_a_ur5_program_keeps_its_configuration(tmp_path, choice):
+    """UR5 (UR-like wrist, every joint +-2 pi): the start in a configuration,
+    then a line 0.15 m down and one across, every knot in it."""
+    arm = DHChain.from_yaml(os.path.join(ROOT, "config", "ur5_dh.yaml"))
+    top = chain_matrices(UR5_ROWS, [0.3, -1.2, 1.4, -1.6, -1.5, 0.4])[-1]
+    quaternion = quaternion_of_matrix(top[:3, :3]).tolist()
+    corners = [top[:3, 3], top[:3, 3] - [0, 0, 0.15], top[:3, 3] - [0.1, 0.1, 0.15]]
+    path = tmp_path / "ur5.yaml"
+    asked = dict(zip(CHOICES, choice))
+    path.write_text(UR5_HEADER + f"""configuration: {asked}
+segments:
+  - move_joint: {{position: {corners[0].tolist()}, quaternion_wxyz: {quaternion}}}
+  - move_linear: {{position: {corners[1].tolist()}, speed: 0.1}}
+  - move_linear: {{position: {corners[2].tolist()}, speed: 0.1}}
+""".replace("'", ""))
+    trajectory = JointTrajectory.from_file(str(path), arm.joints, model=arm)
+    (_, _, corner), _ = trajectory.segments
+    for t, q in zip(trajectory.times, trajectory.positions):
+        assert labels(q, UR5_ROWS) == choice
+        tool = chain_matrices(UR5_ROWS, q)[-1]
+        a, b = (corners[0], corners[1]) if t <= corner + 1e-9 else (corners[1], corners[2])
+        offset, line = tool[:3, 3] - a, b - a
+        assert np.linalg.norm(np.cross(offset, line)) / np.linalg.norm(line) < POSE_TOLERANCE
+        assert np.abs(tool[:3, :3] - top[:3, :3]).max() < POSE_TOLERANCE
+    assert np.abs(np.diff(trajectory.positions, axis=0)).max() < KNOT_STEP
