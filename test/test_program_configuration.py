@@ -96,9 +96,11 @@ def test_a_program_keeps_its_configuration_at_every_knot(chain, tmp_path):
         - move_joint: {position: [0.7, 0.3, 0.35], rpy: [180, 0, 0], duration: 2,
                        configuration: {wrist: flip}}
         - move_linear: {position: [0.7, 0.3, 0.15], speed: 0.2, configuration: {wrist: flip}}
+        - move_circular: {via: {position: [0.8, 0.45, 0.15]}, position: [0.7, 0.6, 0.15],
+                          duration: 2, configuration: {wrist: flip}}
         """, top="configuration: {shoulder: front, elbow: up, wrist: noflip}\n")
     trajectory = JointTrajectory.from_file(path, chain.joints, model=chain)
-    (_, _, first_end), (_, _, second_end), (_, flip_start, flip_end), _ = \
+    (_, _, first_end), (_, _, second_end), (_, flip_start, flip_end), _, (_, arc, _) = \
         trajectory.segments
     for t, q in zip(trajectory.times, trajectory.positions):
         if not flip_start < t < flip_end:   # (the joint move itself may pass anywhere)
@@ -108,9 +110,11 @@ def test_a_program_keeps_its_configuration_at_every_knot(chain, tmp_path):
             assert np.abs(tool[:3, :3] - TOOL_DOWN).max() < POSE_TOLERANCE
         if first_end - 1e-9 <= t <= second_end + 1e-9:
             assert abs(tool[2, 3] - 0.10) < POSE_TOLERANCE and abs(tool[0, 3] - 0.9) < POSE_TOLERANCE
+        if t >= arc:   # (the arc through three points at z = 0.15 lies in that plane)
+            assert abs(tool[2, 3] - 0.15) < POSE_TOLERANCE
     assert np.abs(np.diff(trajectory.positions, axis=0)).max() < KNOT_STEP
     end = chain_matrices(LIRL15_ROWS, trajectory.positions[-1])[-1]
-    assert np.linalg.norm(end[:3, 3] - [0.7, 0.3, 0.15]) < POSE_TOLERANCE
+    assert np.linalg.norm(end[:3, 3] - [0.7, 0.6, 0.15]) < POSE_TOLERANCE
 
 
 # Found by a seeded search (random starts within the limits, lines to random
