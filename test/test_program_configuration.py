@@ -13,7 +13,7 @@ import textwrap
 import numpy as np
 import pytest
 
-from dq_fk import DHChain, InputError, JointTrajectory, KinematicTree
+from dq_fk import DHChain, InputError, JointTrajectory
 from oracle import LIRL15_ROWS, chain_matrices, quaternion_of_matrix
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -253,10 +253,6 @@ def test_dq_fk_plot_and_verify_take_a_program_with_a_configuration(tmp_path, com
         [os.path.join(ROOT, "src")] + [p for p in [os.environ.get("PYTHONPATH")] if p]))
     result = subprocess.run([sys.executable, "-m", "dq_fk", *map(str, args)], env=env,
                             capture_output=True, text=True, timeout=300)
-    if command == "verify" and not hasattr(KinematicTree, "closed_form_chain"):
-        # (verify works on the URDF made from the table: closed form not there yet)
-        assert result.returncode == 2 and "a URDF model has no closed form" in result.stderr
-        return
     assert result.returncode == 0, result.stderr
     if command == "plot":
         assert (tmp_path / "p.png").stat().st_size > 0
@@ -312,3 +308,24 @@ segments:
         assert np.linalg.norm(np.cross(offset, line)) / np.linalg.norm(line) < POSE_TOLERANCE
         assert np.abs(tool[:3, :3] - top[:3, :3]).max() < POSE_TOLERANCE
     assert np.abs(np.diff(trajectory.positions, axis=0)).max() < KNOT_STEP
+
+
+def test_the_shipped_program_on_the_urdf_model_keeps_the_same_knots(chain):
+    """configuration_program.yaml on LIRL15's URDF (its chain's closed form,
+    KinematicTree.closed_form_chain) as on its DH table: the same knots,
+    each in the configuration its segment asks (by the labels here)."""
+    from dq_fk import KinematicTree
+    tree = KinematicTree.from_file(os.path.join(ROOT, "urdf", "lirl15.urdf"))
+    path = os.path.join(ROOT, "config", "trajectories", "configuration_program.yaml")
+    on_tree = JointTrajectory.from_file(path, tree.commanded_joints, model=tree)
+    on_chain = JointTrajectory.from_file(path, chain.joints, model=chain)
+    assert np.abs(on_tree.positions - on_chain.positions).max() < 1e-9
+    wrists = {"segments[1] (move_linear)": "noflip", "segments[3] (move_linear)": "noflip",
+              "segments[5] (move_linear)": "flip", "segments[7] (move_linear)": "flip"}
+    lines = [(label, start, end) for label, start, end in on_tree.segments
+             if label in wrists]
+    assert len(lines) == 4
+    for label, start, end in lines:
+        inside = (on_tree.times >= start) & (on_tree.times <= end)
+        assert {labels(q) for q in on_tree.positions[inside]} == \
+            {("front", "up", wrists[label])}

@@ -52,15 +52,11 @@ class ToolModel:
         self.closed_form, self.no_closed_form = self._closed_form()
 
     def _closed_form(self):
-        """``(the closed form or None, why there is none or None)``; a tree
-        without ``closed_form_chain`` (not yet written) has none."""
+        """``(the closed form or None, why there is none or None)``."""
         chain = self.model
         try:
             if isinstance(self.model, KinematicTree):
-                find = getattr(self.model, "closed_form_chain", None)
-                if find is None:
-                    return None, "a URDF model has no closed form here (use a DH table)"
-                chain = find(link=self.link)
+                chain = self.model.closed_form_chain(self.link)
             if chain.closed_form is None:
                 closed_form_arms.recognise(chain)   # (raises, saying why)
         except closed_form_arms.NoClosedForm as why:
@@ -91,6 +87,9 @@ class ToolModel:
         if not self.closed_form:
             return self.ik(target, q0, seeds=1, position_tolerance=tolerance,
                            rotation_tolerance=tolerance)
+        if isinstance(self.model, KinematicTree):   # (its columns: ``tree_ik``)
+            return self._continued(self.ik(target, q0, configuration=configuration),
+                                   target, q0, configuration)
         # (the kernel and the choice alone: ``ik``'s checks and statuses cost
         # 5 times as much a knot, and are needed only where none fits)
         goal, _ = self.closed_form.goal(target)
@@ -101,6 +100,11 @@ class ToolModel:
         result = self.ik(target, q0, configuration=configuration) if np.any(chosen < 0) \
             else Knot(solutions.q[chosen].reshape(np.shape(q0)),
                       np.full(np.shape(q0)[:-1], CONVERGED).astype(object))
+        return self._continued(result, target, q0, configuration)
+
+    def _continued(self, result, target, q0, configuration):
+        """``result`` with a knot farther than ``jump`` from ``q0`` that a
+        limit stopped marked ``limited`` (``solve``)."""
         q, goals = np.atleast_2d(result.q), np.reshape(target, (-1, 8))
         start = np.broadcast_to(q0, q.shape)
         status = np.atleast_1d(np.array(result.status, dtype=object))
