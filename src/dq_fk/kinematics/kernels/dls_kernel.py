@@ -23,7 +23,18 @@ import numpy as np
 
 # ``settings``: the search's numbers, in this order
 (POSITION_TOLERANCE, ROTATION_TOLERANCE, MAX_ITERATIONS, MU_START, MU_MIN, MU_MAX,
- DAMPING_FLOOR, STALLED_STEP) = range(8)
+ DAMPING_FLOOR, STALLED_STEP, PROGRESS_STEPS, PROGRESS_FACTOR) = range(10)
+SETTINGS = 10
+# A target's seeds from this one on run without the progress check where
+# the closest pose so far is within PATIENT_SIZE (|e|^2) of it: a target
+# that only slow descents reach still gets there, one out of reach (no
+# seed comes near) is given up on as fast as before.
+PATIENT_AFTER = 16
+PATIENT_SIZE = 1e-2
+# The first seed (q0: a solution near it is wanted) has this many steps to
+# quarter its error: of 5,000 random starts 1 in 100 that would have
+# converged from q0 went to other seeds; a batch took 10 to 20 % less CPU.
+FIRST_WINDOW = 20
 # ``errors``: |e|^2, the position error (m), the rotation error (rad)
 SIZE, POSITION, ROTATION = range(3)
 TWO_PI = 2.0 * math.pi
@@ -43,14 +54,16 @@ def search(rows, goal, starts, lower, upper, revolute, settings, best_q, best_er
     the steps that seed ``s`` made (0 where it did not run).
     """
     dof = lower.shape[0]
-    q, errors, work = np.empty(dof), np.empty(3), workspace(dof)
+    q, errors = np.empty(dof), np.empty(3)
+    work = workspace(dof, np.empty(workspace_size(dof)))
     for k in range(rows.shape[0]):
         i = rows[k]
         for s in range(starts.shape[1]):
             if converged[i]:
                 break
             steps, done = descend(goal[i], starts[k, s], lower, upper, revolute, settings,
-                                  q, errors, work)
+                                  window(tried[i], best_errors[i, SIZE], settings), q, errors,
+                                  work)
             iterations[k, s] = steps
             if tried[i] == 0 or done or errors[SIZE] < best_errors[i, SIZE]:
                 best_q[i, :] = q
@@ -59,37 +72,67 @@ def search(rows, goal, starts, lower, upper, revolute, settings, best_q, best_er
             tried[i] += 1
 
 
-def solve_one(target, q0, lower, upper, revolute, settings, slack, farthest, q, errors,
-              pose):
+def window(tried, size, settings):
+    """How many steps the next seed of a target has to quarter its error
+    (0: no check): ``FIRST_WINDOW`` for its first, none for those of
+    ``PATIENT_AFTER`` and ``PATIENT_SIZE``, else ``PROGRESS_STEPS``."""
+    if tried == 0:
+        return FIRST_WINDOW
+    if tried >= PATIENT_AFTER and size < PATIENT_SIZE:
+        return 0
+    return int(settings[PROGRESS_STEPS])
+
+
+def solve_one(target, q0, model, out):
     """One target from ``q0`` alone, its checks compiled too: ``target``
     taken as ``inverse_kinematics.target_poses`` takes it (``unit_target``,
     which the compiled module has from ``closed_form_io``), ``q0`` finite
-    and clipped into the limits. The steps made where the descent
-    converges (``q``, ``errors`` and the tool pose ``pose`` filled), else
-    -1: bad input, or more seeds needed (the search then says or does)."""
-    dof = lower.shape[0]
-    goal = np.empty(8)
-    if q0.shape[0] != dof or not unit_target(target, slack, farthest, goal):  # noqa: F821
+    and clipped into the limits. ``model``: the lower and upper limits, 1
+    per revolute joint (else 0), the settings, the unit slack and the
+    farthest target (``dls_numba.CompiledSearch.single`` packs them: one
+    argument where six cost a microsecond to pass); ``out`` (``one_size``):
+    ``q``, ``errors`` and the tool pose, then room for the goal and start
+    (the result's arrays are views of it: small, where a result is kept).
+    The steps made where the descent converges (those filled), else -1:
+    bad input, or more seeds needed (the search then says or does)."""
+    dof = (model.shape[0] - SETTINGS - 2) // 3
+    lower, upper, revolute = model[:dof], model[dof:2 * dof], model[2 * dof:3 * dof]
+    settings = model[3 * dof:3 * dof + SETTINGS]
+    q, errors, pose = out[:dof], out[dof:dof + 3], out[dof + 3:dof + 11]
+    goal, start = out[dof + 11:dof + 19], out[dof + 19:2 * dof + 19]
+    if q0.shape[0] != dof or not unit_target(  # noqa: F821
+            target, model[3 * dof + SETTINGS], model[3 * dof + SETTINGS + 1], goal):
         return -1
-    start = np.empty(dof)
     for j in range(dof):
         if not math.isfinite(q0[j]):
             return -1
         start[j] = min(max(q0[j], lower[j]), upper[j])
-    steps, done = descend(goal, start, lower, upper, revolute, settings, q, errors,
-                          workspace(dof))
+    buffer = np.empty(workspace_size(dof))
+    steps, done = descend(goal, start, lower, upper, revolute, settings, FIRST_WINDOW, q, errors,
+                          workspace(dof, buffer))
     if not done:
         return -1
-    tool_pose(q, np.empty(dof + 8), np.empty(8 + 6 * dof), pose)
+    tool_pose(q, buffer[:dof + 8], buffer[dof + 8:7 * dof + 16], pose)
     return steps
 
 
-def workspace(dof):
-    """``descend``'s work arrays for ``dof`` joints: views of one buffer
-    (one allocation, where seventeen cost more than a step's arithmetic)."""
+def one_size(dof):
+    """``solve_one``'s ``out``: its results, goal and start."""
+    return 2 * dof + 19
+
+
+def workspace_size(dof):
+    """The length of ``workspace``'s buffer (``tool_pose``'s fit in it too)."""
+    size = min(dof, 6)
+    return 2 * (8 + 6 * dof) + 15 * dof + 23 + 3 * size * size + 3 * size
+
+
+def workspace(dof, buffer):
+    """``descend``'s work arrays for ``dof`` joints: views of ``buffer``
+    (``workspace_size``; one allocation, where seventeen cost more than a
+    step's arithmetic)."""
     width, size = 8 + 6 * dof, min(dof, 6)
     shape = (dof, 6) if dof <= 6 else (6, dof)
-    buffer = np.empty(2 * width + 15 * dof + 23 + 3 * size * size + 3 * size)
     x, at = piece(buffer, 0, dof + 8)
     here, at = piece(buffer, at, width)
     there, at = piece(buffer, at, width)
@@ -117,7 +160,7 @@ def piece(buffer, start, length):
     return buffer[start:start + length], start + length
 
 
-def descend(goal, start, lower, upper, revolute, settings, q, errors, work):
+def descend(goal, start, lower, upper, revolute, settings, every, q, errors, work):
     """Levenberg-Marquardt from ``start``: ``(steps made, converged)``, the
     pose reached in ``q`` and ``errors`` (``work``: ``workspace``).
 
@@ -137,7 +180,7 @@ def descend(goal, start, lower, upper, revolute, settings, q, errors, work):
     if not done:
         normal_equations(here, e, blocked, factor, gram, rhs)
     mu = settings[MU_START]
-    steps = 0
+    steps, checkpoint = 0, errors[SIZE]
     for _ in range(int(settings[MAX_ITERATIONS])):
         if done:
             break
@@ -169,11 +212,16 @@ def descend(goal, start, lower, upper, revolute, settings, q, errors, work):
             done = within(errors, settings)
             mu = max(mu / 10.0, settings[MU_MIN])
             blocked[:] = False
-            normal_equations(here, e, blocked, factor, gram, rhs)
+            if not done:
+                normal_equations(here, e, blocked, factor, gram, rhs)
         else:
             mu *= 10.0
         if moved < settings[STALLED_STEP] or mu > settings[MU_MAX]:
             break
+        if every and steps % every == 0:
+            if not done and errors[SIZE] > settings[PROGRESS_FACTOR] * checkpoint:
+                break
+            checkpoint = errors[SIZE]
     return steps, done
 
 
@@ -293,8 +341,9 @@ def damped_step(factor, gram, rhs, damping, normal, y, step):
 
 def cholesky_solve(a, b):
     """``b`` overwritten by ``a^-1 b`` for the symmetric positive definite
-    ``a`` (its lower triangle read, overwritten by the factor); False (a
-    pivot not positive: no step) where it is not positive definite."""
+    ``a`` (its lower triangle read, overwritten by the factor, its diagonal
+    by the pivots' inverses: a product costs a fraction of a division);
+    False (a pivot not positive: no step) where it is not positive definite."""
     m = b.shape[0]
     for j in range(m):
         pivot = a[j, j]
@@ -302,23 +351,23 @@ def cholesky_solve(a, b):
             pivot -= a[j, k] * a[j, k]
         if not pivot > 0.0:
             return False
-        pivot = math.sqrt(pivot)
-        a[j, j] = pivot
+        inverse = 1.0 / math.sqrt(pivot)
+        a[j, j] = inverse
         for i in range(j + 1, m):
             total = a[i, j]
             for k in range(j):
                 total -= a[i, k] * a[j, k]
-            a[i, j] = total / pivot
+            a[i, j] = total * inverse
     for i in range(m):
         total = b[i]
         for k in range(i):
             total -= a[i, k] * b[k]
-        b[i] = total / a[i, i]
+        b[i] = total * a[i, i]
     for i in range(m - 1, -1, -1):
         total = b[i]
         for k in range(i + 1, m):
             total -= a[k, i] * b[k]
-        b[i] = total / a[i, i]
+        b[i] = total * a[i, i]
     return True
 
 
