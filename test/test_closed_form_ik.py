@@ -357,6 +357,20 @@ def test_ik_picks_the_solution_nearest_q0_or_in_the_configuration():
     assert arm.chain.ik(target, q0=q + 0.01, seeds=1).iterations > 0
 
 
+
+def test_equally_near_turns_go_to_the_larger_whatever_the_sign_of_zero():
+    """Joint 4 at a half turn (LIRL15's range is +-3.316 rad, so +pi and
+    -pi both fit) asked from joint 4 at +-1e-13: both turns are equally
+    near but for rounding, and either sign of the start gets +pi, so the
+    URDF and the DH model of one arm, whose FK round differently, agree."""
+    arm = ARMS["lirl15"]()
+    q = np.array([0.1, 0.5, 0.2, math.pi, 0.6, 0.3])
+    target = dq_of_matrix(arm.pose(q))
+    for start in (1e-13, -1e-13):
+        result = arm.chain.ik(target, q0=[0.1, 0.5, 0.2, start, 0.6, 0.3])
+        assert result.q[3] == pytest.approx(math.pi, abs=1e-9)
+        assert max(distance(arm.pose(result.q), arm.pose(q))) <= 1e-12
+
 def test_a_configuration_that_does_not_reach_says_so():
     arm = ARMS["lirl15"]()
     target = dq_of_matrix(arm.pose([0.4, 0.3, -0.5, 1.0, 0.7, -0.3]))

@@ -37,6 +37,7 @@ CHECK_POSITION = 1e-12   # m
 CHECK_ROTATION = 1e-12   # rad
 REPAIR_TOLERANCE = 2e-13  # m and rad, what a repair aims at (then checked)
 MOST = 8                 # solutions per target before the turns
+TIE = 1e-9               # rad: nearer by less is rounding, not nearer (nearest)
 PARALLEL_MIN = 64
 """Targets from which a batch runs on every core: a target is ~1.5 us of
 the kernel's work, starting the pool's threads some 50 us (the FK batches'
@@ -307,7 +308,11 @@ def solve(closed_form, target, q0=None, configuration=None, respect_limits=True,
 
 def nearest(solutions, start, asked):
     """Per target the index into ``solutions`` of the one nearest its row
-    of ``start`` among those with the labels ``asked``; -1 where none."""
+    of ``start`` among those with the labels ``asked``; -1 where none.
+    Solutions within ``TIE`` of the nearest count as equally near, and of
+    those the one with the largest sum of joint values is taken: a half
+    turn from 0 (a wrist flipped from straight) goes to +pi whatever sign
+    the rounding of 0 had, so two models of one arm agree."""
     fits = np.ones(len(solutions), dtype=bool)
     for name, value in asked.items():
         if name == "turns":
@@ -316,8 +321,13 @@ def nearest(solutions, start, asked):
             bit = arm_configurations.BITS[name]
             fits &= (solutions.code & bit != 0) == (value != arm_configurations.CHOICES[name][0])
     rows = np.flatnonzero(fits)
-    distance = np.linalg.norm(solutions.q[rows] - start[solutions.target[rows]], axis=1)
-    order = rows[np.lexsort((distance, solutions.target[rows]))]
+    targets = solutions.target[rows]
+    distance = np.linalg.norm(solutions.q[rows] - start[targets], axis=1)
+    least = np.full(len(start), np.inf)
+    np.minimum.at(least, targets, distance)
+    tied = distance <= least[targets] + TIE
+    order = rows[np.lexsort((np.where(tied, -solutions.q[rows].sum(axis=1), distance),
+                             ~tied, targets))]
     chosen = np.full(len(start), -1)
     first = np.unique(solutions.target[order], return_index=True)
     chosen[first[0]] = order[first[1]]
