@@ -206,8 +206,21 @@ def _table_cell(q, i, t, table_index, table_grid):
 
 
 @njit(**_OPTIONS)
+def _field_bound(world, n, f, field_grid, field_index, field_values):
+    """Field ``f``'s bound at node ``n``'s centre (``obstacle_field``); -inf outside."""
+    at = 0
+    for a in range(3):
+        x = (world[n, a] - field_grid[f, a]) / field_grid[f, 3]
+        if not 0.0 <= x < field_index[f, 1 + a]:
+            return -np.inf
+        at = at * field_index[f, 1 + a] + int(x)
+    return field_values[field_index[f, 0] + at]
+
+
+@njit(**_OPTIONS)
 def _configurations(first, stop, q, table_of, table_index, table_grid, table_values,
-                    order, frames, node_centre, node_radius, children, node_carrier,
+                    order, field_of, pair_body, field_grid, field_index, field_values,
+                    body_bound, frames, node_centre, node_radius, children, node_carrier,
                     body_root,
                     primitive_type, primitive_rotation, primitive_translation,
                     primitive_size, sphere_pairs, primitive_pairs, mode, cap, reach,
@@ -217,6 +230,12 @@ def _configurations(first, stop, q, table_of, table_index, table_grid, table_val
     # with its ~30 arrays cost ~0.4 us, measured, a fifth of a configuration)
     for i in range(first, stop):
         _frames(frames, i, rotation, translation)
+        for b in range(field_of.shape[0]):
+            if field_of[b] >= 0:
+                n = body_root[b]
+                _place(n, i, node_centre, node_carrier, rotation, translation, world, stamp)
+                body_bound[b] = _field_bound(world, n, field_of[b], field_grid, field_index,
+                                             field_values) - node_radius[n]
         overall = np.inf
         overall_pair = -1
         upper = cap[i]       # BOUNDS: no pair farther apart than this can be the nearest
@@ -225,9 +244,12 @@ def _configurations(first, stop, q, table_of, table_index, table_grid, table_val
             p = step if mode == PAIRS else order[0 if mode == ANY else 1, step]
             limit = 0.0 if mode == ANY else (overall if mode == MINIMUM else
                                              (cap[i] if mode == PAIRS else upper))
+            fixed = pair_body[p]
             cell = -1 if p >= pairs or table_of[p] < 0 else \
                 _table_cell(q, i, table_of[p], table_index, table_grid)
-            if cell >= 0 and table_values[cell] > limit:
+            if fixed >= 0 and body_bound[fixed] > limit:
+                current = np.inf        # the field: every fixed obstacle is farther
+            elif cell >= 0 and table_values[cell] > limit:
                 current = np.inf        # what the walk would find: nothing within
             elif cell >= 0 and mode == ANY and table_values[cell + 1] <= 0.0:
                 current = table_values[cell + 1]    # some spheres surely touch
@@ -283,7 +305,8 @@ def _checker(threads):
     exact clearance runs it."""
     loop = prange if threads else range
 
-    def check_blocks(q, table_of, table_index, table_grid, table_values, order, frames,
+    def check_blocks(q, table_of, table_index, table_grid, table_values, order, field_of,
+                     pair_body, field_grid, field_index, field_values, frames,
                      node_centre, node_radius, children, node_carrier, body_root,
                      primitive_type, primitive_rotation, primitive_translation,
                      primitive_size, sphere_pairs, primitive_pairs, mode, cap, reach,
@@ -297,8 +320,11 @@ def _checker(threads):
             for n in range(stamp.shape[0]):      # (a loop: np.full would be a parfor)
                 stamp[n] = -1
             stack = np.empty((STACK, 2), dtype=np.int64)
+            body_bound = np.empty(field_of.shape[0])
             _configurations(block * count // blocks, (block + 1) * count // blocks, q,
-                            table_of, table_index, table_grid, table_values, order, frames,
+                            table_of, table_index, table_grid, table_values, order,
+                            field_of, pair_body, field_grid, field_index, field_values,
+                            body_bound, frames,
                             node_centre, node_radius, children, node_carrier, body_root,
                             primitive_type, primitive_rotation, primitive_translation,
                             primitive_size, sphere_pairs, primitive_pairs, mode, cap, reach,
@@ -331,7 +357,7 @@ def _quietly(function, *args):
 
 
 def check(frames, arrays, mode, cap=None, reach=np.inf, tolerance=0.0, q=None,
-          tables=None):
+          tables=None, field=None):
     """``(best (N,), best pair (N,), pair distances (N, P) or None)`` of the
     configurations whose carriers are at ``frames (N, K, 8)``.
 
@@ -342,8 +368,8 @@ def check(frames, arrays, mode, cap=None, reach=np.inf, tolerance=0.0, q=None,
     least sphere distance, at most ``tolerance`` below it, or ``inf`` where
     that is above ``cap`` or above the least ``max(distance, 0) + reach`` of
     the pairs before it. ``tables``: ``pair_tables.tables`` of the layout,
-    looked up at the configurations ``q (N, n)``; the answers are the same
-    without them.
+    looked up at the configurations ``q (N, n)``, and ``field``
+    (``obstacle_field.field``); the answers are the same without them.
     """
     frames = np.ascontiguousarray(frames, dtype=float)
     count = frames.shape[0]
@@ -360,6 +386,11 @@ def check(frames, arrays, mode, cap=None, reach=np.inf, tolerance=0.0, q=None,
                   np.zeros((0, 5), dtype=np.int64), np.zeros((0, 6)), np.zeros(0),
                   np.tile(np.arange(arrays[-2].shape[0] + arrays[-1].shape[0]), (2, 1)))
     q = np.ascontiguousarray(q, dtype=float)
+    if field is None:       # every fixed obstacle's pairs left to the walk
+        field = (np.full(arrays[4].shape[0], -1, dtype=np.int64),
+                 np.full(pairs, -1, dtype=np.int64), np.zeros((0, 4)),
+                 np.zeros((0, 4), dtype=np.int64), np.zeros(0, dtype=np.float32))
+    tables = tuple(tables) + tuple(field)
     if count >= PARALLEL_MIN:
         _parallel(q, *tables, frames, *arrays, mode, cap, reach, tolerance, 4 * get_num_threads(),
                   best, best_pair, pair_out)

@@ -27,7 +27,7 @@ import numpy as np
 
 from ..algebra.dual_quaternion import IDENTITY, dq_multiply, matrix_from_dq
 from ..algebra.errors import InputError
-from . import pair_tables
+from . import obstacle_field, pair_tables
 from .geometry import Box, Cylinder, HalfSpace, Mesh, Part, Sphere
 from .sphere_fit import fit_spheres
 from .spheres import bounding_sphere
@@ -244,6 +244,12 @@ class Layout:
         if getattr(self, "_tables", None) is None:
             self._tables = pair_tables.tables(self)
         return self._tables
+
+    def field(self):
+        """``obstacle_field.field`` of this layout, made on first use (as the tables)."""
+        if getattr(self, "_field", None) is None:
+            self._field = obstacle_field.field(self)
+        return self._field
 
     def arrays(self):
         """The arrays, in the order the kernels take them."""

@@ -57,7 +57,7 @@ def run(layout, q, mode, backend=None, cap=None, frames=None, reach=np.inf,
         if backend == "numba":
             from .compiled import check
             b, p, d = check(chunk, layout.arrays(), mode, part, reach, tolerance,
-                            q[start:stop], layout.tables())
+                            q[start:stop], layout.tables(), layout.field())
         else:
             d = pair_distances(layout, chunk)
             if part is not None:
