@@ -34,6 +34,10 @@ from ..algebra.backend import check_backend
 ANY, MINIMUM, PAIRS, BOUNDS = 0, 1, 2, 3
 CHUNK = 8192          # configurations per FK call and kernel run
 NUMPY_CHUNK = 64      # configurations per numpy pass (memory)
+# From this many configurations in a chunk the compiled walk looks up the
+# obstacle field (``obstacle_field``: ~0.2 s to make, once a layout; a single
+# check, a node's, or a program's few hundred need not wait for it).
+FIELD_MIN = 2048
 
 
 def run(layout, q, mode, backend=None, cap=None, frames=None, reach=np.inf,
@@ -57,7 +61,8 @@ def run(layout, q, mode, backend=None, cap=None, frames=None, reach=np.inf,
         if backend == "numba":
             from .compiled import check
             b, p, d = check(chunk, layout.arrays(), mode, part, reach, tolerance,
-                            q[start:stop], layout.tables(), layout.field())
+                            q[start:stop], layout.tables(),
+                            layout.field() if stop - start >= FIELD_MIN else None)
         else:
             d = pair_distances(layout, chunk)
             if part is not None:
