@@ -78,20 +78,28 @@ class Piece:
         rows = np.stack([normal / np.where(length > 0, length, 1.0),
                          (vv[:, None] * u - uv[:, None] * v) / det,
                          (uu[:, None] * v - uv[:, None] * u) / det], 1)
-        self._offsets = np.einsum("tkc,tc->tk", rows, origin)
-        self._rows = rows.reshape(-1, 3)
-        self._slack = np.where(flat[:, 0], -np.inf,
-                               ON_TRIANGLE / np.maximum(np.sqrt(np.maximum(uu, vv)), 1e-12))
+        offsets = np.einsum("tkc,tc->tk", rows, origin)
+        self._normals, self._heights = rows[:, 0].copy(), offsets[:, 0].copy()
+        slack = np.where(flat[:, 0], -np.inf,
+                         ON_TRIANGLE / np.maximum(np.sqrt(np.maximum(uu, vv)), 1e-12))
+        # (as floats: a point lies in the planes of a few triangles at most,
+        # whose coordinates are then quicker in Python than numpy's calls)
+        self._barycentric = [(r[1], r[2], o[1], o[2], e) for r, o, e in
+                             zip(rows.tolist(), offsets.tolist(), slack.tolist())]
 
     def on_triangles(self, point):
         """Is ``point`` (the piece's frame) within ``ON_TRIANGLE`` of one of its
         triangles' planes and inside its edges by as much?"""
         if self.convex:
             return True
-        height, a, b = ((self._rows @ point).reshape(-1, 3) - self._offsets).T
-        slack = self._slack
-        return bool(np.any((np.abs(height) <= ON_TRIANGLE) & (a >= -slack) & (b >= -slack)
-                           & (a + b <= 1 + slack)))
+        near = np.flatnonzero(np.abs(self._normals @ point - self._heights) <= ON_TRIANGLE)
+        x, y, z = point.tolist()
+        for t in near.tolist():
+            (ua, ub, uc), (va, vb, vc), oa, ob, slack = self._barycentric[t]
+            a, b = ua * x + ub * y + uc * z - oa, va * x + vb * y + vc * z - ob
+            if a >= -slack and b >= -slack and a + b <= 1 + slack:
+                return True
+        return False
 
 
 def pieces(vertices, triangles):
@@ -242,12 +250,19 @@ class FclPieces:
         return (self._centres @ self.matrix[:3, :3].T + self.matrix[:3, 3]).tolist()
 
     def set_transform(self, transform, matrix):
-        """Place every piece at ``transform`` (FCL's) = ``matrix`` (4x4); a
-        piece's triangles (asked only where GJK cannot answer) when they are."""
+        """Place the pieces at ``transform`` (FCL's) = ``matrix`` (4x4): each
+        when it is asked (``gjk``; most pairs of pieces are cut off by their
+        bounding spheres), its triangles where GJK cannot answer."""
         self.matrix, self.transform = matrix, transform
-        for _, gjk, _ in self.items:
-            if gjk is not None:
-                gjk.setTransform(transform)
+        self._placed = set()
+
+    def gjk(self, i):
+        """Piece ``i``'s GJK object, placed."""
+        made = self.items[i][1]
+        if i not in self._placed:
+            made.setTransform(self.transform)
+            self._placed.add(i)
+        return made
 
 
 def mesh_distance(fcl, first, second):
@@ -268,7 +283,7 @@ def mesh_distance(fcl, first, second):
             break
         (piece_a, gjk_a, bvh_a), (piece_b, gjk_b, bvh_b) = first.items[i], second.items[j]
         if stage == SPHERES and gjk_a is not None and gjk_b is not None:
-            d, nearest[i, j] = _distance(fcl, gjk_a, gjk_b)
+            d, nearest[i, j] = _distance(fcl, first.gjk(i), second.gjk(j))
             heapq.heappush(waiting, (d, HULLS, i, j))
             continue
         points = nearest.get((i, j))

@@ -108,11 +108,17 @@ class ExactModel:
             self._geometry[key] = (made, shape)   # (the shape kept alive with its key)
         return self._geometry[key][0]
 
-    def _set(self, i, matrix_world_body):
+    def _set(self, i, matrix_world_body, rotation_translation=None):
+        """Body ``i`` at ``matrix_world_body``; ``rotation_translation``: the
+        same as a quaternion ``(w, x, y, z)`` and a translation (lists), if
+        known (FCL makes its transform from them quicker than from a matrix's
+        slices)."""
         self._world[i] = matrix_world_body
         for (part, made), local in zip(self.objects[i], self._part_moves[i]):
             m = matrix_world_body if local is None else matrix_world_body @ local
-            transform = self._fcl.Transform(m[:3, :3], m[:3, 3])
+            transform = self._fcl.Transform(*rotation_translation) \
+                if local is None and rotation_translation else \
+                self._fcl.Transform(m[:3, :3], m[:3, 3])
             made.setTransform(transform)
             if id(part) in self._pieces[i]:
                 self._pieces[i][id(part)].set_transform(transform, m)
@@ -130,8 +136,11 @@ class ExactModel:
         k = self._slot[body.carrier]
         if k not in self._carrier_matrices:
             self._carrier_matrices[k] = _matrix(self._frames[k])
-        carrier, local = self._carrier_matrices[k], self._local[i]
-        self._set(i, carrier if local is None else carrier @ local)
+        (carrier, rotation_translation), local = self._carrier_matrices[k], self._local[i]
+        if local is None:
+            self._set(i, carrier, rotation_translation)
+        else:
+            self._set(i, carrier @ local)
         self._placed.add(i)
 
     def body_index(self, body):
@@ -227,17 +236,17 @@ class ExactModel:
 
 
 def _matrix(dq):
-    """The 4x4 matrix of one unit dual quaternion, on floats (a query moves
-    a handful of bodies; numpy's calls on 8 numbers would cost more)."""
+    """The 4x4 matrix of one unit dual quaternion, and its rotation
+    quaternion and translation as lists, on floats (a query moves a handful
+    of bodies; numpy's calls on 8 numbers would cost more)."""
     w, x, y, z, dw, dx, dy, dz = dq.tolist()
+    t = [2 * (w * dx - dw * x + y * dz - z * dy), 2 * (w * dy - dw * y + z * dx - x * dz),
+         2 * (w * dz - dw * z + x * dy - y * dx)]
     return np.array((
-        1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
-        2 * (w * dx - dw * x + y * dz - z * dy),
-        2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
-        2 * (w * dy - dw * y + z * dx - x * dz),
-        2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y),
-        2 * (w * dz - dw * z + x * dy - y * dx),
-        0.0, 0.0, 0.0, 1.0)).reshape(4, 4)
+        1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y), t[0],
+        2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x), t[1],
+        2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y), t[2],
+        0.0, 0.0, 0.0, 1.0)).reshape(4, 4), ([w, x, y, z], t)
 
 
 def _unless_identity(matrix):
