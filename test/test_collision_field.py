@@ -50,7 +50,7 @@ def _bounds(layout, q):
         inside = np.all((cell >= 0) & (cell < shape), axis=1)
         cell = np.clip(cell, 0, shape - 1)
         flat = (cell[:, 0] * shape[1] + cell[:, 1]) * shape[2] + cell[:, 2]
-        found = values[index[f, 0] + flat].astype(float) - layout.node_radius[root]
+        found = values[index[f, 0] + flat] * grid[f, 4] - layout.node_radius[root]
         out[names[b]] = np.where(inside, found, np.nan)
     return out
 

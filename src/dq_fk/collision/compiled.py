@@ -8,12 +8,13 @@ two trees of bounding spheres (``placement.Layout``) from the roots down,
 skipping a pair of nodes whose lower bound on the distance exceeds what
 is still of interest (0 for ``ANY``, the best so far for ``MINIMUM``, the
 pair's best, or a cap above which no pair matters, for ``PAIRS``), the
-nearer children first. A node is moved
-into the world the first time a configuration reaches it. A pair with a
-table (``pair_tables``: links two joints apart) is looked up first, at the
-configuration's two angles; the walk runs only where the table cannot say.
-The pairs are taken in the tables' orders (the most often touching first
-for ``ANY``, the most often nearest for ``MINIMUM`` and ``BOUNDS``).
+nearer children first. A node is moved into the world the first time a
+configuration reaches it. A pair with a table (``pair_tables``: links two
+joints apart) is looked up first, at the configuration's two angles, and
+a body's pairs with the fixed obstacles in their field (``obstacle_field``)
+at its root's centre; the walk runs only where they cannot say. The pairs
+are taken in the tables' orders (the most often touching first for
+``ANY``, the most often nearest for ``MINIMUM`` and ``BOUNDS``).
 ``sphere_checks`` computes the same numbers on numpy arrays.
 """
 
@@ -214,20 +215,18 @@ def _field_bound(world, n, f, field_grid, field_index, field_values):
         if not 0.0 <= x < field_index[f, 1 + a]:
             return -np.inf
         at = at * field_index[f, 1 + a] + int(x)
-    return field_values[field_index[f, 0] + at]
+    return field_values[field_index[f, 0] + at] * field_grid[f, 4]
 
 
 @njit(**_OPTIONS)
 def _configurations(first, stop, q, table_of, table_index, table_grid, table_values,
-                    order, field_of, pair_body, field_grid, field_index, field_values,
-                    body_bound, frames, node_centre, node_radius, children, node_carrier,
-                    body_root,
-                    primitive_type, primitive_rotation, primitive_translation,
-                    primitive_size, sphere_pairs, primitive_pairs, mode, cap, reach,
-                    tolerance, best, best_pair, pair_out, rotation, translation, world,
-                    stamp, stack):
-    # (configurations first to stop in one call: a call of this function
-    # with its ~30 arrays cost ~0.4 us, measured, a fifth of a configuration)
+                    order, verdicts, field_of, pair_body, field_grid, field_index,
+                    field_values, body_bound, frames, node_centre, node_radius, children,
+                    node_carrier, body_root, primitive_type, primitive_rotation,
+                    primitive_translation, primitive_size, sphere_pairs, primitive_pairs,
+                    mode, cap, reach, tolerance, best, best_pair, pair_out, rotation,
+                    translation, world, stamp, stack):
+    # (configurations first to stop in one call: a call with its ~30 arrays cost ~0.4 us)
     for i in range(first, stop):
         _frames(frames, i, rotation, translation)
         for b in range(field_of.shape[0]):
@@ -249,9 +248,10 @@ def _configurations(first, stop, q, table_of, table_index, table_grid, table_val
                 _table_cell(q, i, table_of[p], table_index, table_grid)
             if fixed >= 0 and body_bound[fixed] > limit:
                 current = np.inf        # the field: every fixed obstacle is farther
-            elif cell >= 0 and table_values[cell] > limit:
+            elif cell >= 0 and (verdicts[cell // 2] == 0 if mode == ANY else
+                                table_values[cell] > limit):
                 current = np.inf        # what the walk would find: nothing within
-            elif cell >= 0 and mode == ANY and table_values[cell + 1] <= 0.0:
+            elif cell >= 0 and mode == ANY and verdicts[cell // 2] == 1:
                 current = table_values[cell + 1]    # some spheres surely touch
             elif cell >= 0 and mode == BOUNDS and \
                     table_values[cell + 1] - table_values[cell] <= tolerance:
@@ -305,8 +305,8 @@ def _checker(threads):
     exact clearance runs it."""
     loop = prange if threads else range
 
-    def check_blocks(q, table_of, table_index, table_grid, table_values, order, field_of,
-                     pair_body, field_grid, field_index, field_values, frames,
+    def check_blocks(q, table_of, table_index, table_grid, table_values, order, verdicts,
+                     field_of, pair_body, field_grid, field_index, field_values, frames,
                      node_centre, node_radius, children, node_carrier, body_root,
                      primitive_type, primitive_rotation, primitive_translation,
                      primitive_size, sphere_pairs, primitive_pairs, mode, cap, reach,
@@ -323,9 +323,9 @@ def _checker(threads):
             body_bound = np.empty(field_of.shape[0])
             _configurations(block * count // blocks, (block + 1) * count // blocks, q,
                             table_of, table_index, table_grid, table_values, order,
-                            field_of, pair_body, field_grid, field_index, field_values,
-                            body_bound, frames,
-                            node_centre, node_radius, children, node_carrier, body_root,
+                            verdicts, field_of, pair_body, field_grid, field_index,
+                            field_values, body_bound, frames, node_centre, node_radius,
+                            children, node_carrier, body_root,
                             primitive_type, primitive_rotation, primitive_translation,
                             primitive_size, sphere_pairs, primitive_pairs, mode, cap, reach,
                             tolerance, best, best_pair, pair_out, rotation, translation,
@@ -375,8 +375,7 @@ def check(frames, arrays, mode, cap=None, reach=np.inf, tolerance=0.0, q=None,
     count = frames.shape[0]
     cap = np.full(count, np.inf) if cap is None else np.ascontiguousarray(cap, dtype=float)
     pairs = arrays[-2].shape[0] + arrays[-1].shape[0]
-    best = np.empty(count)
-    best_pair = np.empty(count, dtype=np.int64)
+    best, best_pair = np.empty(count), np.empty(count, dtype=np.int64)
     listed = mode in (PAIRS, BOUNDS)
     pair_out = np.empty((count, pairs) if listed else (0, 0))
     reach, tolerance = float(reach), float(tolerance) if mode == BOUNDS else 0.0
@@ -384,13 +383,14 @@ def check(frames, arrays, mode, cap=None, reach=np.inf, tolerance=0.0, q=None,
         q = np.zeros((count, 0))
         tables = (np.full(arrays[-2].shape[0], -1, dtype=np.int64),
                   np.zeros((0, 5), dtype=np.int64), np.zeros((0, 6)), np.zeros(0),
-                  np.tile(np.arange(arrays[-2].shape[0] + arrays[-1].shape[0]), (2, 1)))
+                  np.tile(np.arange(arrays[-2].shape[0] + arrays[-1].shape[0]), (2, 1)),
+                  np.zeros(0, dtype=np.int8))
     q = np.ascontiguousarray(q, dtype=float)
     if field is None:       # every fixed obstacle's pairs left to the walk
         field = (np.full(arrays[4].shape[0], -1, dtype=np.int64),
-                 np.full(pairs, -1, dtype=np.int64), np.zeros((0, 4)),
-                 np.zeros((0, 4), dtype=np.int64), np.zeros(0, dtype=np.float32))
-    tables = tuple(tables) + tuple(field)
+                 np.full(pairs, -1, dtype=np.int64), np.zeros((0, 5)),
+                 np.zeros((0, 4), dtype=np.int64), np.zeros(0, dtype=np.int16))
+    tables = (*tables, *field)
     if count >= PARALLEL_MIN:
         _parallel(q, *tables, frames, *arrays, mode, cap, reach, tolerance, 4 * get_num_threads(),
                   best, best_pair, pair_out)

@@ -9,7 +9,8 @@ lower bound on the signed distance from any point of the cell to the
 nearest of those obstacles: the distance at the cell's centre (to each
 primitive exactly, as the walk measures it; to a fixed body's spheres)
 less half the cell's diagonal (a distance is 1-Lipschitz) and
-``ROUNDING``, stored as float32 rounded down. A body whose root sphere's
+``ROUNDING``, stored rounded down to a whole ``UNIT`` (int16: LIRL15's
+grids are ~0.5 MB, and random configurations read them all over). A body whose root sphere's
 centre lies in a cell whose bound, less the root's radius, is above what
 the walk still looks for has every pair with those obstacles beyond it:
 the walk would find nothing there either, so the answers do not change
@@ -30,6 +31,7 @@ from .sphere_checks import rotations, signed_distances
 CELLS = 64          # cells along the grid's longest side
 SAMPLES = 2048
 ROUNDING = 1e-6     # m: the look-up's arithmetic against the walk's
+UNIT = 1e-4         # m: what a stored value counts (int16: +-3.2 m)
 KEPT = 8
 _kept = OrderedDict()
 
@@ -37,8 +39,8 @@ _kept = OrderedDict()
 def field(layout):
     """The kernels' field arrays of ``layout``: ``(field of each sphere body
     or -1 (B,), the moving sphere body of each pair with a fixed obstacle
-    or -1 (P,), [x0, y0, z0, cell] (F, 4), [value offset, nx, ny, nz]
-    (F, 4), values (float32))``."""
+    or -1 (P,), [x0, y0, z0, cell, UNIT] (F, 5), [value offset, nx, ny, nz]
+    (F, 4), values (int16, in UNIT))``."""
     key = b"".join(np.ascontiguousarray(a).tobytes() for a in layout.arrays()) + \
         np.asarray(layout.placement.tree.lower_limits).tobytes() + \
         np.asarray(layout.placement.tree.upper_limits).tobytes()
@@ -75,12 +77,12 @@ def _made(layout):
     for (spheres, primitives), f in sorted(groups.items(), key=lambda item: item[1]):
         members = np.flatnonzero(field_of == f)
         origin, cell, shape = _grid(layout, members)
-        grids.append([*origin, cell])
+        grids.append([*origin, cell, UNIT])
         index.append([sum(v.size for v in values), *shape])
         values.append(_values(layout, spheres, primitives, origin, cell, shape))
-    return (field_of, pair_body, np.array(grids, dtype=float).reshape(-1, 4),
+    return (field_of, pair_body, np.array(grids, dtype=float).reshape(-1, 5),
             np.array(index, dtype=np.int64).reshape(-1, 4),
-            np.concatenate(values) if values else np.zeros(0, dtype=np.float32))
+            np.concatenate(values) if values else np.zeros(0, dtype=np.int16))
 
 
 def _grid(layout, members):
@@ -102,7 +104,9 @@ def _grid(layout, members):
 
 
 def _values(layout, spheres, primitives, origin, cell, shape):
-    """Each cell's lower bound on the distance to the obstacles, float32, rounded down."""
+    """Each cell's lower bound on the distance to the obstacles, in whole
+    ``UNIT``s rounded down (the product ``value * UNIT`` in floats is within
+    1e-15 m of it, inside ``ROUNDING``: it was taken off before)."""
     axes = [origin[k] + (np.arange(shape[k]) + 0.5) * cell for k in range(3)]
     centres = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 3)
     nearest = np.full(len(centres), np.inf)
@@ -114,7 +118,5 @@ def _values(layout, spheres, primitives, origin, cell, shape):
                 layout.node_radius[n]
             nearest = np.minimum(nearest, gap)
     bound = nearest - cell * math.sqrt(3) / 2 - ROUNDING
-    stored = bound.astype(np.float32)
-    above = stored.astype(float) > bound
-    stored[above] = np.nextafter(stored[above], np.float32(-np.inf))
-    return stored
+    # (clipped below: still a lower bound; above 3.2 m, smaller than it is)
+    return np.clip(np.floor(bound / UNIT), -32768, 32767).astype(np.int16)

@@ -68,7 +68,8 @@ def tables(layout):
     ``tables``): ``(table of each sphere pair or -1 (P,), [value offset,
     joint column, joint column, cells, cells] (T, 5), [start, cell width,
     start, cell width, periodic, periodic] (T, 6), values, the orders in
-    which to ask the pairs (2, P): see ``_orders``)``."""
+    which to ask the pairs (2, P): see ``_orders``, each cell's verdict
+    for ``ANY`` (``_verdicts``))``."""
     of = np.full(len(layout.sphere_pairs), -1, dtype=np.int64)
     index, grid, values = [], [], []
     for p, (a, b) in enumerate(layout.pair_bodies[:len(layout.sphere_pairs)]):
@@ -81,9 +82,19 @@ def tables(layout):
                       made[1].shape[0], made[1].shape[1]])
         grid.append(made[2])
         values.append(made[1].ravel())
+    values = np.concatenate(values) if values else np.zeros(0)
     return (of, np.array(index, dtype=np.int64).reshape(-1, 5),
-            np.array(grid, dtype=float).reshape(-1, 6),
-            np.concatenate(values) if values else np.zeros(0), _orders(layout))
+            np.array(grid, dtype=float).reshape(-1, 6), values, _orders(layout),
+            _verdicts(values))
+
+
+def _verdicts(values):
+    """Per cell, what asking whether the spheres touch needs of it: 0 clear
+    (lower bound above 0), 1 touching (upper bound at most 0), 2 the walk's;
+    bytes, a sixteenth of the values (random configurations read them all
+    over: the values missed the cache)."""
+    lower, upper = values[0::2], values[1::2]
+    return np.where(lower > 0.0, 0, np.where(upper <= 0.0, 1, 2)).astype(np.int8)
 
 
 def _orders(layout):
