@@ -10,11 +10,13 @@ nearest of those obstacles: the distance at the cell's centre (to each
 primitive exactly, as the walk measures it; to a fixed body's spheres)
 less half the cell's diagonal (a distance is 1-Lipschitz) and
 ``ROUNDING``, stored rounded down to a whole ``UNIT`` (int16: LIRL15's
-grids are ~0.5 MB, and random configurations read them all over). A body whose root sphere's
-centre lies in a cell whose bound, less the root's radius, is above what
-the walk still looks for has every pair with those obstacles beyond it:
-the walk would find nothing there either, so the answers do not change
-(the numpy backend, which has no field, gives the same).
+grids are ~0.5 MB, and random configurations read them all over). A body
+whose root sphere's centre lies in a cell whose bound, less the root's
+radius, is above what the walk still looks for has every pair with those
+obstacles beyond it: the walk would find nothing there either, so the
+answers do not change (the numpy backend, which has no field, gives the
+same). (``base_link``, which no joint moves, taken as an obstacle of the
+wrist's field too: no gain measured.)
 
 The grid spans the box of the roots' centres at ``SAMPLES`` random
 configurations, a cell wider; a centre outside it gets no bound (its pairs
