@@ -368,7 +368,7 @@ class CollisionModel:
                 best = Clearance(d, (a.name, b.name), np.array([on_a, on_b]))
         if best.pair is not None:
             gap = best.points[0] - best.points[1]
-            length = np.linalg.norm(gap)
+            length = math.hypot(*gap.tolist())     # (of 3 numbers: numpy's norm costs more)
             best.normal = gap / length if length > 0 else None
         return best
 

@@ -48,34 +48,41 @@ def run(layout, q, mode, backend=None, cap=None, frames=None, reach=np.inf,
     backend = check_backend(backend)
     q = np.asarray(q, dtype=float)
     count = q.shape[0]
+    listed = mode in (PAIRS, BOUNDS)
+    step = CHUNK if backend == "numba" else NUMPY_CHUNK
+    if 0 < count <= step:      # (one chunk, as a clearance's: its arrays as they come)
+        b, p, d = _chunk(layout, q, mode, backend, cap, frames, reach, tolerance)
+        return b, p, (d if listed else None)
     best = np.empty(count)
     best_pair = np.empty(count, dtype=np.int64)
-    listed = mode in (PAIRS, BOUNDS)
     pairs = np.empty((count, layout.pair_count)) if listed else None
-    step = CHUNK if backend == "numba" else NUMPY_CHUNK
     for start in range(0, count, step):
         stop = min(start + step, count)
-        chunk = layout.frames(q[start:stop], backend) if frames is None else \
-            frames[start:stop]
-        part = None if cap is None else cap[start:stop]
-        if backend == "numba":
-            from .compiled import check
-            b, p, d = check(chunk, layout.arrays(), mode, part, reach, tolerance,
-                            q[start:stop], layout.tables(),
-                            layout.field() if stop - start >= FIELD_MIN else None)
-        else:
-            d = pair_distances(layout, chunk)
-            if part is not None:
-                d = np.where(d <= part[:, None], d, np.inf)
-            if mode == BOUNDS and d.shape[1]:
-                upper = (np.maximum(d, 0.0) + reach).min(axis=1, keepdims=True)
-                d = np.where(d <= upper, d, np.inf)
-            p = np.argmin(d, axis=1) if d.shape[1] else np.full(stop - start, -1)
-            b = d[np.arange(stop - start), p] if d.shape[1] else np.full(stop - start, np.inf)
+        b, p, d = _chunk(layout, q[start:stop], mode, backend,
+                         None if cap is None else cap[start:stop],
+                         None if frames is None else frames[start:stop], reach, tolerance)
         best[start:stop], best_pair[start:stop] = b, p
         if listed:
             pairs[start:stop] = d
     return best, best_pair, pairs
+
+
+def _chunk(layout, q, mode, backend, cap, frames, reach, tolerance):
+    """``run`` of one chunk of configurations."""
+    chunk = layout.frames(q, backend) if frames is None else frames
+    if backend == "numba":
+        from .compiled import check
+        return check(chunk, layout.arrays(), mode, cap, reach, tolerance, q, layout.tables(),
+                     layout.field() if len(q) >= FIELD_MIN else None)
+    d = pair_distances(layout, chunk)
+    if cap is not None:
+        d = np.where(d <= cap[:, None], d, np.inf)
+    if mode == BOUNDS and d.shape[1]:
+        upper = (np.maximum(d, 0.0) + reach).min(axis=1, keepdims=True)
+        d = np.where(d <= upper, d, np.inf)
+    p = np.argmin(d, axis=1) if d.shape[1] else np.full(len(q), -1)
+    b = d[np.arange(len(q)), p] if d.shape[1] else np.full(len(q), np.inf)
+    return b, p, d
 
 
 def rotations(frames):
