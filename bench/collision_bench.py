@@ -9,9 +9,9 @@ config/scenes/lirl15_cell.yaml, self-collision as urdf/lirl15.srdf says):
   sphere trees) compiled and on numpy, ns per configuration (best round;
   compiled, also the CPU time of all its threads),
   against the same question asked of FCL: (a) pair by pair, each checked
-  pair's ``fcl.collide`` until one collides, the links placed by 4x4
-  matrices computed for the whole batch beforehand (not timed: the FK is
-  given to FCL for free); (b) FCL's own broadphase, a DynamicAABBTree
+  pair's ``fcl.collide`` until one collides, the links placed by FCL
+  transforms (and 4x4 matrices) made for the whole batch beforehand (not
+  timed: the FK is given to FCL for free, in its own types); (b) FCL's own broadphase, a DynamicAABBTree
   manager of the links against one of the obstacles, and the links against
   themselves, the SRDF's pairs skipped in the callback;
 * one exact clearance in the cell (``CollisionModel.clearance``: spheres
@@ -87,18 +87,22 @@ class FclPairs:
                         for b in layout.placement.bodies if b.kind == "link"}
 
     def matrices(self, q):
-        """The carriers' 4x4 poses of every configuration (given to FCL for free)."""
+        """The carriers' poses of every configuration, 4x4 matrices and FCL
+        transforms (given to FCL for free)."""
         frames = self.layout.frames(q, "numpy")
-        return np.array([[matrix_from_dq(f) for f in row] for row in frames])
+        out = []
+        for row in frames:
+            matrices = [matrix_from_dq(f) for f in row]
+            out.append((matrices, [self.fcl.Transform(m[:3, :3], m[:3, 3]) for m in matrices]))
+        return out
 
-    def _place(self, matrices):
-        fcl = self.fcl
+    def _place(self, poses):
+        matrices, transforms = poses
         self.link_world = {}
         for body in self.links:
-            m = matrices[self.carrier[body]]
-            self.link_world[body] = m
+            self.link_world[body] = matrices[self.carrier[body]]
             for _, made in self.exact.objects[body]:
-                made.setTransform(fcl.Transform(m[:3, :3], m[:3, 3]))
+                made.setTransform(transforms[self.carrier[body]])
 
     def collides(self, matrices):
         fcl = self.fcl

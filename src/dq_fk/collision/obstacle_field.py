@@ -28,13 +28,13 @@ from collections import OrderedDict
 
 import numpy as np
 
+from .pair_tables import kept_by_layout
 from .sphere_checks import rotations, signed_distances
 
 CELLS = 64          # cells along the grid's longest side
 SAMPLES = 2048
 ROUNDING = 1e-6     # m: the look-up's arithmetic against the walk's
 UNIT = 1e-4         # m: what a stored value counts (int16: +-3.2 m)
-KEPT = 8
 _kept = OrderedDict()
 
 
@@ -43,14 +43,7 @@ def field(layout):
     or -1 (B,), the moving sphere body of each pair with a fixed obstacle
     or -1 (P,), [x0, y0, z0, cell, UNIT] (F, 5), [value offset, nx, ny, nz]
     (F, 4), values (int16, in UNIT))``."""
-    key = b"".join(np.ascontiguousarray(a).tobytes() for a in layout.arrays()) + \
-        np.asarray(layout.placement.tree.lower_limits).tobytes() + \
-        np.asarray(layout.placement.tree.upper_limits).tobytes()
-    if key not in _kept:
-        _kept[key] = _made(layout)
-        while len(_kept) > KEPT:
-            _kept.popitem(last=False)
-    return _kept[key]
+    return kept_by_layout(_kept, layout, _made)
 
 
 def _made(layout):

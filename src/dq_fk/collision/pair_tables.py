@@ -106,14 +106,20 @@ def _orders(layout):
     or put down are new layouts, the same at each check of the program, and
     the orders took ~0.25 s each. (An order changes how fast an answer comes,
     never the answer.)"""
+    return kept_by_layout(_kept_orders, layout, _sampled_orders)
+
+
+def kept_by_layout(kept, layout, make):
+    """``make(layout)``, kept in ``kept`` (the last ``KEPT``) by the
+    layout's arrays and joint limits: what it depends on."""
     key = b"".join(np.ascontiguousarray(a).tobytes() for a in layout.arrays()) + \
         np.asarray(layout.placement.tree.lower_limits).tobytes() + \
         np.asarray(layout.placement.tree.upper_limits).tobytes()
-    if key not in _kept_orders:
-        _kept_orders[key] = _sampled_orders(layout)
-        while len(_kept_orders) > KEPT:
-            _kept_orders.popitem(last=False)
-    return _kept_orders[key]
+    if key not in kept:
+        kept[key] = make(layout)
+        while len(kept) > KEPT:
+            kept.popitem(last=False)
+    return kept[key]
 
 
 def _sampled_orders(layout):
