@@ -235,15 +235,17 @@ def _configurations(first, stop, q, table_of, table_index, table_grid, table_val
                 _place(n, i, node_centre, node_carrier, rotation, translation, world, stamp)
                 body_bound[b] = _field_bound(world, n, field_of[b], field_grid, field_index,
                                              field_values) - node_radius[n]
-        overall = np.inf
-        overall_pair = -1
+        overall, overall_pair = np.inf, -1
         upper = cap[i]       # BOUNDS: no pair farther apart than this can be the nearest
         pairs = sphere_pairs.shape[0]
         for step in range(pairs + primitive_pairs.shape[0]):
             p = step if mode == PAIRS else order[0 if mode == ANY else 1, step]
+            fixed = pair_body[p]
+            if mode <= MINIMUM and fixed >= 0 and \
+                    body_bound[fixed] > (0.0 if mode == ANY else overall):
+                continue     # (the field's test first, nothing to write: 15 % of ANY's time)
             limit = 0.0 if mode == ANY else (overall if mode == MINIMUM else
                                              (cap[i] if mode == PAIRS else upper))
-            fixed = pair_body[p]
             cell = -1 if p >= pairs or table_of[p] < 0 else \
                 _table_cell(q, i, table_of[p], table_index, table_grid)
             if fixed >= 0 and body_bound[fixed] > limit:
@@ -336,8 +338,7 @@ def _checker(threads):
 # Below this many configurations one thread is faster: waking the others
 # costs more (milliseconds on a loaded machine) than their share of the work.
 PARALLEL_MIN = 2048
-_serial = _checker(False)
-_parallel = _checker(True)
+_serial, _parallel = _checker(False), _checker(True)
 
 
 _called = set()
@@ -376,8 +377,7 @@ def check(frames, arrays, mode, cap=None, reach=np.inf, tolerance=0.0, q=None,
     cap = np.full(count, np.inf) if cap is None else np.ascontiguousarray(cap, dtype=float)
     pairs = arrays[-2].shape[0] + arrays[-1].shape[0]
     best, best_pair = np.empty(count), np.empty(count, dtype=np.int64)
-    listed = mode in (PAIRS, BOUNDS)
-    pair_out = np.empty((count, pairs) if listed else (0, 0))
+    pair_out = np.empty((count, pairs) if mode in (PAIRS, BOUNDS) else (0, 0))
     reach, tolerance = float(reach), float(tolerance) if mode == BOUNDS else 0.0
     if tables is None:      # every sphere pair left to the walk
         q = np.zeros((count, 0))
@@ -397,4 +397,4 @@ def check(frames, arrays, mode, cap=None, reach=np.inf, tolerance=0.0, q=None,
     elif count:
         _quietly(_serial, q, *tables, frames, *arrays, mode, cap, reach, tolerance, 1, best,
                  best_pair, pair_out)
-    return best, best_pair, (pair_out if listed else None)
+    return best, best_pair, (pair_out if mode in (PAIRS, BOUNDS) else None)
