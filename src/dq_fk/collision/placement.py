@@ -245,11 +245,12 @@ class Layout:
             self._tables = pair_tables.tables(self)
         return self._tables
 
-    def field(self):
-        """``obstacle_field.field`` of this layout, made on first use (as the tables)."""
-        if getattr(self, "_field", None) is None:
+    def field(self, make=True):
+        """``obstacle_field.field`` of this layout, made on first use if
+        ``make`` (else None until then)."""
+        if getattr(self, "_field", None) is None and make:
             self._field = obstacle_field.field(self)
-        return self._field
+        return getattr(self, "_field", None)
 
     def arrays(self):
         """The arrays, in the order the kernels take them."""

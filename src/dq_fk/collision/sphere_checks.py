@@ -34,10 +34,10 @@ from ..algebra.backend import check_backend
 ANY, MINIMUM, PAIRS, BOUNDS = 0, 1, 2, 3
 CHUNK = 8192          # configurations per FK call and kernel run
 NUMPY_CHUNK = 64      # configurations per numpy pass (memory)
-# From this many configurations in a chunk the compiled walk looks up the
-# obstacle field (``obstacle_field``: ~0.2 s to make, once a layout; a single
-# check, a node's, or a program's few hundred need not wait for it).
-FIELD_MIN = 2048
+# A batch of this many configurations makes the layout's obstacle field
+# (``obstacle_field``: ~0.15 s, about what it saves the compiled walk over
+# half a million configurations); once made, every check of the layout uses it.
+FIELD_MIN = 65536
 
 
 def run(layout, q, mode, backend=None, cap=None, frames=None, reach=np.inf,
@@ -50,8 +50,9 @@ def run(layout, q, mode, backend=None, cap=None, frames=None, reach=np.inf,
     count = q.shape[0]
     listed = mode in (PAIRS, BOUNDS)
     step = CHUNK if backend == "numba" else NUMPY_CHUNK
+    field = layout.field(make=count >= FIELD_MIN) if backend == "numba" else None
     if 0 < count <= step:      # (one chunk, as a clearance's: its arrays as they come)
-        b, p, d = _chunk(layout, q, mode, backend, cap, frames, reach, tolerance)
+        b, p, d = _chunk(layout, q, mode, backend, cap, frames, reach, tolerance, field)
         return b, p, (d if listed else None)
     best = np.empty(count)
     best_pair = np.empty(count, dtype=np.int64)
@@ -60,20 +61,21 @@ def run(layout, q, mode, backend=None, cap=None, frames=None, reach=np.inf,
         stop = min(start + step, count)
         b, p, d = _chunk(layout, q[start:stop], mode, backend,
                          None if cap is None else cap[start:stop],
-                         None if frames is None else frames[start:stop], reach, tolerance)
+                         None if frames is None else frames[start:stop], reach, tolerance,
+                         field)
         best[start:stop], best_pair[start:stop] = b, p
         if listed:
             pairs[start:stop] = d
     return best, best_pair, pairs
 
 
-def _chunk(layout, q, mode, backend, cap, frames, reach, tolerance):
-    """``run`` of one chunk of configurations."""
+def _chunk(layout, q, mode, backend, cap, frames, reach, tolerance, field):
+    """``run`` of one chunk of configurations (``field``: the layout's, or None)."""
     chunk = layout.frames(q, backend) if frames is None else frames
     if backend == "numba":
         from .compiled import check
         return check(chunk, layout.arrays(), mode, cap, reach, tolerance, q, layout.tables(),
-                     layout.field() if len(q) >= FIELD_MIN else None)
+                     field)
     d = pair_distances(layout, chunk)
     if cap is not None:
         d = np.where(d <= cap[:, None], d, np.inf)
