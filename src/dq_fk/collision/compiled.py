@@ -8,12 +8,13 @@ two trees of bounding spheres (``placement.Layout``) from the roots down,
 skipping a pair of nodes whose lower bound on the distance exceeds what
 is still of interest (0 for ``ANY``, the best so far for ``MINIMUM``, the
 pair's best, or a cap above which no pair matters, for ``PAIRS``), the
-nearer children first. A node is moved
-into the world the first time a configuration reaches it. A pair with a
-table (``pair_tables``: links two joints apart) is looked up first, at the
-configuration's two angles; the walk runs only where the table cannot say.
-The pairs are taken in the tables' orders (the most often touching first
-for ``ANY``, the most often nearest for ``MINIMUM`` and ``BOUNDS``).
+nearer children first. A node is moved into the world the first time a
+configuration reaches it. A pair with a table (``pair_tables``: links two
+joints apart) is looked up first, at the configuration's two angles, and
+a body's pairs with the fixed obstacles in their field (``obstacle_field``)
+at its root's centre; the walk runs only where they cannot say. The pairs
+are taken in the tables' orders (the most often touching first for
+``ANY``, the most often nearest for ``MINIMUM`` and ``BOUNDS``).
 ``sphere_checks`` computes the same numbers on numpy arrays.
 """
 
@@ -206,30 +207,53 @@ def _table_cell(q, i, t, table_index, table_grid):
 
 
 @njit(**_OPTIONS)
+def _field_bound(world, n, f, field_grid, field_index, field_values):
+    """Field ``f``'s bound at node ``n``'s centre (``obstacle_field``); -inf outside."""
+    at = 0
+    for a in range(3):
+        x = (world[n, a] - field_grid[f, a]) / field_grid[f, 3]
+        if not 0.0 <= x < field_index[f, 1 + a]:
+            return -np.inf
+        at = at * field_index[f, 1 + a] + int(x)
+    return field_values[field_index[f, 0] + at] * field_grid[f, 4]
+
+
+@njit(**_OPTIONS)
 def _configurations(first, stop, q, table_of, table_index, table_grid, table_values,
-                    order, frames, node_centre, node_radius, children, node_carrier,
-                    body_root,
-                    primitive_type, primitive_rotation, primitive_translation,
-                    primitive_size, sphere_pairs, primitive_pairs, mode, cap, reach,
-                    tolerance, best, best_pair, pair_out, rotation, translation, world,
-                    stamp, stack):
-    # (configurations first to stop in one call: a call of this function
-    # with its ~30 arrays cost ~0.4 us, measured, a fifth of a configuration)
+                    order, verdicts, field_of, pair_body, field_grid, field_index,
+                    field_values, body_bound, frames, node_centre, node_radius, children,
+                    node_carrier, body_root, primitive_type, primitive_rotation,
+                    primitive_translation, primitive_size, sphere_pairs, primitive_pairs,
+                    mode, cap, reach, tolerance, best, best_pair, pair_out, rotation,
+                    translation, world, stamp, stack):
+    # (configurations first to stop in one call: a call with its ~30 arrays cost ~0.4 us)
     for i in range(first, stop):
         _frames(frames, i, rotation, translation)
-        overall = np.inf
-        overall_pair = -1
+        for b in range(field_of.shape[0]):
+            if field_of[b] >= 0:
+                n = body_root[b]
+                _place(n, i, node_centre, node_carrier, rotation, translation, world, stamp)
+                body_bound[b] = _field_bound(world, n, field_of[b], field_grid, field_index,
+                                             field_values) - node_radius[n]
+        overall, overall_pair = np.inf, -1
         upper = cap[i]       # BOUNDS: no pair farther apart than this can be the nearest
         pairs = sphere_pairs.shape[0]
         for step in range(pairs + primitive_pairs.shape[0]):
             p = step if mode == PAIRS else order[0 if mode == ANY else 1, step]
+            fixed = pair_body[p]
+            if mode <= MINIMUM and fixed >= 0 and \
+                    body_bound[fixed] > (0.0 if mode == ANY else overall):
+                continue     # (the field's test first, nothing to write: 15 % of ANY's time)
             limit = 0.0 if mode == ANY else (overall if mode == MINIMUM else
                                              (cap[i] if mode == PAIRS else upper))
             cell = -1 if p >= pairs or table_of[p] < 0 else \
                 _table_cell(q, i, table_of[p], table_index, table_grid)
-            if cell >= 0 and table_values[cell] > limit:
+            if fixed >= 0 and body_bound[fixed] > limit:
+                current = np.inf        # the field: every fixed obstacle is farther
+            elif cell >= 0 and (verdicts[cell // 2] == 0 if mode == ANY else
+                                table_values[cell] > limit):
                 current = np.inf        # what the walk would find: nothing within
-            elif cell >= 0 and mode == ANY and table_values[cell + 1] <= 0.0:
+            elif cell >= 0 and mode == ANY and verdicts[cell // 2] == 1:
                 current = table_values[cell + 1]    # some spheres surely touch
             elif cell >= 0 and mode == BOUNDS and \
                     table_values[cell + 1] - table_values[cell] <= tolerance:
@@ -283,7 +307,8 @@ def _checker(threads):
     exact clearance runs it."""
     loop = prange if threads else range
 
-    def check_blocks(q, table_of, table_index, table_grid, table_values, order, frames,
+    def check_blocks(q, table_of, table_index, table_grid, table_values, order, verdicts,
+                     field_of, pair_body, field_grid, field_index, field_values, frames,
                      node_centre, node_radius, children, node_carrier, body_root,
                      primitive_type, primitive_rotation, primitive_translation,
                      primitive_size, sphere_pairs, primitive_pairs, mode, cap, reach,
@@ -297,9 +322,12 @@ def _checker(threads):
             for n in range(stamp.shape[0]):      # (a loop: np.full would be a parfor)
                 stamp[n] = -1
             stack = np.empty((STACK, 2), dtype=np.int64)
+            body_bound = np.empty(field_of.shape[0])
             _configurations(block * count // blocks, (block + 1) * count // blocks, q,
-                            table_of, table_index, table_grid, table_values, order, frames,
-                            node_centre, node_radius, children, node_carrier, body_root,
+                            table_of, table_index, table_grid, table_values, order,
+                            verdicts, field_of, pair_body, field_grid, field_index,
+                            field_values, body_bound, frames, node_centre, node_radius,
+                            children, node_carrier, body_root,
                             primitive_type, primitive_rotation, primitive_translation,
                             primitive_size, sphere_pairs, primitive_pairs, mode, cap, reach,
                             tolerance, best, best_pair, pair_out, rotation, translation,
@@ -310,8 +338,7 @@ def _checker(threads):
 # Below this many configurations one thread is faster: waking the others
 # costs more (milliseconds on a loaded machine) than their share of the work.
 PARALLEL_MIN = 2048
-_serial = _checker(False)
-_parallel = _checker(True)
+_serial, _parallel = _checker(False), _checker(True)
 
 
 _called = set()
@@ -331,7 +358,7 @@ def _quietly(function, *args):
 
 
 def check(frames, arrays, mode, cap=None, reach=np.inf, tolerance=0.0, q=None,
-          tables=None):
+          tables=None, field=None):
     """``(best (N,), best pair (N,), pair distances (N, P) or None)`` of the
     configurations whose carriers are at ``frames (N, K, 8)``.
 
@@ -342,28 +369,32 @@ def check(frames, arrays, mode, cap=None, reach=np.inf, tolerance=0.0, q=None,
     least sphere distance, at most ``tolerance`` below it, or ``inf`` where
     that is above ``cap`` or above the least ``max(distance, 0) + reach`` of
     the pairs before it. ``tables``: ``pair_tables.tables`` of the layout,
-    looked up at the configurations ``q (N, n)``; the answers are the same
-    without them.
+    looked up at the configurations ``q (N, n)``, and ``field``
+    (``obstacle_field.field``); the answers are the same without them.
     """
     frames = np.ascontiguousarray(frames, dtype=float)
     count = frames.shape[0]
     cap = np.full(count, np.inf) if cap is None else np.ascontiguousarray(cap, dtype=float)
     pairs = arrays[-2].shape[0] + arrays[-1].shape[0]
-    best = np.empty(count)
-    best_pair = np.empty(count, dtype=np.int64)
-    listed = mode in (PAIRS, BOUNDS)
-    pair_out = np.empty((count, pairs) if listed else (0, 0))
+    best, best_pair = np.empty(count), np.empty(count, dtype=np.int64)
+    pair_out = np.empty((count, pairs) if mode in (PAIRS, BOUNDS) else (0, 0))
     reach, tolerance = float(reach), float(tolerance) if mode == BOUNDS else 0.0
     if tables is None:      # every sphere pair left to the walk
         q = np.zeros((count, 0))
         tables = (np.full(arrays[-2].shape[0], -1, dtype=np.int64),
                   np.zeros((0, 5), dtype=np.int64), np.zeros((0, 6)), np.zeros(0),
-                  np.tile(np.arange(arrays[-2].shape[0] + arrays[-1].shape[0]), (2, 1)))
+                  np.tile(np.arange(arrays[-2].shape[0] + arrays[-1].shape[0]), (2, 1)),
+                  np.zeros(0, dtype=np.int8))
     q = np.ascontiguousarray(q, dtype=float)
+    if field is None:       # every fixed obstacle's pairs left to the walk
+        field = (np.full(arrays[4].shape[0], -1, dtype=np.int64),
+                 np.full(pairs, -1, dtype=np.int64), np.zeros((0, 5)),
+                 np.zeros((0, 4), dtype=np.int64), np.zeros(0, dtype=np.int16))
+    tables = (*tables, *field)
     if count >= PARALLEL_MIN:
         _parallel(q, *tables, frames, *arrays, mode, cap, reach, tolerance, 4 * get_num_threads(),
                   best, best_pair, pair_out)
     elif count:
         _quietly(_serial, q, *tables, frames, *arrays, mode, cap, reach, tolerance, 1, best,
                  best_pair, pair_out)
-    return best, best_pair, (pair_out if listed else None)
+    return best, best_pair, (pair_out if mode in (PAIRS, BOUNDS) else None)
