@@ -2,7 +2,7 @@
 <?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
 <package format="3">
   <name>lirl15</name>
-  <version>0.4.0</version>
+  <version>0.5.0</version>
   <description>
     Computes the Denavit-Hartenberg (DH) forward kinematics of the lirl15 arm
     with unit dual quaternions (command line tool dq-fk and Python library
