@@ -51,7 +51,6 @@ from dq_fk.ros.follow_joint_trajectory import goal_message, joint_trajectory, ty
 
 ACTION = "/arm_controller/follow_joint_trajectory"
 NAMES = [f"joint_{i}" for i in range(1, 7)]
-HOME = [0.0, 0.0, 0.0, 0.0, math.pi / 2, 0.0]
 TOLERANCE = 1e-8          # m and rad, the tool against the program
 PERIOD = 0.01             # s, the controller's (rate 100)
 MOVING_FRAMES = 6
@@ -188,7 +187,14 @@ class ProgramThroughController(unittest.TestCase):
         for state in after:
             self.assertEqual(list(state.position), list(after[0].position))
             self.assertFalse(any(state.velocity))
-        self.assertGreater(np.max(np.abs(np.array(after[0].position) - HOME)), 0.1)
+        # where it was when cancelled: within two periods' motion of the last
+        # state before it (not at the goal's end, nor back at its start; the
+        # approach to the start takes as long as the first program ran, so
+        # where the arm is at 3 s of the goal is not a fixed place)
+        last = before[-1]
+        reach = 2 * PERIOD * np.max(np.abs(last.velocity)) + 1e-9
+        self.assertLessEqual(np.max(np.abs(np.array(after[0].position) -
+                                           np.array(last.position))), reach)
 
     def test_3_bad_goals_are_refused_with_their_codes_and_a_good_one_runs(self):
         client = actionlib.SimpleActionClient(ACTION, types().action)
