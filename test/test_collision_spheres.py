@@ -206,6 +206,29 @@ def test_both_backends_give_the_same_sphere_distances(model):
         model.sphere_clearance(q, scene, backend="numba"), abs=1e-12)
 
 
+def test_a_batch_of_several_chunks_answers_row_for_row_as_numpy(model):
+    """The compiled batch runs its chunks on the pool's threads: every row,
+    the chunks' edges and the short last chunk among them, where numpy's
+    brute force over every sphere pair puts it."""
+    pytest.importorskip("numba")
+    from dq_fk.collision import sphere_checks
+    layout = model._layout(Scene.from_file(CELL))
+    step = sphere_checks.CHUNK
+    q = random_configurations(2 * step + 301, 29)
+    rows = np.unique(np.concatenate([[0, step - 1, step, 2 * step - 1, 2 * step, len(q) - 1],
+                                     np.random.default_rng(3).integers(0, len(q), 60)]))
+    expected = sphere_checks.run(layout, q[rows], sphere_checks.PAIRS, "numpy")
+    for mode in (sphere_checks.MINIMUM, sphere_checks.PAIRS):
+        best, pair, pairs = sphere_checks.run(layout, q, mode, "numba")
+        assert np.abs(best[rows] - expected[0]).max() < 1e-12
+        assert np.array_equal(pair[rows], expected[1])
+        if pairs is not None:
+            assert pairs.shape == (len(q), layout.pair_count)
+            assert np.abs(pairs[rows] - expected[2]).max() < 1e-12
+    touching = sphere_checks.run(layout, q, sphere_checks.ANY, "numba")[0] <= 0
+    assert np.array_equal(touching[rows], expected[0] <= 0)
+
+
 def _oracle_collides(q, objects, pairs, meshes, fcl):
     """Per configuration: does any checked pair collide (FCL, prefiltered by
     axis-aligned boxes computed here)?"""

@@ -19,6 +19,7 @@ are taken in the tables' orders (the most often touching first for
 """
 
 import math
+import threading
 import warnings
 
 import numpy as np
@@ -299,12 +300,10 @@ def _configurations(first, stop, q, table_of, table_index, table_grid, table_val
 
 def _checker(threads):
     """The batch loop, over blocks of configurations (each with its scratch
-    arrays) on all cores, or on this thread.
-
-    Both are compiled with ``parallel=True``: the one-thread loop (``range``,
-    nothing for numba to parallelize) ran 5-7x slower per configuration when
-    compiled without it (measured: 26 against 3.4 us in the cell), and one
-    exact clearance runs it."""
+    arrays) on all cores, or on this thread. Both are compiled with
+    ``parallel=True``: the one-thread loop (``range``, nothing for numba to
+    parallelize) ran 5-7x slower per configuration compiled without it (26
+    against 3.4 us in the cell; a clearance runs it)."""
     loop = prange if threads else range
 
     def check_blocks(q, table_of, table_index, table_grid, table_values, order, verdicts,
@@ -342,15 +341,15 @@ _serial, _parallel = _checker(False), _checker(True)
 
 
 _called = set()
+_first = threading.Lock()
 
 
 def _quietly(function, *args):
-    """``function(*args)``, without numba's note (when it compiles the
-    one-thread loop, on its first call) that it found nothing to
-    parallelize: known, and wanted."""
+    """``function(*args)``, without numba's note (compiling the one-thread
+    loop) that it found nothing to parallelize: known, and wanted."""
     if function in _called:
         return function(*args)
-    with warnings.catch_warnings():
+    with _first, warnings.catch_warnings():      # (threads of a batch: one at a time)
         warnings.simplefilter("ignore", NumbaPerformanceWarning)
         out = function(*args)
     _called.add(function)
@@ -358,7 +357,7 @@ def _quietly(function, *args):
 
 
 def check(frames, arrays, mode, cap=None, reach=np.inf, tolerance=0.0, q=None,
-          tables=None, field=None):
+          tables=None, field=None, threads=True):
     """``(best (N,), best pair (N,), pair distances (N, P) or None)`` of the
     configurations whose carriers are at ``frames (N, K, 8)``.
 
@@ -371,6 +370,7 @@ def check(frames, arrays, mode, cap=None, reach=np.inf, tolerance=0.0, q=None,
     the pairs before it. ``tables``: ``pair_tables.tables`` of the layout,
     looked up at the configurations ``q (N, n)``, and ``field``
     (``obstacle_field.field``); the answers are the same without them.
+    ``threads``: False to keep to this thread.
     """
     frames = np.ascontiguousarray(frames, dtype=float)
     count = frames.shape[0]
@@ -391,7 +391,7 @@ def check(frames, arrays, mode, cap=None, reach=np.inf, tolerance=0.0, q=None,
                  np.full(pairs, -1, dtype=np.int64), np.zeros((0, 5)),
                  np.zeros((0, 4), dtype=np.int64), np.zeros(0, dtype=np.int16))
     tables = (*tables, *field)
-    if count >= PARALLEL_MIN:
+    if count >= PARALLEL_MIN and threads:
         _parallel(q, *tables, frames, *arrays, mode, cap, reach, tolerance, 4 * get_num_threads(),
                   best, best_pair, pair_out)
     elif count:

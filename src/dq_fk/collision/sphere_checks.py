@@ -2,7 +2,8 @@
 
 ``run(layout, q, mode, backend)`` takes configurations ``q (N, n)`` and a
 ``placement.Layout``; the FK kernels give the carriers' poses (dual
-quaternions) in chunks of ``CHUNK``, and the spheres are moved by them:
+quaternions) in chunks of ``CHUNK`` (compiled: a batch of several chunks
+on every core, each chunk on one), and the spheres are moved by them:
 
 * ``ANY``: ``best <= 0`` where some spheres touch, else the spheres are
   clear, and so is the exact geometry;
@@ -57,25 +58,39 @@ def run(layout, q, mode, backend=None, cap=None, frames=None, reach=np.inf,
     best = np.empty(count)
     best_pair = np.empty(count, dtype=np.int64)
     pairs = np.empty((count, layout.pair_count)) if listed else None
-    for start in range(0, count, step):
-        stop = min(start + step, count)
-        b, p, d = _chunk(layout, q[start:stop], mode, backend,
-                         None if cap is None else cap[start:stop],
-                         None if frames is None else frames[start:stop], reach, tolerance,
-                         field)
-        best[start:stop], best_pair[start:stop] = b, p
-        if listed:
-            pairs[start:stop] = d
+
+    def chunks(first, last):
+        for start in range(first * step, min(last * step, count), step):
+            stop = min(start + step, count)
+            b, p, d = _chunk(layout, q[start:stop], mode, backend,
+                             None if cap is None else cap[start:stop],
+                             None if frames is None else frames[start:stop], reach,
+                             tolerance, field, threads=False)
+            best[start:stop], best_pair[start:stop] = b, p
+            if listed:
+                pairs[start:stop] = d
+    if backend == "numba":
+        # each chunk (FK and check) on one thread of the pool, the cores taking
+        # them as they come free: a loop over chunks with the check's threads
+        # in each waited at every chunk for the slower core (a shared core's)
+        from ..kinematics.kernels.numba_backend import in_parallel
+        layout.tables()       # (made once, and the FK kernels, before the threads)
+        layout.frames(q[:2], backend)
+        chunk_count = -(-count // step)
+        in_parallel(chunks, chunk_count, 2, chunk_count)
+    else:
+        chunks(0, -(-count // step))
     return best, best_pair, pairs
 
 
-def _chunk(layout, q, mode, backend, cap, frames, reach, tolerance, field):
-    """``run`` of one chunk of configurations (``field``: the layout's, or None)."""
+def _chunk(layout, q, mode, backend, cap, frames, reach, tolerance, field, threads=True):
+    """``run`` of one chunk of configurations (``field``: the layout's, or
+    None; ``threads``: the compiled check may use all cores)."""
     chunk = layout.frames(q, backend) if frames is None else frames
     if backend == "numba":
         from .compiled import check
         return check(chunk, layout.arrays(), mode, cap, reach, tolerance, q, layout.tables(),
-                     field)
+                     field, threads)
     d = pair_distances(layout, chunk)
     if cap is not None:
         d = np.where(d <= cap[:, None], d, np.inf)
