@@ -70,14 +70,15 @@ def run(layout, q, mode, backend=None, cap=None, frames=None, reach=np.inf,
             if listed:
                 pairs[start:stop] = d
     if backend == "numba":
-        # each chunk (FK and check) on one thread of the pool, the cores taking
+        # each chunk (FK and check) on one thread of a pool, the cores taking
         # them as they come free: a loop over chunks with the check's threads
-        # in each waited at every chunk for the slower core (a shared core's)
+        # in each waited at every chunk for the slower core (a shared core's).
+        # The pool is not the FK kernels': a chunk's FK may use theirs
         from ..kinematics.kernels.numba_backend import in_parallel
         layout.tables()       # (made once, and the FK kernels, before the threads)
         layout.frames(q[:2], backend)
         chunk_count = -(-count // step)
-        in_parallel(chunks, chunk_count, 2, chunk_count)
+        in_parallel(chunks, chunk_count, 2, chunk_count, "dq_fk_spheres")
     else:
         chunks(0, -(-count // step))
     return best, best_pair, pairs

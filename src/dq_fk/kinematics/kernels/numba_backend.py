@@ -55,7 +55,7 @@ TUPLE_MAX = 16
 """Outputs up to this many also get a kernel that returns a tuple of floats."""
 
 _lock = threading.Lock()
-_pool = None
+_pools = {}
 
 
 def cache_folder():
@@ -293,24 +293,24 @@ class CompiledKernels:
             self._batch(values[start:stop], cos_c, sin_c, out[start:stop])
 
 
-def in_parallel(work, count, minimum=PARALLEL_MIN, shares_per_core=1):
+def in_parallel(work, count, minimum=PARALLEL_MIN, shares_per_core=1, pool="dq_fk_batch"):
     """``work(start, stop)`` over ``range(count)``: in one call below
-    ``minimum``, else in ``shares_per_core`` shares per core on the pool,
-    which the cores take as they come free (more of them even out work
-    whose cost varies from item to item; ``work`` must release the GIL: a
-    compiled ``nogil`` kernel)."""
+    ``minimum``, else in ``shares_per_core`` shares per core on the pool
+    named ``pool``, which the cores take as they come free (more of them
+    even out work whose cost varies from item to item; ``work`` must
+    release the GIL: a compiled ``nogil`` kernel; work that itself runs
+    batches in parallel needs a pool of its own, or waits for itself)."""
     if count < minimum:
         work(0, count)
         return
     shares = min(count, (os.cpu_count() or 1) * shares_per_core)
     bounds = [count * w // shares for w in range(shares + 1)]
-    list(_executor().map(lambda w: work(bounds[w], bounds[w + 1]), range(shares)))
+    list(_executor(pool).map(lambda w: work(bounds[w], bounds[w + 1]), range(shares)))
 
 
-def _executor():
-    global _pool
+def _executor(name="dq_fk_batch"):
     with _lock:
-        if _pool is None:
-            _pool = ThreadPoolExecutor(max_workers=os.cpu_count() or 1,
-                                       thread_name_prefix="dq_fk_batch")
-        return _pool
+        if name not in _pools:
+            _pools[name] = ThreadPoolExecutor(max_workers=os.cpu_count() or 1,
+                                              thread_name_prefix=name)
+        return _pools[name]
