@@ -148,7 +148,9 @@ def bench_robot(name, n, rounds, calls, numeric_count):
     many = {k: (wall / n, cpu / n)
             for k, (wall, cpu) in best_batch(list(batch.items()), goal, rounds).items()}
     numeric = goal[:numeric_count]
-    chain.ik(numeric[:2], seeds=200)                # (compiled outside the timing)
+    # compiled (its parallel path too: from dls_numba.PARALLEL_MIN targets)
+    # outside the timing, on other targets
+    chain.ik(goal[-numeric_count:], seeds=200)
     wall, cpu = time.perf_counter(), time.process_time()
     chain.ik(numeric, seeds=200)
     many["numerical ik(D), seeds=200"] = ((time.perf_counter() - wall) / numeric_count,
