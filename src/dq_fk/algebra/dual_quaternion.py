@@ -158,6 +158,23 @@ def matrix_from_dq(dq):
     return m
 
 
+def matrix_rows(w, x, y, z, dw, dx, dy, dz):
+    """The top three rows of the homogeneous matrix of one unit dual
+    quaternion ``(w, x, y, z, dw, dx, dy, dz)``, as 12 numbers row by row
+    (the translation, ``2 d r*``, at 3, 7 and 11).
+
+    Plain arithmetic on numbers, so that numba compiles this one text
+    (``collision.compiled_matrices``) and Python runs it on floats
+    (``collision.exact``): the same operations in the same order, the same
+    numbers. On a handful of poses numpy's calls on 8 numbers cost more."""
+    return (1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
+            2 * (w * dx - dw * x + y * dz - z * dy),
+            2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
+            2 * (w * dy - dw * y + z * dx - x * dz),
+            2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y),
+            2 * (w * dz - dw * z + x * dy - y * dx))
+
+
 def dq_from_matrix(m):
     """Unit dual quaternion of ``(..., 4, 4)`` homogeneous matrices."""
     m = np.asarray(m, dtype=float)

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..algebra.dual_quaternion import matrix_from_dq
+from ..algebra.dual_quaternion import matrix_from_dq, matrix_rows
 from .convex_pieces import Asked, FclPieces, mesh_distance
 from .geometry import Box, Cylinder, HalfSpace, Mesh, Sphere, lowest
 
@@ -245,14 +245,10 @@ def _matrix(dq):
     """The 4x4 matrix of one unit dual quaternion, and its rotation
     quaternion and translation as lists, on floats (a query moves a handful
     of bodies; numpy's calls on 8 numbers would cost more)."""
-    w, x, y, z, dw, dx, dy, dz = dq.tolist()
-    t = [2 * (w * dx - dw * x + y * dz - z * dy), 2 * (w * dy - dw * y + z * dx - x * dz),
-         2 * (w * dz - dw * z + x * dy - y * dx)]
-    return np.array((
-        1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y), t[0],
-        2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x), t[1],
-        2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y), t[2],
-        0.0, 0.0, 0.0, 1.0)).reshape(4, 4), ([w, x, y, z], t)
+    values = dq.tolist()
+    rows = matrix_rows(*values)
+    return np.array(rows + (0.0, 0.0, 0.0, 1.0)).reshape(4, 4), \
+        (values[:4], [rows[3], rows[7], rows[11]])
 
 
 def _unless_identity(matrix):
