@@ -255,6 +255,21 @@ def test_joints_off_the_chain_keep_q0_or_the_middle_of_their_limits(lirl15):
         assert numerical.q[0] == 0.51 and numerical.iterations > 0
 
 
+def test_a_joint_off_the_chain_takes_q0_clipped_into_its_limits(lirl15):
+    """camera_pan's limits (-1, 0.6), by hand: a q0 past either end gives that
+    end, row by row for a batch; the arm's joints are solved as without it."""
+    model = Model(with_branch(text_of(LIRL15)), "tool0")
+    (q_a, target_a), (q_b, target_b) = lirl15.targets(2, seed=23)
+    goals = np.array([dq_of_matrix(target_a), dq_of_matrix(target_b)])
+    q0 = np.array([np.concatenate([[0.9], q_a]), np.concatenate([[-1.5], q_b])])
+    for goal, row, end in zip(goals, q0, (0.6, -1.0)):
+        assert np.all(model.tree.ik_all(goal, q0=row, link="tool0").q[:, 0] == end)
+        result = model.tree.ik(goal, q0=row, link="tool0")
+        assert result.q[0] == end
+        np.testing.assert_allclose(result.q[1:], row[1:], atol=SAME)
+    assert model.tree.ik(goals, q0=q0, link="tool0").q[:, 0].tolist() == [0.6, -1.0]
+
+
 def replaced(text, joint, old, new):
     """``text`` with ``old`` replaced by ``new`` inside joint ``joint``'s element."""
     start = text.index(f'<joint name="{joint}"')

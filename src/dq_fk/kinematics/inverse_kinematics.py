@@ -346,7 +346,13 @@ def first_seed(problem, q0, lower, upper, batch_shape):
     if q0.ndim > 1 and q0.shape[:-1] != batch_shape:
         raise InputError(f"q0: expected one row per target {batch_shape}, "
                          f"got {q0.shape}")
-    return np.clip(q0.reshape(-1, q0.shape[-1]), lower, upper)
+    return clipped(q0, lower, upper)
+
+
+def clipped(q0, lower, upper):
+    """The rows ``(1 or N, n)`` of a checked ``q0`` clipped into the limits
+    (``np.clip``'s numbers in half its time: a solve is some 10 us)."""
+    return np.minimum(np.maximum(q0.reshape(-1, q0.shape[-1]), lower), upper)
 
 
 def _generator(seed):

@@ -66,9 +66,7 @@ def others(problem, q0):
                                                  problem.upper, None)
     q0 = np.asarray(require_finite(as_array(q0, len(problem.joint_names), "q0"), "q0"),
                     dtype=float)
-    # (``first_seed``'s clip, on values checked once: a solve is some 10 us)
-    return q0, np.minimum(np.maximum(q0.reshape(-1, q0.shape[-1]), problem.lower),
-                          problem.upper)
+    return q0, inverse_kinematics.clipped(q0, problem.lower, problem.upper)
 
 
 def ik_all(chain, columns, problem, target, q0, respect_limits, backend):
