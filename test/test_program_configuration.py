@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from dq_fk import DHChain, InputError, JointTrajectory
+from dq_fk.kinematics.tool_model import ToolModel
 from oracle import LIRL15_ROWS, chain_matrices, quaternion_of_matrix
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -86,6 +87,24 @@ def test_the_labels_here_are_the_libraries_on_random_solutions(table, rows):
             if not s.singular:
                 c = s.configuration
                 assert labels(s.q, rows) == (c.shoulder, c.elbow, c.wrist)
+
+
+def test_the_configuration_of_joint_values_is_the_definitions(chain):
+    """``ToolModel.configuration_of``, which a task move keeps and the teleop
+    starts from: the labels recomputed here, on seeded joint values and with
+    the wrist straight (q5 = 0, its label the ``>= 0`` one: noflip), where a
+    program keeps it and the teleop (``at_singularity=False``) leaves it out."""
+    tool = ToolModel(chain)
+    for q in np.random.default_rng(31).uniform(chain.lower_limits, chain.upper_limits,
+                                               (20, 6)):
+        expected = dict(zip(CHOICES, labels(q)))
+        assert tool.configuration_of(q) == expected, q
+        assert tool.configuration_of(q, at_singularity=False) == expected, q
+    straight = np.array([0.2, 0.3, -0.5, 0.4, 0.0, -0.3])
+    assert labels(straight)[2] == "noflip"
+    assert tool.configuration_of(straight) == dict(zip(CHOICES, labels(straight)))
+    assert tool.configuration_of(straight, at_singularity=False) == \
+        dict(zip(("shoulder", "elbow"), labels(straight)[:2]))
 
 
 def test_a_program_keeps_its_configuration_at_every_knot(chain, tmp_path):

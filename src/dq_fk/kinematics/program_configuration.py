@@ -11,7 +11,6 @@ straight line or an arc cannot change it.
 
 from ..algebra.dual_quaternion import dq_from_rotation_translation
 from ..algebra.errors import InputError
-from .arm_configurations import CHOICES
 from .program_segments import MoveLinear
 
 
@@ -37,9 +36,9 @@ def joint_target(tool, segment, q, fail):
     result = tool.ik(target, q, configuration=asked(segment))
     if not result.success:
         wanted = " ".join(str(v) for v in asked(segment).values())
+        reach = ", ".join(tool.reaching(target, q)) or "none (out of reach within the limits)"
         raise fail(f"{segment.configuration[0]}: no solution in {wanted} "
-                         f"within the limits; configurations that reach the pose: "
-                         f"{tool.reaching(target, q) or 'none (out of reach within the limits)'}")
+                         f"within the limits; configurations that reach the pose: {reach}")
     return result.q
 
 
@@ -49,8 +48,7 @@ def kept(tool, segment, q, fail):
     raises ``fail(why)`` if it asks for others."""
     if not tool.closed_form:
         return None
-    start = tool.configuration_of(q)
-    labels = {name: getattr(start, name) for name in CHOICES}
+    labels = tool.configuration_of(q)
     other = {k: v for k, v in asked(segment).items() if labels[k] != v}
     if other:
         kind = "straight line" if isinstance(segment, MoveLinear) else "circular arc"

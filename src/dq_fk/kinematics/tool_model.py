@@ -34,8 +34,9 @@ class ToolModel:
     """The pose, Jacobian and IK of a model's tool: a chain's tool, or a
     tree's ``link`` (default its one leaf)."""
 
-    def __init__(self, model, link=None, jump=math.inf):
-        self.model, self.jump = model, jump   # (jump: see ``solve``)
+    def __init__(self, model, link=None, jump=math.inf, backend=None):
+        # (jump: see ``solve``; backend: of ``ik_all``, None for the default)
+        self.model, self.jump, self.backend = model, jump, backend
         self.joint_names = list(model.joint_names)
         self.lower, self.upper = model.lower_limits, model.upper_limits
         if isinstance(model, KinematicTree):
@@ -73,7 +74,7 @@ class ToolModel:
 
     def ik_all(self, target, q0=None, respect_limits=True):
         return self.model.ik_all(target, q0=q0, respect_limits=respect_limits,
-                                 **self._options)
+                                 backend=self.backend, **self._options)
 
     def solve(self, target, q0, configuration, tolerance):
         """A knot: the closed form's solution in ``configuration`` (labels
@@ -109,18 +110,24 @@ class ToolModel:
         near = min(free, key=lambda v: np.abs(v - q).max(), default=None)
         return near if near is not None and np.abs(near - q).max() <= self.jump else None
 
-    def configuration_of(self, q):
-        """The ``Configuration`` of joint values ``q`` (closed form only)."""
+    def configuration_of(self, q, at_singularity=True):
+        """The shoulder, elbow and wrist of joint values ``q``, ``{name:
+        label}``: those of the solution of ``q``'s pose nearest ``q``
+        (closed form only). Without ``at_singularity`` a label at its
+        singularity (the wrist straight, ...) is left out: either side is as
+        near there."""
         solutions = self.ik_all(self.pose(q), q0=q)
-        return solutions[int(np.argmin(np.linalg.norm(solutions.q - q, axis=1)))
-                         ].configuration
+        nearest = solutions[int(np.argmin(np.linalg.norm(solutions.q - q, axis=1)))]
+        return {name: getattr(nearest.configuration, name)
+                for name in arm_configurations.CHOICES
+                if at_singularity or name not in nearest.singular}
 
     def reaching(self, target, q0=None):
         """The shoulder, elbow and wrist of the solutions of ``target``
-        within the limits, as text (``""``: none; closed form only)."""
-        labels = dict.fromkeys(f"{c.shoulder} {c.elbow} {c.wrist}" for c in
-                               (s.configuration for s in self.ik_all(target, q0)))
-        return ", ".join(labels)
+        within the limits, as texts (``"front up noflip"``), each once, in
+        the closed form's order (``[]``: none; closed form only)."""
+        return list(dict.fromkeys(f"{c.shoulder} {c.elbow} {c.wrist}" for c in
+                                  (s.configuration for s in self.ik_all(target, q0))))
 
     def _reach(self):
         """The sum of the lengths (m) of every transform of the model, each
@@ -147,7 +154,7 @@ class ToolModel:
         singularity on the way; or, on an arm with a closed form, the
         ``configuration`` kept left behind."""
         if self.closed_form:
-            kept, reach = " ".join(configuration.values()), self.reaching(target)
+            kept, reach = " ".join(configuration.values()), ", ".join(self.reaching(target))
             others = f"; configurations that reach the pose: {reach}" if reach else ""
             near = self._beyond(target, result.q, configuration)
             for i in [] if near is None else range(len(near)):

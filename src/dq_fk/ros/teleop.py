@@ -63,9 +63,10 @@ from visualization_msgs.msg import InteractiveMarkerFeedback
 
 from ..algebra.errors import InputError, shown
 from ..description.trajectory_files import LIMIT_SLACK
-from ..kinematics.closed_form_arms import NoClosedForm
+from ..kinematics.arm_configurations import CHOICES
 from ..kinematics.inverse_kinematics import SEEDS as MAX_SEEDS
 from ..kinematics.task_space import SINGULAR_BELOW
+from ..kinematics.tool_model import ToolModel
 from ..kinematics.trajectory import held_value
 from .collision_node import COLLISION_BACKEND, collision_from_parameters
 from .messages import (joint_state, pose_message, pose_of_message,
@@ -80,7 +81,6 @@ VELOCITY_WINDOW = 0.25
 MARKER_NAME = "tool"
 REACHABLE_RGBA = (1.0, 0.8, 0.0, 0.9)      # yellow: no mesh and no other marker is
 UNREACHABLE_RGBA = (1.0, 0.0, 0.0, 0.9)
-LABELS = ("shoulder", "elbow", "wrist")      # of a configuration, kept while dragging
 # The closed form run as Python: 0.5 to 1 ms a target, against a first
 # compile by numba that kept a cold node from subscribing for a minute on a
 # loaded machine.
@@ -99,8 +99,8 @@ class ToolTeleop:
                  keep_configuration=True):
         self.tree = tree
         self.collision = collision   # (CollisionModel, Scene[, backend]), or None
-        self.link = tree.end_link(link)
-        self._index = tree.link_index(self.link)
+        self.tool = ToolModel(tree, link, backend=CLOSED_FORM_BACKEND)
+        self.link = self.tool.link
         self.joints = tree.commanded_joints
         if initial is None:
             initial = [held_value(j) for j in self.joints]
@@ -117,7 +117,8 @@ class ToolTeleop:
         self.q = np.clip(q, tree.lower_limits, tree.upper_limits)
         self.seeds = seeds
         # the labels kept ({shoulder, elbow, wrist}), or None: searched numerically
-        self.configuration = self._configuration() if keep_configuration else None
+        self.configuration = self._configuration() \
+            if keep_configuration and self.tool.closed_form else None
         self.failure = None          # why the last target failed, or None
         self._step = np.zeros_like(self.q)
         self._moved_at = self._before = None
@@ -125,7 +126,7 @@ class ToolTeleop:
 
     def pose(self):
         """The tool link's pose in the root at the current joint values."""
-        return self.tree.fk(self.q)[self._index]
+        return self.tool.pose(self.q)
 
     def move_to(self, target, now, frame=None):
         """Solve for ``target`` (a dual quaternion, or position and quaternion,
@@ -157,35 +158,25 @@ class ToolTeleop:
             self._step = result.q - self.q
             self.q = result.q
             self._before, self._moved_at = self._moved_at, now
-        if self.configuration is not None and len(self.configuration) < len(LABELS):
+        if self.configuration is not None and len(self.configuration) < len(CHOICES):
             self.configuration = self._configuration()   # (left the singularity?)
         self.failure = None
         return True
 
     def _configuration(self):
         """The shoulder, elbow and wrist of the current joint values
-        (``arm_configurations``: of the closed-form solution they are), or
-        None when the link's chain has no closed form. A label at its
-        singularity (the wrist straight, ...) is left out until a move
-        leaves it: either side is as near, and keeping the one the label
-        names there would turn joints 4 and 6 half a turn at the first move."""
-        try:
-            solutions = self.tree.ik_all(self.pose(), q0=self.q, link=self.link,
-                                         backend=CLOSED_FORM_BACKEND)
-        except NoClosedForm:
-            return None
-        nearest = solutions[int(np.argmin(np.linalg.norm(solutions.q - self.q, axis=1)))]
-        return {name: getattr(nearest.configuration, name) for name in LABELS
-                if name not in nearest.singular}
+        (``ToolModel.configuration_of``), a label at its singularity (the
+        wrist straight, ...) left out until a move leaves it: either side is
+        as near, and keeping the one the label names there would turn joints
+        4 and 6 half a turn at the first move."""
+        return self.tool.configuration_of(self.q, at_singularity=False)
 
     def _other_configurations(self, target):
         """What ``~status`` says of a target the kept configuration does not
         reach within the limits but others do; None if none does."""
         if self.configuration is None:
             return None
-        found = {" ".join(getattr(s.configuration, name) for name in LABELS)
-                 for s in self.tree.ik_all(target, q0=self.q, link=self.link,
-                                           backend=CLOSED_FORM_BACKEND)}
+        found = self.tool.reaching(target, self.q)
         if not found:
             return None
         return (f"needs another configuration: the arm is "
