@@ -1,6 +1,7 @@
 """The closed form's compiled paths around its kernel (issue 19's speed):
 one target in one call (kernels/closed_form_call.py: ``every_solution``;
 ``chain.ik``'s nearest, ``nearest_solution``),
+a batch's kernel pass counting and checking what it solved (``solved``),
 a batch gathered, checked and turned in one call (``gathered``), the turns
 counted (closed_form_io.every_turn) and a float batch's goal
 (``unit_targets``), each against what it replaces, written here: numpy
@@ -65,13 +66,46 @@ def test_a_batch_gathered_in_one_call_is_numpy_indexing(backend):
     chain = lirl15()
     closed_form = chain.closed_form
     goal = closed_form.goal(targets(chain, 30, seed=5), backend)[0]
-    q, code, errors, count = closed_form.raw(goal, np.zeros((30, 6)), backend)
+    (q, code, errors, count), many, passed = closed_form.raw(goal, np.zeros((30, 6)), False,
+                                                             backend)
+    assert passed
+    np.testing.assert_array_equal(many, count)
     kept = np.arange(8)[None, :] < count[:, None]
     solutions = closed_form.all(goal, None, False, backend)
     np.testing.assert_array_equal(solutions.q, q[kept])
     np.testing.assert_array_equal(solutions.code, code[kept])
     np.testing.assert_array_equal(solutions.position_error, errors[kept][:, 0])
     np.testing.assert_array_equal(solutions.target, np.nonzero(kept)[0])
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+@pytest.mark.parametrize("count", [30, 2 * closed_form_ik.PARALLEL_MIN + 11])
+def test_the_kernel_pass_counts_the_turns_and_checks_every_solution(backend, count,
+                                                                     monkeypatch):
+    """``closed_form_call.solved`` (one call, or in chunks on every core):
+    ``many``, each target's turns within the limits, is their count listed
+    here one by one; whether all passed is the worst of the errors it wrote
+    against the check's tolerances, one a float below the worst refusing."""
+    chain = lirl15()
+    closed_form = chain.closed_form
+    goal = closed_form.goal(targets(chain, count, seed=15), backend)[0]
+    prefer = np.zeros((count, 6))
+    (q, _, errors, solutions), many, passed = closed_form.raw(goal, prefer, True, backend)
+    assert passed
+    lower, upper = chain.lower_limits, chain.upper_limits
+    for n in range(count):
+        assert many[n] == sum(math.prod(
+            sum(lower[i] <= v + 2 * math.pi * t <= upper[i] for t in range(-3, 4))
+            for i, v in enumerate(row)) for row in q[n, :solutions[n]])
+    assert many.sum() > 1.1 * solutions.sum()   # (joint 6's turns)
+    worst = errors[np.arange(8)[None, :] < solutions[:, None]].max(axis=0)
+    assert (worst > 0).all()
+    for column, name in enumerate(("CHECK_POSITION", "CHECK_ROTATION")):
+        for tolerance, expected in ((worst[column], True),
+                                    (np.nextafter(worst[column], 0), False)):
+            monkeypatch.setattr(closed_form_ik, name, tolerance)
+            assert closed_form.raw(goal, prefer, True, backend)[2] == expected
+        monkeypatch.undo()
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
@@ -146,10 +180,10 @@ def test_a_batch_solution_that_fails_the_fk_check_is_repaired(monkeypatch):
     raw, repair = type(chain.closed_form).raw, type(chain.closed_form)._repair
     repaired_rows = []
 
-    def nudged(self, goal, prefer, backend=None):
-        q, code, errors, count = raw(self, goal, prefer, backend)
-        errors[:] = 1e-7
-        return q + 1e-7, code, errors, count
+    def nudged(self, *args, **options):
+        (q, code, errors, count), many, _ = raw(self, *args, **options)
+        errors[:] = 1e-7   # (what ``solved``'s check refuses)
+        return (q + 1e-7, code, errors, count), many, False
 
     def counted(self, goal, q, backend):
         repaired_rows.append(len(q))

@@ -9,9 +9,10 @@ is checked by the table's forward kinematics: position within
 it is repaired (a few damped least-squares steps from it, checked again)
 or dropped. Then every turn of every joint that fits its limits is added
 (``closed_form_io.every_turn``): a joint with a range beyond +-pi gives one
-solution per turn. What follows the kernel is two compiled passes
-(``closed_form_call.counted``, then ``gathered`` writing each target's
-solutions where they go, chunk by chunk on every core); ``every(target)``
+solution per turn. The kernel counts each target's solutions as it solves it
+(``closed_form_call.solved``, into arrays a thread keeps between batches),
+then ``gathered`` writes them where they go, both chunk by chunk on every
+core; ``every(target)``
 on one float target makes one compiled call of all of it, its input check
 included (``closed_form_call.every_solution``): ``chain.ik_all(dq)``'s
 path; ``solve`` (``chain.ik``) on one, one call that also chooses
@@ -34,13 +35,13 @@ from ..algebra.backend import check_backend
 from ..algebra.dual_quaternion import dq_multiply, dq_quaternion_conjugate
 from . import arm_configurations, closed_form_arms, inverse_kinematics
 from .arm_configurations import Configuration
+from .closed_form_scratch import raw_arrays, scratch
 from .kernels import closed_form_call, closed_form_io
 from .kernels import closed_form_kernel as kernel
 
 CHECK_POSITION = 1e-12   # m
 CHECK_ROTATION = 1e-12   # rad
 REPAIR_TOLERANCE = 2e-13  # m and rad, what a repair aims at (then checked)
-MOST = 8                 # solutions per target before the turns
 TIE = closed_form_call.TIE  # rad: nearer by less is rounding, not nearer (nearest)
 PARALLEL_MIN = 64
 """Targets from which a batch runs on every core: a target is ~1.5 us of
@@ -179,29 +180,30 @@ class ClosedForm:
         targets = inverse_kinematics.target_poses(target)
         return targets.reshape(-1, 8), targets.shape[:-1]
 
-    def raw(self, goal, prefer, backend=None):
+    def raw(self, goal, prefer, respect_limits=False, backend=None, out=None):
         """The kernel on targets ``goal (N, 8)`` (unit), free angles from
-        ``prefer (N, 6)``: ``(q (N, 8, 6), code (N, 8), errors (N, 8, 2),
-        count (N,))``."""
-        count = len(goal)
-        out = (np.empty((count, MOST, 6)), np.empty((count, MOST), dtype=np.int64),
-               np.empty((count, MOST, 2)), np.empty(count, dtype=np.int64))
-        solve_batch = self._run(backend).solve_batch
-        self._chunks(lambda a, b: solve_batch(self.geometry, prefer[a:b], goal[a:b],
-                                              *(o[a:b] for o in out)), count, backend)
-        return out
+        ``prefer (N, 6)``, each target counted as it is solved
+        (``closed_form_call.solved``): ``((q (N, 8, 6), code (N, 8), errors
+        (N, 8, 2), count (N,)), many (N,), whether all passed the FK
+        check)``, written into ``out`` (``closed_form_scratch``) if given."""
+        out = out or raw_arrays(len(goal))
+        solved = self._run(backend, closed_form_call).solved
+        passed = self._chunks(lambda a, b: solved(
+            self.geometry, prefer[a:b], goal[a:b], CHECK_POSITION, CHECK_ROTATION,
+            self.lower, self.upper, respect_limits, *(o[a:b] for o in out)), len(goal), backend)
+        return out[:4], out[4], all(passed)
 
     def _chunks(self, work, count, backend):
         """``work(start, stop)`` over ``range(count)``: compiled from
         ``PARALLEL_MIN`` targets on every core, the cores taking the chunks
-        as they come free, on a pool of the closed form's own."""
+        as they come free, on a pool of the closed form's own. What each
+        call returned, in a list."""
         if count < PARALLEL_MIN or self._run(backend) is kernel:
-            work(0, count)
-            return
+            return [work(0, count)]
         from .kernels.numba_backend import in_parallel
         cores = os.cpu_count() or 1
-        in_parallel(work, count, PARALLEL_MIN, -(-count // (CHUNK * cores)),
-                    "dq_fk_closed_form")
+        return in_parallel(work, count, PARALLEL_MIN, -(-count // (CHUNK * cores)),
+                           "dq_fk_closed_form")
 
     def all(self, goal, prefer=None, respect_limits=True, backend=None):
         """``IKSolutions`` of the targets ``goal (N, 8)``: every solution
@@ -209,11 +211,10 @@ class ClosedForm:
         the solutions in ``(-pi, pi]`` alone)."""
         prefer = np.zeros((len(goal), 6)) if prefer is None else \
             np.ascontiguousarray(np.broadcast_to(prefer, (len(goal), 6)), dtype=float)
-        raw = self.raw(np.ascontiguousarray(goal), prefer, backend)
         call = self._run(backend, closed_form_call)
-        many = np.empty(len(goal), dtype=np.int64)
-        if call.counted(raw[0], raw[2], raw[3], CHECK_POSITION, CHECK_ROTATION, self.lower,
-                        self.upper, respect_limits, many):
+        raw, many, passed = self.raw(np.ascontiguousarray(goal), prefer, respect_limits,
+                                     backend, scratch(len(goal)))
+        if passed:
             return IKSolutions(*self._gathered(raw, many, respect_limits, call, backend),
                                len(goal))
         q, code, errors, target = self._gathered(raw, raw[3], False, call, backend)
@@ -229,7 +230,7 @@ class ClosedForm:
 
     def _gathered(self, raw, many, respect_limits, call, backend):
         """``raw``'s solutions in one list, ``(q (K, 6), code, errors (K, 2),
-        target)``, ``many[n]`` of target ``n`` (``closed_form_call.counted``),
+        target)``, ``many[n]`` of target ``n`` (``closed_form_call.solved``),
         each chunk of targets written on one core (``_chunks``)."""
         ends = np.cumsum(many)
         total = int(ends[-1]) if len(ends) else 0

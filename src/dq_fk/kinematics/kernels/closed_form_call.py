@@ -35,29 +35,33 @@ that follow."""
 TIE = 1e-9   # rad: nearer by less is rounding, not nearer (``closed_form_ik.nearest``)
 
 
-def counted(q, errors, count, check_position, check_rotation, lower, upper,
-            respect_limits, many):
-    """The first pass over ``ClosedForm.raw``'s output ``(q (N, 8, 6), code,
-    errors, count)``: are all its solutions within the FK check's
-    ``check_position`` and ``check_rotation``? If so ``many[n]``: target
-    ``n``'s solutions, each turn of each within ``lower, upper`` if
-    ``respect_limits`` (``closed_form_io.every_turn``)."""
+def solved(g, prefer, goal, check_position, check_rotation, lower, upper, respect_limits,
+           q, code, errors, count, many):
+    """The kernel (``closed_form_kernel.solve``) on each target of ``goal
+    (n, 8)``, free angles from ``prefer (n, 6)``, into ``q (n, 8, 6), code
+    (n, 8), errors (n, 8, 2), count (n,)``, each target counted while its
+    solutions are in cache: ``many[n]``, its solutions (each turn of each
+    within ``lower, upper`` if ``respect_limits``:
+    ``closed_form_io.every_turn``). Are all within the FK check's
+    ``check_position`` and ``check_rotation``?"""
     low = np.empty((8, 6))
     counts = np.empty((8, 6), dtype=np.int64)
-    for n in range(count.shape[0]):
+    passed = True
+    for n in range(goal.shape[0]):
+        count[n] = solve(g, prefer[n], goal[n], q[n], code[n], errors[n])
         for k in range(count[n]):
             if errors[n, k, 0] > check_position or errors[n, k, 1] > check_rotation:
-                return False
+                passed = False
         many[n] = ranges_into(q[n], count[n], lower, upper, low, counts) \
             if respect_limits else count[n]
-    return True
+    return passed
 
 
 def gathered(q, code, errors, count, lower, upper, respect_limits, first, out_q,
              out_code, out_errors, out_target):
-    """The second pass (``counted``'s ``many`` and its sums giving where each
+    """The second pass (``solved``'s ``many`` and its sums giving where each
     target's solutions go): the solutions of targets ``first, first + 1``...
-    (``q``... as ``counted`` takes them) written into the ``out`` arrays,
+    (``q``... as ``solved`` wrote them) written into the ``out`` arrays,
     target after target (each turn of each if ``respect_limits``)."""
     low = np.empty((8, 6))
     counts = np.empty((8, 6), dtype=np.int64)

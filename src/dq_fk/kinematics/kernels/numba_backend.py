@@ -299,13 +299,14 @@ def in_parallel(work, count, minimum=PARALLEL_MIN, shares_per_core=1, pool="dq_f
     named ``pool``, which the cores take as they come free (more of them
     even out work whose cost varies from item to item; ``work`` must
     release the GIL: a compiled ``nogil`` kernel; work that itself runs
-    batches in parallel needs a pool of its own, or waits for itself)."""
+    batches in parallel needs a pool of its own, or waits for itself).
+    The list of what ``work`` returned, share after share."""
     if count < minimum:
-        work(0, count)
-        return
+        return [work(0, count)]
     shares = min(count, (os.cpu_count() or 1) * shares_per_core)
     bounds = [count * w // shares for w in range(shares + 1)]
-    list(_executor(pool).map(lambda w: work(bounds[w], bounds[w + 1]), range(shares)))
+    return list(_executor(pool).map(lambda w: work(bounds[w], bounds[w + 1]),
+                                    range(shares)))
 
 
 def _executor(name="dq_fk_batch"):
