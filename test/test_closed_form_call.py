@@ -66,8 +66,8 @@ def test_a_batch_gathered_in_one_call_is_numpy_indexing(backend):
     chain = lirl15()
     closed_form = chain.closed_form
     goal = closed_form.goal(targets(chain, 30, seed=5), backend)[0]
-    (q, code, errors, count), many, passed = closed_form.raw(goal, np.zeros((30, 6)), False,
-                                                             backend)
+    (q, code, errors, count), _, many, passed = closed_form.raw(goal, np.zeros((30, 6)),
+                                                                False, backend)
     assert passed
     np.testing.assert_array_equal(many, count)
     kept = np.arange(8)[None, :] < count[:, None]
@@ -90,7 +90,7 @@ def test_the_kernel_pass_counts_the_turns_and_checks_every_solution(backend, cou
     closed_form = chain.closed_form
     goal = closed_form.goal(targets(chain, count, seed=15), backend)[0]
     prefer = np.zeros((count, 6))
-    (q, _, errors, solutions), many, passed = closed_form.raw(goal, prefer, True, backend)
+    (q, _, errors, solutions), _, many, passed = closed_form.raw(goal, prefer, True, backend)
     assert passed
     lower, upper = chain.lower_limits, chain.upper_limits
     for n in range(count):
@@ -104,7 +104,7 @@ def test_the_kernel_pass_counts_the_turns_and_checks_every_solution(backend, cou
         for tolerance, expected in ((worst[column], True),
                                     (np.nextafter(worst[column], 0), False)):
             monkeypatch.setattr(closed_form_ik, name, tolerance)
-            assert closed_form.raw(goal, prefer, True, backend)[2] == expected
+            assert closed_form.raw(goal, prefer, True, backend)[3] == expected
         monkeypatch.undo()
 
 
@@ -181,9 +181,9 @@ def test_a_batch_solution_that_fails_the_fk_check_is_repaired(monkeypatch):
     repaired_rows = []
 
     def nudged(self, *args, **options):
-        (q, code, errors, count), many, _ = raw(self, *args, **options)
+        (q, code, errors, count), turns, many, _ = raw(self, *args, **options)
         errors[:] = 1e-7   # (what ``solved``'s check refuses)
-        return (q + 1e-7, code, errors, count), many, False
+        return (q + 1e-7, code, errors, count), turns, many, False
 
     def counted(self, goal, q, backend):
         repaired_rows.append(len(q))

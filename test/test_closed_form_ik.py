@@ -435,9 +435,9 @@ def test_a_solution_that_fails_the_fk_check_is_repaired(monkeypatch):
     raw = type(closed_form).raw
 
     def nudged(self, *args, **options):
-        (q, code, errors, count), many, _ = raw(self, *args, **options)
+        (q, code, errors, count), turns, many, _ = raw(self, *args, **options)
         errors[:] = 1e-7   # (what ``solved``'s check refuses)
-        return (q + 1e-7, code, errors, count), many, False
+        return (q + 1e-7, code, errors, count), turns, many, False
     monkeypatch.setattr(type(closed_form), "raw", nudged)
     repaired = arm.chain.ik_all(target[None], respect_limits=False)
     assert len(repaired) == len(exact)

@@ -184,14 +184,15 @@ class ClosedForm:
         """The kernel on targets ``goal (N, 8)`` (unit), free angles from
         ``prefer (N, 6)``, each target counted as it is solved
         (``closed_form_call.solved``): ``((q (N, 8, 6), code (N, 8), errors
-        (N, 8, 2), count (N,)), many (N,), whether all passed the FK
-        check)``, written into ``out`` (``closed_form_scratch``) if given."""
+        (N, 8, 2), count (N,)), (low, counts) (N, 8, 6) of the turns, many
+        (N,), whether all passed the FK check)``, written into ``out``
+        (``closed_form_scratch``) if given."""
         out = out or raw_arrays(len(goal))
         solved = self._run(backend, closed_form_call).solved
         passed = self._chunks(lambda a, b: solved(
             self.geometry, prefer[a:b], goal[a:b], CHECK_POSITION, CHECK_ROTATION,
             self.lower, self.upper, respect_limits, *(o[a:b] for o in out)), len(goal), backend)
-        return out[:4], out[4], all(passed)
+        return out[:4], out[4:6], out[6], all(passed)
 
     def _chunks(self, work, count, backend):
         """``work(start, stop)`` over ``range(count)``: compiled from
@@ -212,12 +213,12 @@ class ClosedForm:
         prefer = np.zeros((len(goal), 6)) if prefer is None else \
             np.ascontiguousarray(np.broadcast_to(prefer, (len(goal), 6)), dtype=float)
         call = self._run(backend, closed_form_call)
-        raw, many, passed = self.raw(np.ascontiguousarray(goal), prefer, respect_limits,
-                                     backend, scratch(len(goal)))
+        raw, turns, many, passed = self.raw(np.ascontiguousarray(goal), prefer,
+                                            respect_limits, backend, scratch(len(goal)))
         if passed:
-            return IKSolutions(*self._gathered(raw, many, respect_limits, call, backend),
-                               len(goal))
-        q, code, errors, target = self._gathered(raw, raw[3], False, call, backend)
+            return IKSolutions(*self._gathered(raw, turns, many, respect_limits, call,
+                                               backend), len(goal))
+        q, code, errors, target = self._gathered(raw, turns, raw[3], False, call, backend)
         failed = np.flatnonzero((errors[:, 0] > CHECK_POSITION) |
                                 (errors[:, 1] > CHECK_ROTATION))
         q[failed], errors[failed] = self._repair(goal[target[failed]], q[failed], backend)
@@ -228,9 +229,10 @@ class ClosedForm:
             code, errors, target = code[rows], errors[rows], target[rows]
         return IKSolutions(q, code, errors, target, len(goal))
 
-    def _gathered(self, raw, many, respect_limits, call, backend):
+    def _gathered(self, raw, turns, many, respect_limits, call, backend):
         """``raw``'s solutions in one list, ``(q (K, 6), code, errors (K, 2),
-        target)``, ``many[n]`` of target ``n`` (``closed_form_call.solved``),
+        target)``, ``many[n]`` of target ``n`` and the ranges of its turns
+        ``turns`` (``closed_form_call.solved``),
         each chunk of targets written on one core (``_chunks``)."""
         ends = np.cumsum(many)
         total = int(ends[-1]) if len(ends) else 0
@@ -238,7 +240,7 @@ class ClosedForm:
                np.empty(total, dtype=np.int64))
         if total:
             self._chunks(lambda a, b: call.gathered(
-                *(r[a:b] for r in raw), self.lower, self.upper, respect_limits, a,
+                *(r[a:b] for r in raw + turns + (many,)), respect_limits, a,
                 *(o[ends[a] - many[a]:ends[b - 1]] for o in out)), len(many), backend)
         return out
 

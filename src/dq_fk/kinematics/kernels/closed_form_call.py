@@ -36,35 +36,32 @@ TIE = 1e-9   # rad: nearer by less is rounding, not nearer (``closed_form_ik.nea
 
 
 def solved(g, prefer, goal, check_position, check_rotation, lower, upper, respect_limits,
-           q, code, errors, count, many):
+           q, code, errors, count, low, counts, many):
     """The kernel (``closed_form_kernel.solve``) on each target of ``goal
     (n, 8)``, free angles from ``prefer (n, 6)``, into ``q (n, 8, 6), code
     (n, 8), errors (n, 8, 2), count (n,)``, each target counted while its
     solutions are in cache: ``many[n]``, its solutions (each turn of each
     within ``lower, upper`` if ``respect_limits``:
-    ``closed_form_io.every_turn``). Are all within the FK check's
-    ``check_position`` and ``check_rotation``?"""
-    low = np.empty((8, 6))
-    counts = np.empty((8, 6), dtype=np.int64)
+    ``closed_form_io.every_turn``, whose ranges go into ``low, counts (n, 8,
+    6)`` for ``gathered``). Are all within the FK check's ``check_position``
+    and ``check_rotation``?"""
     passed = True
     for n in range(goal.shape[0]):
         count[n] = solve(g, prefer[n], goal[n], q[n], code[n], errors[n])
         for k in range(count[n]):
             if errors[n, k, 0] > check_position or errors[n, k, 1] > check_rotation:
                 passed = False
-        many[n] = ranges_into(q[n], count[n], lower, upper, low, counts) \
+        many[n] = ranges_into(q[n], count[n], lower, upper, low[n], counts[n]) \
             if respect_limits else count[n]
     return passed
 
 
-def gathered(q, code, errors, count, lower, upper, respect_limits, first, out_q,
+def gathered(q, code, errors, count, low, counts, many, respect_limits, first, out_q,
              out_code, out_errors, out_target):
     """The second pass (``solved``'s ``many`` and its sums giving where each
     target's solutions go): the solutions of targets ``first, first + 1``...
     (``q``... as ``solved`` wrote them) written into the ``out`` arrays,
     target after target (each turn of each if ``respect_limits``)."""
-    low = np.empty((8, 6))
-    counts = np.empty((8, 6), dtype=np.int64)
     turn = np.empty(6, dtype=np.int64)
     m = 0
     for n in range(count.shape[0]):
@@ -76,13 +73,12 @@ def gathered(q, code, errors, count, lower, upper, respect_limits, first, out_q,
                 out_errors[m, 0], out_errors[m, 1] = errors[n, k, 0], errors[n, k, 1]
                 m += 1
             continue
-        total = ranges_into(q[n], count[n], lower, upper, low, counts)
-        write_turns(q[n], count[n], low, counts, out_q, out_target, m, turn)
-        for j in range(m, m + total):
+        write_turns(q[n], count[n], low[n], counts[n], out_q, out_target, m, turn)
+        for j in range(m, m + many[n]):
             k = out_target[j]
             out_code[j], out_target[j] = code[n, k], first + n
             out_errors[j, 0], out_errors[j, 1] = errors[n, k, 0], errors[n, k, 1]
-        m += total
+        m += many[n]
 
 
 def every_solution(data, dq, prefer, respect_limits):
