@@ -295,18 +295,37 @@ class CompiledKernels:
 
 def in_parallel(work, count, minimum=PARALLEL_MIN, shares_per_core=1, pool="dq_fk_batch"):
     """``work(start, stop)`` over ``range(count)``: in one call below
-    ``minimum``, else in ``shares_per_core`` shares per core on the pool
-    named ``pool``, which the cores take as they come free (more of them
-    even out work whose cost varies from item to item; ``work`` must
-    release the GIL: a compiled ``nogil`` kernel; work that itself runs
-    batches in parallel needs a pool of its own, or waits for itself).
-    The list of what ``work`` returned, share after share."""
+    ``minimum``, else in ``shares_per_core`` shares per core, which this
+    thread and one helper per other core from the pool named ``pool`` take
+    as they come free (more of them even out work whose cost varies from
+    item to item; ``work`` must release the GIL: a compiled ``nogil``
+    kernel). The list of what ``work`` returned, share after share.
+
+    Each helper takes shares until none is left: a hand-over to a pool
+    thread and back (a wake-up of another core, dear in a VM) per core, not
+    per share; a helper that has not started when the shares are done is
+    cancelled, so that work that itself runs batches on the same pool does
+    not wait for itself."""
     if count < minimum:
         return [work(0, count)]
-    shares = min(count, (os.cpu_count() or 1) * shares_per_core)
+    cores = os.cpu_count() or 1
+    shares = min(count, cores * shares_per_core)
     bounds = [count * w // shares for w in range(shares + 1)]
-    return list(_executor(pool).map(lambda w: work(bounds[w], bounds[w + 1]),
-                                    range(shares)))
+    results = [None] * shares
+    pending = iter(range(shares))   # (one iterator: each share taken once, under the GIL)
+
+    def take():
+        for w in pending:
+            results[w] = work(bounds[w], bounds[w + 1])
+    helpers = [_executor(pool).submit(take) for _ in range(min(cores, shares) - 1)]
+    try:
+        take()
+    finally:
+        failures = [h.exception() for h in helpers if not h.cancel()]
+    for failure in failures:
+        if failure is not None:
+            raise failure
+    return results
 
 
 def _executor(name="dq_fk_batch"):
