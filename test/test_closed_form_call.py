@@ -11,6 +11,7 @@ indexing, every turn listed by ``itertools.product``, the goal by
 
 import itertools
 import math
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 import pytest
@@ -125,6 +126,33 @@ def test_a_batch_in_chunks_is_its_targets_one_by_one(backend, respect_limits):
     for name in ("q", "code", "position_error", "rotation_error"):
         np.testing.assert_array_equal(getattr(batch, name), np.concatenate(
             [getattr(one, name) for one in ones]))
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_batches_one_after_another_and_on_two_threads_keep_their_answers(backend):
+    """The kernel's arrays a thread keeps (``closed_form_scratch``) are not
+    in any result: a batch's solutions stay as they were after the next
+    batch, and batches solved at once on two threads are each the batch
+    solved alone (compared with copies made before)."""
+    chain = lirl15()
+    first, second = (targets(chain, 2 * closed_form_ik.PARALLEL_MIN + k, seed=20 + k)
+                     for k in (5, 9))
+    alone = [chain.ik_all(d, backend=backend) for d in (first, second)]
+    copies = [(a.q.copy(), a.code.copy(), a.position_error.copy(), a.target.copy())
+              for a in alone]
+    chain.ik_all(second[::-1].copy(), backend=backend)
+    for solutions, (q, code, position, target) in zip(alone, copies):
+        np.testing.assert_array_equal(solutions.q, q)
+        np.testing.assert_array_equal(solutions.code, code)
+        np.testing.assert_array_equal(solutions.position_error, position)
+        np.testing.assert_array_equal(solutions.target, target)
+    with ThreadPoolExecutor(2) as pool:
+        together = [list(pool.map(lambda d: chain.ik_all(d, backend=backend), [first, second]))
+                    for _ in range(3)]
+    for both in together:
+        for solutions, (q, code, position, target) in zip(both, copies):
+            np.testing.assert_array_equal(solutions.q, q)
+            np.testing.assert_array_equal(solutions.target, target)
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
