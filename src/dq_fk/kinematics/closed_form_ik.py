@@ -9,14 +9,13 @@ is checked by the table's forward kinematics: position within
 it is repaired (a few damped least-squares steps from it, checked again)
 or dropped. Then every turn of every joint that fits its limits is added
 (``closed_form_io.every_turn``): a joint with a range beyond +-pi gives one
-solution per turn. The kernel counts each target's solutions as it solves it
-(``closed_form_call.solved``, into arrays a thread keeps between batches),
-then ``gathered`` writes them where they go, both chunk by chunk on every
-core; ``every(target)``
-on one float target makes one compiled call of all of it, its input check
-included (``closed_form_call.every_solution``): ``chain.ik_all(dq)``'s
-path; ``solve`` (``chain.ik``) on one, one call that also chooses
-(``nearest_solution``).
+solution per turn. The kernel counts each target's solutions as it
+solves it (``closed_form_call.solved``, into arrays a thread keeps between
+batches), then ``gathered`` writes them where they go, both chunk by chunk
+on every core; ``every(target)`` on one float target makes one compiled
+call of all of it, its input check included (``every_solution``):
+``chain.ik_all(dq)``'s path; ``solve`` (``chain.ik``) on one, one call
+that also chooses (``nearest_solution``).
 
 At a singularity with infinitely many solutions (joint 1 free with the
 wrist centre on its axis, joints 4 and 6 in line) the free joint takes the

@@ -304,8 +304,9 @@ def in_parallel(work, count, minimum=PARALLEL_MIN, shares_per_core=1, pool="dq_f
     Each helper takes shares until none is left: a hand-over to a pool
     thread and back (a wake-up of another core, dear in a VM) per core, not
     per share; a helper that has not started when the shares are done is
-    cancelled, so that work that itself runs batches on the same pool does
-    not wait for itself."""
+    cancelled, so that work that itself calls ``in_parallel`` on the same
+    pool does not wait for itself (``CompiledKernels.run_batch`` waits for
+    its pool's threads: work running FK batches needs a pool of its own)."""
     if count < minimum:
         return [work(0, count)]
     cores = os.cpu_count() or 1
