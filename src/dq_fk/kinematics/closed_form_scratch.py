@@ -9,7 +9,7 @@ MOST = 8   # solutions per target before the turns
 
 KEEP = 8192
 """Targets up to which a thread keeps the kernel's output arrays for its
-next batch (``scratch``; 1,352 bytes a target): a batch's fresh arrays
+next batch (``scratch``; 1,360 bytes a target): a batch's fresh arrays
 are pages the allocator took back from the system when the last batch's
 were freed, each faulted in again when the kernel first writes it (some
 2 us a page in this VM, the kernel's work on two targets)."""
