@@ -1,6 +1,7 @@
 """The closed form's compiled paths around its kernel (issue 19's speed):
 one target in one call (kernels/closed_form_call.py: ``every_solution``;
 ``chain.ik``'s nearest, ``nearest_solution``),
+a batch's kernel pass counting and checking what it solved (``solved``),
 a batch gathered, checked and turned in one call (``gathered``), the turns
 counted (closed_form_io.every_turn) and a float batch's goal
 (``unit_targets``), each against what it replaces, written here: numpy
@@ -10,6 +11,7 @@ indexing, every turn listed by ``itertools.product``, the goal by
 
 import itertools
 import math
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 import pytest
@@ -65,13 +67,46 @@ def test_a_batch_gathered_in_one_call_is_numpy_indexing(backend):
     chain = lirl15()
     closed_form = chain.closed_form
     goal = closed_form.goal(targets(chain, 30, seed=5), backend)[0]
-    q, code, errors, count = closed_form.raw(goal, np.zeros((30, 6)), backend)
+    (q, code, errors, count), _, many, passed = closed_form.raw(goal, np.zeros((30, 6)),
+                                                                False, backend)
+    assert passed
+    np.testing.assert_array_equal(many, count)
     kept = np.arange(8)[None, :] < count[:, None]
     solutions = closed_form.all(goal, None, False, backend)
     np.testing.assert_array_equal(solutions.q, q[kept])
     np.testing.assert_array_equal(solutions.code, code[kept])
     np.testing.assert_array_equal(solutions.position_error, errors[kept][:, 0])
     np.testing.assert_array_equal(solutions.target, np.nonzero(kept)[0])
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+@pytest.mark.parametrize("count", [30, 2 * closed_form_ik.PARALLEL_MIN + 11])
+def test_the_kernel_pass_counts_the_turns_and_checks_every_solution(backend, count,
+                                                                     monkeypatch):
+    """``closed_form_call.solved`` (one call, or in chunks on every core):
+    ``many``, each target's turns within the limits, is their count listed
+    here one by one; whether all passed is the worst of the errors it wrote
+    against the check's tolerances, one a float below the worst refusing."""
+    chain = lirl15()
+    closed_form = chain.closed_form
+    goal = closed_form.goal(targets(chain, count, seed=15), backend)[0]
+    prefer = np.zeros((count, 6))
+    (q, _, errors, solutions), _, many, passed = closed_form.raw(goal, prefer, True, backend)
+    assert passed
+    lower, upper = chain.lower_limits, chain.upper_limits
+    for n in range(count):
+        assert many[n] == sum(math.prod(
+            sum(lower[i] <= v + 2 * math.pi * t <= upper[i] for t in range(-3, 4))
+            for i, v in enumerate(row)) for row in q[n, :solutions[n]])
+    assert many.sum() > 1.1 * solutions.sum()   # (joint 6's turns)
+    worst = errors[np.arange(8)[None, :] < solutions[:, None]].max(axis=0)
+    assert (worst > 0).all()
+    for column, name in enumerate(("CHECK_POSITION", "CHECK_ROTATION")):
+        for tolerance, expected in ((worst[column], True),
+                                    (np.nextafter(worst[column], 0), False)):
+            monkeypatch.setattr(closed_form_ik, name, tolerance)
+            assert closed_form.raw(goal, prefer, True, backend)[3] == expected
+        monkeypatch.undo()
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
@@ -91,6 +126,33 @@ def test_a_batch_in_chunks_is_its_targets_one_by_one(backend, respect_limits):
     for name in ("q", "code", "position_error", "rotation_error"):
         np.testing.assert_array_equal(getattr(batch, name), np.concatenate(
             [getattr(one, name) for one in ones]))
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_batches_one_after_another_and_on_two_threads_keep_their_answers(backend):
+    """The kernel's arrays a thread keeps (``closed_form_scratch``) are not
+    in any result: a batch's solutions stay as they were after the next
+    batch, and batches solved at once on two threads are each the batch
+    solved alone (compared with copies made before)."""
+    chain = lirl15()
+    first, second = (targets(chain, 2 * closed_form_ik.PARALLEL_MIN + k, seed=20 + k)
+                     for k in (5, 9))
+    alone = [chain.ik_all(d, backend=backend) for d in (first, second)]
+    copies = [(a.q.copy(), a.code.copy(), a.position_error.copy(), a.target.copy())
+              for a in alone]
+    chain.ik_all(second[::-1].copy(), backend=backend)
+    for solutions, (q, code, position, target) in zip(alone, copies):
+        np.testing.assert_array_equal(solutions.q, q)
+        np.testing.assert_array_equal(solutions.code, code)
+        np.testing.assert_array_equal(solutions.position_error, position)
+        np.testing.assert_array_equal(solutions.target, target)
+    with ThreadPoolExecutor(2) as pool:
+        together = [list(pool.map(lambda d: chain.ik_all(d, backend=backend), [first, second]))
+                    for _ in range(3)]
+    for both in together:
+        for solutions, (q, code, position, target) in zip(both, copies):
+            np.testing.assert_array_equal(solutions.q, q)
+            np.testing.assert_array_equal(solutions.target, target)
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
@@ -146,10 +208,10 @@ def test_a_batch_solution_that_fails_the_fk_check_is_repaired(monkeypatch):
     raw, repair = type(chain.closed_form).raw, type(chain.closed_form)._repair
     repaired_rows = []
 
-    def nudged(self, goal, prefer, backend=None):
-        q, code, errors, count = raw(self, goal, prefer, backend)
-        errors[:] = 1e-7
-        return q + 1e-7, code, errors, count
+    def nudged(self, *args, **options):
+        (q, code, errors, count), turns, many, _ = raw(self, *args, **options)
+        errors[:] = 1e-7   # (what ``solved``'s check refuses)
+        return (q + 1e-7, code, errors, count), turns, many, False
 
     def counted(self, goal, q, backend):
         repaired_rows.append(len(q))
