@@ -64,7 +64,7 @@ def kernel_call(kernel, geometry):
 def one_call(closed):
     """``f(dq)``: the compiled call ``ik_all(dq)`` makes, alone."""
     prefer = np.zeros(6)
-    return lambda dq: compiled().every_solution(closed._one_target, dq, prefer, True)
+    return lambda dq: compiled().every_solution(closed._one_target[0], dq, prefer)
 
 
 def kernel_batch(kernel, geometry, count, every_core=False):

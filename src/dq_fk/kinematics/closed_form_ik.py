@@ -30,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..algebra.backend import check_backend
+from ..algebra.backend import cached_default, check_backend
 from ..algebra.dual_quaternion import dq_multiply, dq_quaternion_conjugate
 from . import arm_configurations, closed_form_arms, inverse_kinematics
 from .arm_configurations import Configuration
@@ -82,11 +82,11 @@ class IKSolutions:
         self.targets, self.columns = count, columns
 
     @classmethod
-    def of_one(cls, q, more):
+    def of_one(cls, rows):
         """The solutions of one target from ``closed_form_call.every_solution``
-        (``more``: the errors, then the codes and targets as floats, made
+        (``rows[1]``: the errors, then the codes and targets as floats, made
         integers when first read)."""
-        return cls(q, None, more, None, 1)
+        return cls(rows[0], None, rows[1], None, 1)
 
     @property
     def position_error(self):
@@ -140,21 +140,29 @@ class ClosedForm:
         self.chain = chain
         self.lower, self.upper = chain.lower_limits, chain.upper_limits
         self._modules = {}   # (backend, module) -> the module that runs
+        self._usable = set()   # backends checked to run here
         self._no_preference = np.zeros(6)
         problem = chain.ik_problem()   # (its seed without q0, as ``solve`` takes it)
-        self._middle = {limits: inverse_kinematics.first_seed(
+        self._middle = tuple(inverse_kinematics.first_seed(   # (by ``not respect_limits``)
             problem, None, *((problem.lower, problem.upper) if limits else
                              (np.full(6, -np.inf), np.full(6, np.inf))), ())
-            for limits in (False, True)}
-        self._one_target = np.concatenate([     # closed_form_call.every_solution's data
-            self.geometry, self.lower, self.upper,
+            for limits in (True, False))
+        # closed_form_call.every_solution's data, within the limits and not
+        # (infinite limits: no turns), by ``not respect_limits``
+        self._one_target = tuple(np.concatenate([
+            self.geometry, lower, upper,
             [inverse_kinematics.UNIT_SLACK, inverse_kinematics.MAX_TARGET_DISTANCE,
-             CHECK_POSITION, CHECK_ROTATION]])
+             CHECK_POSITION, CHECK_ROTATION]]) for lower, upper in (
+                (self.lower, self.upper), (np.full(6, -np.inf), np.full(6, np.inf))))
 
     def _run(self, backend, module=kernel):
         """``module`` as ``backend`` runs it: compiled for numba, else as
         written (kept: on a call of microseconds finding it costs one)."""
-        key = (check_backend(backend), module)
+        if backend is None:
+            backend = cached_default()
+        elif backend not in self._usable:
+            self._usable.add(check_backend(backend))
+        key = (backend, module)
         if key not in self._modules:
             if key[0] == "numba":
                 from .kernels.closed_form_numba import compiled  # (numba only then)
@@ -247,11 +255,11 @@ class ClosedForm:
         (``closed_form_call``), unless a solution needs repair."""
         if type(target) is np.ndarray and target.shape == (8,) and \
                 target.dtype == np.float64 and (prefer is None or prefer.shape == (6,)):
-            status, q, more = self._run(backend, closed_form_call).every_solution(
-                self._one_target, target, self._no_preference if prefer is None else prefer,
-                respect_limits)
+            status, rows = self._run(backend, closed_form_call).every_solution(
+                self._one_target[not respect_limits], target,
+                self._no_preference if prefer is None else prefer)
             if status == closed_form_call.DONE:
-                return IKSolutions.of_one(q, more)
+                return IKSolutions.of_one(rows)
         return self.all(self.goal(target, backend)[0], prefer, respect_limits, backend)
 
     def nearest_one(self, target, q0, asked, respect_limits, backend):
@@ -259,10 +267,10 @@ class ClosedForm:
         ``(6,)``, in one compiled call (``closed_form_call.nearest_solution``),
         if it finds a solution in ``asked`` (``arm_configurations.bits_of``);
         else None."""
-        status, q, position, rotation = self._run(
-            backend, closed_form_call).nearest_solution(
-                self._one_target, target, self._middle[bool(respect_limits)]
-                if q0 is None else q0, asked, bool(respect_limits))
+        q = np.empty(6)
+        status, position, rotation = self._run(backend, closed_form_call).nearest_solution(
+            self._one_target[not respect_limits], target,
+            self._middle[not respect_limits] if q0 is None else q0, asked, q)
         if status != closed_form_call.DONE:
             return None
         return inverse_kinematics.IKResult(q, inverse_kinematics.CONVERGED,

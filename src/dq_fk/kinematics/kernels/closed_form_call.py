@@ -20,8 +20,8 @@ BAD_INPUT, REPAIR, DONE, NONE_FITS = 0, 1, 2, 3
 FK check (``ClosedForm.all`` repairs it), or the solutions; and
 ``nearest_solution``: none with the labels asked (the caller's
 ``closed_form_ik.solve`` says why, the statuses and the numerical search)."""
-CODE, TARGET = 2, 3     # columns of ``every_solution``'s ``more`` after the errors
-MORE = 4
+CODE, TARGET = 2, 3     # columns of ``every_solution``'s ``rows[1]`` after the errors
+WORK = 8 + 8 * 6 + 8 * 2 + 8 * 6   # ``every_solution``'s floats: goal, q, errors, turns
 # ``every_solution``'s ``data``: the geometry array (``closed_form_kernel``),
 # then the limits, the input check's slack and farthest target, and the FK
 # check's tolerances (one array: a call from Python costs by the argument)
@@ -81,51 +81,52 @@ def gathered(q, code, errors, count, lower, upper, respect_limits, first, out_q,
         m += total
 
 
-def every_solution(data, dq, prefer, respect_limits):
-    """``(status, q (K, 6), more (K, MORE))`` of the pose ``dq`` (8,): what
-    ``ClosedForm.all`` gives on its goal, with the status ``DONE``; ``more``
-    holds each solution's position and rotation error, its code and its
-    target (0), as floats (two arrays to hand over, not five)."""
+def every_solution(data, dq, prefer):
+    """``(status, rows (2, K, 6))`` of the pose ``dq`` (8,): what
+    ``ClosedForm.all`` gives on its goal, with the status ``DONE``; ``rows[0]``
+    the solutions, ``rows[1]`` each one's position and rotation error, its
+    code and its target (0), as floats (one array to hand over, not five:
+    each costs some 400 ns to box). Every turn within ``data``'s limits
+    (infinite: none but the solutions themselves)."""
     lower, upper = data[LOWER:LOWER + 6], data[UPPER:UPPER + 6]
-    check_position, check_rotation = data[CHECK_POSITION], data[CHECK_ROTATION]
-    goal = np.empty(8)
-    q = np.empty((8, 6))
-    more = np.zeros((8, MORE))
+    # (two allocations for everything before the answer: each is ~40 ns)
+    work = np.empty(WORK)
+    ints = np.empty(8 + 8 * 6 + 6, dtype=np.int64)
+    goal, q, errors = work[:8], work[8:56].reshape(8, 6), work[56:72].reshape(8, 2)
+    low, code, counts = work[72:120].reshape(8, 6), ints[:8], ints[8:56].reshape(8, 6)
     if not unit_target(dq, data[SLACK], data[FARTHEST], goal):
-        return BAD_INPUT, q[:0], more[:0]
-    count = solve(data, prefer, goal, q, more[:, CODE], more[:, :2])
+        return BAD_INPUT, np.empty((2, 0, 6))
+    count = solve(data, prefer, goal, q, code, errors)
     for k in range(count):
-        if more[k, 0] > check_position or more[k, 1] > check_rotation:
-            return REPAIR, q[:0], more[:0]
-    if not respect_limits:
-        return DONE, q[:count], more[:count]
-    low, counts = np.empty((8, 6)), np.empty((8, 6), dtype=np.int64)
+        if errors[k, 0] > data[CHECK_POSITION] or errors[k, 1] > data[CHECK_ROTATION]:
+            return REPAIR, np.empty((2, 0, 6))
     total = ranges_into(q, count, lower, upper, low, counts)
-    turned_q, turned_more = np.empty((total, 6)), np.empty((total, MORE))
-    write_turns(q, count, low, counts, turned_q, turned_more[:, TARGET], 0,
-                np.empty(6, dtype=np.int64))
+    rows = np.zeros((2, total, 6))
+    more = rows[1]
+    write_turns(q, count, low, counts, rows[0], more[:, CODE], 0, ints[56:])
     for n in range(total):
-        k = int(turned_more[n, TARGET])
-        turned_more[n, 0], turned_more[n, 1] = more[k, 0], more[k, 1]
-        turned_more[n, CODE], turned_more[n, TARGET] = more[k, CODE], 0.0
-    return DONE, turned_q, turned_more
+        k = int(more[n, CODE])
+        more[n, 0], more[n, 1], more[n, CODE] = errors[k, 0], errors[k, 1], code[k]
+    return DONE, rows
 
 
-def nearest_solution(data, dq, q0, asked, respect_limits):
-    """``(status, q (6,), position error, rotation error)``: of the pose
-    ``dq`` (8,)'s solutions (``every_solution``, ``q0`` the preferred free
-    angles once clipped into the limits), the one nearest ``q0`` with the
-    configuration ``asked`` (``MASK``...), ties as ``closed_form_ik.nearest``
-    breaks them; ``BAD_INPUT`` also for a ``q0`` not finite."""
+def nearest_solution(data, dq, q0, asked, out):
+    """``(status, position error, rotation error)``, the solution into
+    ``out (6,)``: of the pose ``dq`` (8,)'s solutions (``every_solution``,
+    ``q0`` the preferred free angles once clipped into ``data``'s limits),
+    the one nearest ``q0`` with the configuration ``asked`` (``MASK``...),
+    ties as ``closed_form_ik.nearest`` breaks them; ``BAD_INPUT`` also for
+    a ``q0`` not finite. (An ``out`` made by the caller: an array made here
+    would cost more to hand over than the search.)"""
     start = np.empty(6)
     for i in range(6):
         if not math.isfinite(q0[i]):
-            return BAD_INPUT, start, 0.0, 0.0
-        start[i] = min(max(q0[i], data[LOWER + i]), data[UPPER + i]) if respect_limits \
-            else q0[i]
-    status, q, more = every_solution(data, dq, start, respect_limits)
+            return BAD_INPUT, 0.0, 0.0
+        start[i] = min(max(q0[i], data[LOWER + i]), data[UPPER + i])
+    status, rows = every_solution(data, dq, start)
     if status != DONE:
-        return status, start, 0.0, 0.0
+        return status, 0.0, 0.0
+    q, more = rows[0], rows[1]
     distance = np.full(q.shape[0], math.inf)
     least = math.inf
     for k in range(q.shape[0]):
@@ -140,7 +141,7 @@ def nearest_solution(data, dq, q0, asked, respect_limits):
             distance[k] = math.sqrt(squares)
             least = min(least, distance[k])
     if least == math.inf:
-        return NONE_FITS, start, 0.0, 0.0
+        return NONE_FITS, 0.0, 0.0
     best, largest = 0, -math.inf
     for k in range(q.shape[0]):
         if distance[k] <= least + TIE:
@@ -149,4 +150,6 @@ def nearest_solution(data, dq, q0, asked, respect_limits):
                 total += q[k, i]
             if total > largest:
                 best, largest = k, total
-    return DONE, q[best].copy(), more[best, 0], more[best, 1]
+    for i in range(6):
+        out[i] = q[best, i]
+    return DONE, more[best, 0], more[best, 1]

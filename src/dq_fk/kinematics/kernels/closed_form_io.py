@@ -7,6 +7,7 @@ import math
 import numpy as np
 
 TWO_PI = 2.0 * math.pi
+NEAR = 6.28   # under 2 pi by more than rounding: a limit this near has no second turn
 
 
 def every_turn(q, lower, upper):
@@ -37,19 +38,27 @@ def ranges_into(q, rows, lower, upper, low, counts):
     for k in range(rows):
         product = 1
         for i in range(6):
-            value = q[k, i]
-            if math.isinf(lower[i]) or math.isinf(upper[i]):
-                first, last = 0.0, 0.0
-            else:
-                first = math.ceil((lower[i] - value) / TWO_PI)
-                last = math.floor((upper[i] - value) / TWO_PI)
-            if lower[i] <= value <= upper[i]:   # (its turns rounded out of them)
-                first, last = min(first, 0.0), max(last, 0.0)
-            low[k, i] = first
-            counts[k, i] = max(int(last - first) + 1, 0)
+            low[k, i], counts[k, i] = turn_range(q[k, i], lower[i], upper[i])
             product *= counts[k, i]
         total += product
     return total
+
+
+def turn_range(value, lower, upper):
+    """``(first, how many)`` of the whole turns ``k`` that put ``value + 2 pi
+    k`` within ``lower, upper``; an infinite limit: ``(0, 1)``."""
+    below, above = lower - value, upper - value
+    if math.isinf(below) or math.isinf(above):
+        return 0.0, 1
+    if -NEAR < below and above < NEAR:
+        # (no turn but 0 can fit, and both quotients below are in (-1, 1):
+        # the same answer, without their two divisions)
+        return 0.0, 1 if below <= 0.0 <= above else 0
+    first = math.ceil(below / TWO_PI)
+    last = math.floor(above / TWO_PI)
+    if below <= 0.0 <= above:   # (its turns rounded out of them)
+        first, last = min(first, 0.0), max(last, 0.0)
+    return first, max(int(last - first) + 1, 0)
 
 
 def write_turns(q, rows, low, counts, values, source, start, turn):
