@@ -77,6 +77,9 @@ class IKSolutions:
     where in a row of ``q`` the arm's six joints are (a URDF tree's
     solutions hold its other joints too), for the configuration's turns."""
 
+    _code = _target = None   # (made when first read, for one target: ``of_one``)
+    targets, columns = 1, slice(None)
+
     def __init__(self, q, code, errors, target, count, columns=slice(None)):
         self.q, self._code, self._errors, self._target = q, code, errors, target
         self.targets, self.columns = count, columns
@@ -86,7 +89,9 @@ class IKSolutions:
         """The solutions of one target from ``closed_form_call.every_solution``
         (``rows[1]``: the errors, then the codes and targets as floats, made
         integers when first read)."""
-        return cls(rows[0], None, rows[1], None, 1)
+        one = cls.__new__(cls)   # (the class's defaults: a call of ~2 us)
+        one.q, one._errors = rows[0], rows[1]
+        return one
 
     @property
     def position_error(self):

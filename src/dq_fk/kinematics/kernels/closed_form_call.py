@@ -21,7 +21,9 @@ FK check (``ClosedForm.all`` repairs it), or the solutions; and
 ``nearest_solution``: none with the labels asked (the caller's
 ``closed_form_ik.solve`` says why, the statuses and the numerical search)."""
 CODE, TARGET = 2, 3     # columns of ``every_solution``'s ``rows[1]`` after the errors
-WORK = 8 + 8 * 6 + 8 * 2 + 8 * 6   # ``every_solution``'s floats: goal, q, errors, turns
+WORK = 8 + 8 * 6 + 8 * 2 + 8 * 6 + 8 + 8 * 6 + 6
+"""``every_solution``'s work: goal, q, errors, the first turns (floats), then
+the codes, the turns' counts and ``write_turns``'s odometer (int64)."""
 # ``every_solution``'s ``data``: the geometry array (``closed_form_kernel``),
 # then the limits, the input check's slack and farthest target, and the FK
 # check's tolerances (one array: a call from Python costs by the argument)
@@ -89,11 +91,12 @@ def every_solution(data, dq, prefer):
     each costs some 400 ns to box). Every turn within ``data``'s limits
     (infinite: none but the solutions themselves)."""
     lower, upper = data[LOWER:LOWER + 6], data[UPPER:UPPER + 6]
-    # (two allocations for everything before the answer: each is ~40 ns)
+    # (one allocation for everything before the answer: numba's costs
+    # ~100 ns with its release, counted and marked)
     work = np.empty(WORK)
-    ints = np.empty(8 + 8 * 6 + 6, dtype=np.int64)
     goal, q, errors = work[:8], work[8:56].reshape(8, 6), work[56:72].reshape(8, 2)
-    low, code, counts = work[72:120].reshape(8, 6), ints[:8], ints[8:56].reshape(8, 6)
+    low, ints = work[72:120].reshape(8, 6), work[120:].view(np.int64)
+    code, counts = ints[:8], ints[8:56].reshape(8, 6)
     if not unit_target(dq, data[SLACK], data[FARTHEST], goal):
         return BAD_INPUT, np.empty((2, 0, 6))
     count = solve(data, prefer, goal, q, code, errors)
@@ -101,12 +104,13 @@ def every_solution(data, dq, prefer):
         if errors[k, 0] > data[CHECK_POSITION] or errors[k, 1] > data[CHECK_ROTATION]:
             return REPAIR, np.empty((2, 0, 6))
     total = ranges_into(q, count, lower, upper, low, counts)
-    rows = np.zeros((2, total, 6))
+    rows = np.empty((2, total, 6))
     more = rows[1]
     write_turns(q, count, low, counts, rows[0], more[:, CODE], 0, ints[56:])
     for n in range(total):
         k = int(more[n, CODE])
         more[n, 0], more[n, 1], more[n, CODE] = errors[k, 0], errors[k, 1], code[k]
+        more[n, TARGET], more[n, 4], more[n, 5] = 0.0, 0.0, 0.0
     return DONE, rows
 
 
@@ -117,8 +121,9 @@ def nearest_solution(data, dq, q0, asked, out):
     the one nearest ``q0`` with the configuration ``asked`` (``MASK``...),
     ties as ``closed_form_ik.nearest`` breaks them; ``BAD_INPUT`` also for
     a ``q0`` not finite. (An ``out`` made by the caller: an array made here
-    would cost more to hand over than the search.)"""
-    start = np.empty(6)
+    would cost more to hand over than the search.) ``out`` holds the start
+    until the end, ``rows[1]``'s target column the distances."""
+    start = out
     for i in range(6):
         if not math.isfinite(q0[i]):
             return BAD_INPUT, 0.0, 0.0
@@ -127,9 +132,10 @@ def nearest_solution(data, dq, q0, asked, out):
     if status != DONE:
         return status, 0.0, 0.0
     q, more = rows[0], rows[1]
-    distance = np.full(q.shape[0], math.inf)
+    distance = more[:, TARGET]
     least = math.inf
     for k in range(q.shape[0]):
+        distance[k] = math.inf
         fits = (int(more[k, CODE]) & asked[MASK]) == asked[BITS]
         for i in range(6 if asked[HAS_TURNS] else 0):
             fits = fits and math.ceil((q[k, i] - math.pi) / (2.0 * math.pi)) == \
