@@ -53,6 +53,7 @@ is ~1 ms of work, handing it to the pool some 20 us)."""
 # What ``inverse_kinematics.solve`` takes besides those ``solve`` names.
 NUMERICAL_OPTIONS = ("position_tolerance", "rotation_tolerance", "seeds",
                      "max_iterations", "seed")
+ANY_CONFIGURATION = arm_configurations.bits_of({})   # (made once: ~0.2 us a call)
 
 
 @dataclass(frozen=True)
@@ -300,9 +301,9 @@ def routes(closed_form, options):
     when the caller asks for seeds (a search from ``q0``: the program
     sampler's knots follow the knot before this way) or for tolerances
     finer than the check's."""
-    return closed_form is not None and "seeds" not in options and \
-        options.get("position_tolerance", CHECK_POSITION) >= CHECK_POSITION and \
-        options.get("rotation_tolerance", CHECK_ROTATION) >= CHECK_ROTATION
+    return closed_form is not None and (not options or "seeds" not in options and
+        options.get("position_tolerance", CHECK_POSITION) >= CHECK_POSITION and
+        options.get("rotation_tolerance", CHECK_ROTATION) >= CHECK_ROTATION)
 
 
 def solve(closed_form, target, q0=None, configuration=None, respect_limits=True,
@@ -330,8 +331,9 @@ def solve(closed_form, target, q0=None, configuration=None, respect_limits=True,
                 type(q0) is np.ndarray and q0.shape == (6,) and q0.dtype == np.float64)):
         # (one pose in one compiled call: the rest below is for a batch, or
         # for a pose without a solution in ``asked`` or with bad input)
-        found = closed_form.nearest_one(target, q0, arm_configurations.bits_of(asked),
-                                        respect_limits, backend)
+        found = closed_form.nearest_one(
+            target, q0, ANY_CONFIGURATION if configuration is None else
+            arm_configurations.bits_of(asked), respect_limits, backend)
         if found is not None:
             return found
     problem = closed_form.chain.ik_problem()

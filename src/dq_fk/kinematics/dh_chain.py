@@ -244,9 +244,10 @@ class DHChain:
         ``arm_configurations`` defines them), unless ``seeds`` is given:
         then it searches numerically from ``q0`` (``closed_form_ik.routes``).
         """
-        if configuration is not None or closed_form_ik.routes(self.closed_form, options):
-            return closed_form_ik.solve(self._require_closed_form(), target, q0,
-                                        configuration, **options)
+        closed_form = self.closed_form
+        if configuration is not None or closed_form_ik.routes(closed_form, options):
+            return closed_form_ik.solve(closed_form or self._require_closed_form(), target,
+                                        q0, configuration, **options)
         return inverse_kinematics.solve(self.ik_problem(), target, q0, **options)
 
     @property
@@ -265,9 +266,9 @@ class DHChain:
         each turn of a joint that has more: ``closed_form_ik.IKSolutions``.
         ``q0`` gives free joints their values at a singularity. A chain
         without a closed form raises ``NoClosedForm`` saying why."""
-        closed_form = self._require_closed_form()
-        prefer = None if q0 is None else self.check_configuration(q0)
-        return closed_form.every(target, prefer, respect_limits, backend)
+        return (self.closed_form or self._require_closed_form()).every(
+            target, None if q0 is None else self.check_configuration(q0), respect_limits,
+            backend)
 
     def _require_closed_form(self):
         if self.closed_form is None:
