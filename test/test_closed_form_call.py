@@ -115,6 +115,60 @@ def test_every_turn_is_every_product_of_the_turns_that_fit(backend):
     np.testing.assert_allclose(values, [c for _, c in expected], rtol=0, atol=1e-15)
 
 
+def turns_by_division(value, lower, upper):
+    """``(first, count)`` of the turns of ``value`` within the limits as
+    ``ranges_into`` counted them before, by two divisions for every value."""
+    if math.isinf(lower) or math.isinf(upper):
+        return 0.0, 1
+    first = math.ceil((lower - value) / (2 * math.pi))
+    last = math.floor((upper - value) / (2 * math.pi))
+    if lower <= value <= upper:
+        first, last = min(first, 0), max(last, 0)
+    return first, max(int(last - first) + 1, 0)
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_the_turns_counted_without_divisions_are_those_of_the_divisions(backend):
+    """A joint whose limits are within 6.28 rad of the value on both sides
+    (LIRL15's but joints 4 and 6) gets its turn by comparisons alone: the
+    same first turn and count as the divisions, for values at the limits,
+    at +-pi, a turn away from a limit and within rounding of 6.28."""
+    io = lirl15().closed_form._run(backend, closed_form_ik.closed_form_io)
+    rng = np.random.default_rng(17)
+    tau, near = 2 * math.pi, 6.28
+    limits = [(-2.967, 2.967), (-math.pi, math.pi), (-3.316, 3.316), (-6.283, 6.283),
+              (0.5, 1.0), (-np.inf, 1.0), (-math.pi, near - math.pi),
+              (-near + math.pi, math.pi), (-1.0, 1.0 + tau), (-13.0, 13.0)]
+    checked = 0
+    for lower, upper in limits:
+        finite = [v for v in (lower, upper) if math.isfinite(v)]
+        values = list(rng.uniform(-math.pi, math.pi, 40)) + [math.pi, -math.pi, 0.0]
+        values += [b + d for b in finite for d in (0.0, tau, -tau, 1e-15, -1e-15)]
+        values += [b - s * (near + e) for b in finite for s in (1, -1)
+                   for e in (0.0, 4e-16, -4e-16, 1e-12)]
+        q = np.array(values).reshape(-1, 1).repeat(6, axis=1)
+        low, counts = np.empty(q.shape), np.empty(q.shape, dtype=np.int64)
+        total = io.ranges_into(q, len(q), np.full(6, lower), np.full(6, upper), low, counts)
+        expected = [turns_by_division(v, lower, upper) for v in values]
+        np.testing.assert_array_equal(counts[:, 0], [c for _, c in expected])
+        fits = counts[:, 0] > 0
+        np.testing.assert_array_equal(low[fits, 0], [f for f, c in expected if c])
+        assert total == sum(c ** 6 for _, c in expected)
+        checked += int(fits.sum())
+    assert checked > 300
+
+
+def test_one_targets_answers_share_no_memory_with_the_next_call():
+    chain = lirl15()
+    dq = targets(chain, 1, seed=13)[0]
+    first, second = chain.ik_all(dq), chain.ik_all(dq)
+    assert not np.shares_memory(first.q, second.q)
+    assert not np.shares_memory(first.position_error, second.position_error)
+    one, two = chain.ik(dq, np.zeros(6)), chain.ik(dq, np.zeros(6))
+    assert not np.shares_memory(one.q, two.q)
+    np.testing.assert_array_equal(one.q, two.q)
+
+
 @pytest.mark.parametrize("backend", BACKENDS)
 def test_a_float_batchs_goal_is_the_normalised_dual_quaternion(backend):
     chain = lirl15()

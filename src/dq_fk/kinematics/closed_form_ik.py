@@ -168,14 +168,15 @@ class ClosedForm:
             backend = cached_default()
         elif backend not in self._usable:
             self._usable.add(check_backend(backend))
-        key = (backend, module)
-        if key not in self._modules:
-            if key[0] == "numba":
+        try:
+            return self._modules[backend, module]
+        except KeyError:
+            if backend == "numba":
                 from .kernels.closed_form_numba import compiled  # (numba only then)
-                self._modules[key] = compiled()
+                self._modules[backend, module] = compiled()
             else:
-                self._modules[key] = module
-        return self._modules[key]
+                self._modules[backend, module] = module
+            return self._modules[backend, module]
 
     def goal(self, target, backend=None):
         """``target`` as unit dual quaternions ``(N, 8)``, and the shape of
