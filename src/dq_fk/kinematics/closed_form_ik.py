@@ -78,9 +78,6 @@ class IKSolutions:
     where in a row of ``q`` the arm's six joints are (a URDF tree's
     solutions hold its other joints too), for the configuration's turns."""
 
-    _code = _target = None   # (made when first read, for one target: ``of_one``)
-    targets, columns = 1, slice(None)
-
     def __init__(self, q, code, errors, target, count, columns=slice(None)):
         self.q, self._code, self._errors, self._target = q, code, errors, target
         self.targets, self.columns = count, columns
@@ -90,8 +87,9 @@ class IKSolutions:
         """The solutions of one target from ``closed_form_call.every_solution``
         (``rows[1]``: the errors, then the codes and targets as floats, made
         integers when first read)."""
-        one = cls.__new__(cls)   # (the class's defaults: a call of ~2 us)
-        one.q, one._errors = rows[0], rows[1]
+        one = cls.__new__(cls)   # (``__init__``'s frame: several per cent of a call)
+        one.q, one._code, one._errors, one._target, one.targets, one.columns = \
+            rows[0], None, rows[1], None, 1, slice(None)
         return one
 
     @property
@@ -146,37 +144,27 @@ class ClosedForm:
         self.chain = chain
         self.lower, self.upper = chain.lower_limits, chain.upper_limits
         self._modules = {}   # (backend, module) -> the module that runs
-        self._usable = set()   # backends checked to run here
         self._no_preference = np.zeros(6)
         problem = chain.ik_problem()   # (its seed without q0, as ``solve`` takes it)
-        self._middle = tuple(inverse_kinematics.first_seed(   # (by ``not respect_limits``)
-            problem, None, *((problem.lower, problem.upper) if limits else
-                             (np.full(6, -np.inf), np.full(6, np.inf))), ())
-            for limits in (True, False))
-        # closed_form_call.every_solution's data, within the limits and not
-        # (infinite limits: no turns), by ``not respect_limits``
-        self._one_target = tuple(np.concatenate([
-            self.geometry, lower, upper,
-            [inverse_kinematics.UNIT_SLACK, inverse_kinematics.MAX_TARGET_DISTANCE,
-             CHECK_POSITION, CHECK_ROTATION]]) for lower, upper in (
-                (self.lower, self.upper), (np.full(6, -np.inf), np.full(6, np.inf))))
+        # by ``not respect_limits``: the seed, every_solution's data (no limits: no turns)
+        limits = ((problem.lower, problem.upper), (np.full(6, -np.inf), np.full(6, np.inf)))
+        self._middle = tuple(inverse_kinematics.first_seed(problem, None, *pair, ())
+                             for pair in limits)
+        self._one_target = tuple(np.concatenate([self.geometry, *pair, [
+            inverse_kinematics.UNIT_SLACK, inverse_kinematics.MAX_TARGET_DISTANCE,
+            CHECK_POSITION, CHECK_ROTATION]]) for pair in limits)
 
     def _run(self, backend, module=kernel):
         """``module`` as ``backend`` runs it: compiled for numba, else as
         written (kept: on a call of microseconds finding it costs one)."""
-        if backend is None:
-            backend = cached_default()
-        elif backend not in self._usable:
-            self._usable.add(check_backend(backend))
-        try:
-            return self._modules[backend, module]
-        except KeyError:
-            if backend == "numba":
+        key = (cached_default() if backend is None else check_backend(backend), module)
+        if key not in self._modules:
+            if key[0] == "numba":
                 from .kernels.closed_form_numba import compiled  # (numba only then)
-                self._modules[backend, module] = compiled()
+                self._modules[key] = compiled()
             else:
-                self._modules[backend, module] = module
-            return self._modules[backend, module]
+                self._modules[key] = module
+        return self._modules[key]
 
     def goal(self, target, backend=None):
         """``target`` as unit dual quaternions ``(N, 8)``, and the shape of
@@ -332,9 +320,8 @@ def solve(closed_form, target, q0=None, configuration=None, respect_limits=True,
                 type(q0) is np.ndarray and q0.shape == (6,) and q0.dtype == np.float64)):
         # (one pose in one compiled call: the rest below is for a batch, or
         # for a pose without a solution in ``asked`` or with bad input)
-        found = closed_form.nearest_one(
-            target, q0, ANY_CONFIGURATION if configuration is None else
-            arm_configurations.bits_of(asked), respect_limits, backend)
+        found = closed_form.nearest_one(target, q0, arm_configurations.bits_of(asked) if asked
+                                        else ANY_CONFIGURATION, respect_limits, backend)
         if found is not None:
             return found
     problem = closed_form.chain.ik_problem()
