@@ -85,8 +85,7 @@ class IKSolutions:
     @classmethod
     def of_one(cls, rows):
         """The solutions of one target from ``closed_form_call.every_solution``
-        (``rows[1]``: the errors, then the codes and targets as floats, made
-        integers when first read)."""
+        (``rows[1]``: errors, codes, targets, made integers when first read)."""
         one = cls.__new__(cls)   # (``__init__``'s frame: several per cent of a call)
         one.q, one._code, one._errors, one._target, one.targets, one.columns = \
             rows[0], None, rows[1], None, 1, slice(None)
@@ -143,6 +142,7 @@ class ClosedForm:
         self.kind, self.geometry = closed_form_arms.recognise(chain)
         self.chain = chain
         self.lower, self.upper = chain.lower_limits, chain.upper_limits
+        self.unlimited = np.flatnonzero(np.isinf(self.lower) & np.isinf(self.upper))
         self._modules = {}   # (backend, module) -> the module that runs
         self._no_preference = np.zeros(6)
         problem = chain.ik_problem()   # (its seed without q0, as ``solve`` takes it)

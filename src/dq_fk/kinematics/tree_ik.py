@@ -92,9 +92,7 @@ def ik(chain, columns, problem, target, q0, configuration, options):
     # a joint without limits has one solution in (-pi, pi]: it is chosen by
     # q0's value there, then given the turn nearest q0 (a drag past pi goes on)
     start = None if q0 is None else q0[..., columns]
-    free = np.flatnonzero(np.isinf(problem.lower[columns]) &
-                          np.isinf(problem.upper[columns])) \
-        if q0 is not None and "turns" not in asked else ()
+    free = chain.closed_form.unlimited if q0 is not None and "turns" not in asked else ()
     if len(free):
         start[..., free] -= 2 * np.pi * arm_configurations.turns_of(start[..., free])
     result = closed_form_ik.solve(chain.closed_form, target, start, configuration,
