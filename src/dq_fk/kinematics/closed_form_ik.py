@@ -78,6 +78,9 @@ class IKSolutions:
     where in a row of ``q`` the arm's six joints are (a URDF tree's
     solutions hold its other joints too), for the configuration's turns."""
 
+    _code = _target = None   # (made when first read; ``of_one`` sets only the rest)
+    targets, columns = 1, slice(None)
+
     def __init__(self, q, code, errors, target, count, columns=slice(None)):
         self.q, self._code, self._errors, self._target = q, code, errors, target
         self.targets, self.columns = count, columns
@@ -86,9 +89,8 @@ class IKSolutions:
     def of_one(cls, rows):
         """The solutions of one target from ``closed_form_call.every_solution``
         (``rows[1]``: errors, codes, targets, made integers when first read)."""
-        one = cls.__new__(cls)   # (``__init__``'s frame: several per cent of a call)
-        one.q, one._code, one._errors, one._target, one.targets, one.columns = \
-            rows[0], None, rows[1], None, 1, slice(None)
+        one = cls.__new__(cls)   # (the class's defaults, no ``__init__``: ~0.1 us)
+        one.q, one._errors = rows[0], rows[1]
         return one
 
     @property
@@ -245,9 +247,8 @@ class ClosedForm:
         return out
 
     def every(self, target, prefer=None, respect_limits=True, backend=None):
-        """``all(goal(target)[0], prefer, respect_limits)``; one float array
-        ``(8,)`` with ``prefer`` None or ``(6,)`` in one compiled call
-        (``closed_form_call``), unless a solution needs repair."""
+        """``all(goal(target)[0], prefer, respect_limits)``; one float array ``(8,)``,
+        ``prefer`` None or ``(6,)``: one compiled call, unless a solution needs repair."""
         if type(target) is np.ndarray and target.shape == (8,) and \
                 target.dtype == np.float64 and (prefer is None or prefer.shape == (6,)):
             status, rows = self._run(backend, closed_form_call).every_solution(
@@ -258,10 +259,9 @@ class ClosedForm:
         return self.all(self.goal(target, backend)[0], prefer, respect_limits, backend)
 
     def nearest_one(self, target, q0, asked, respect_limits, backend):
-        """``solve``'s answer on one float pose ``(8,)`` with ``q0`` None or
-        ``(6,)``, in one compiled call (``closed_form_call.nearest_solution``),
-        if it finds a solution in ``asked`` (``arm_configurations.bits_of``);
-        else None."""
+        """``solve``'s answer on one float pose ``(8,)``, ``q0`` None or ``(6,)``, in
+        one compiled call (``closed_form_call.nearest_solution``) if it finds a
+        solution in ``asked`` (``arm_configurations.bits_of``); else None."""
         q = np.empty(6)
         status, position, rotation = self._run(backend, closed_form_call).nearest_solution(
             self._one_target[not respect_limits], target,
