@@ -88,11 +88,11 @@ def every_solution(data, dq, prefer):
     ``ClosedForm.all`` gives on its goal, with the status ``DONE``; ``rows[0]``
     the solutions, ``rows[1]`` each one's position and rotation error, its
     code and its target (0), as floats (one array to hand over, not five:
-    each costs some 400 ns to box). Every turn within ``data``'s limits
+    each costs some 350 ns to box). Every turn within ``data``'s limits
     (infinite: none but the solutions themselves)."""
     lower, upper = data[LOWER:LOWER + 6], data[UPPER:UPPER + 6]
-    # (one allocation for everything before the answer: numba's costs
-    # ~100 ns with its release, counted and marked)
+    # (one allocation for everything before the answer: each array made in
+    # compiled code costs ~50 ns, numba's allocator counting and marking it)
     work = np.empty(WORK)
     goal, q, errors = work[:8], work[8:56].reshape(8, 6), work[56:72].reshape(8, 2)
     low, ints = work[72:120].reshape(8, 6), work[120:].view(np.int64)
