@@ -335,3 +335,22 @@ def test_a_joint_without_limits_takes_the_turn_nearest_q0(ur5):
     asked = ur5.tree.ik(dq_of_matrix(target), q0=q + 0.01,
                         configuration={"turns": [0, 0, 0, 0, 0, 0]})
     assert -math.pi < asked.q[5] <= math.pi or asked.status != "converged"
+
+
+def test_q0_is_the_callers_and_stays_as_it_was(ur5):
+    """The tree's chain's columns are a view of ``q0`` (a slice): the
+    continuous joint's turn taken off for the search is taken off a copy,
+    and every answer is an array of its own."""
+    generator = np.random.default_rng(31)
+    q = generator.uniform(-3, 3, 6)
+    q[5] += 4 * math.pi
+    target = dq_of_matrix(ur5.pose(q))
+    q0 = q + 0.01
+    before = q0.copy()
+    first, second = ur5.tree.ik(target, q0=q0), ur5.tree.ik(target, q0=q0)
+    np.testing.assert_array_equal(q0, before)
+    np.testing.assert_allclose(first.q, q, atol=SAME)
+    assert not np.shares_memory(first.q, second.q) and not np.shares_memory(first.q, q0)
+    solutions = ur5.tree.ik_all(target, q0=q0)
+    np.testing.assert_array_equal(q0, before)
+    assert not np.shares_memory(solutions.q, q0)

@@ -119,6 +119,11 @@ class Problem:
         self.revolute = _read_only(np.array(self.revolute, dtype=bool))
         self._single = {}
 
+    @functools.cached_property
+    def middle(self):
+        """``first_seed`` without ``q0``: the middle of the limits, made once."""
+        return _read_only(first_seed(self, None, self.lower, self.upper, None))
+
     def single(self, respect_limits, position_tolerance, rotation_tolerance,
                max_iterations):
         """The compiled ``one(target, q0)`` of ``dls_numba.CompiledSearch.

@@ -13,7 +13,7 @@ the turn nearest ``q0``'s value.
 import numpy as np
 
 from ..algebra.checks import as_array, require_finite
-from . import arm_configurations, closed_form_ik, inverse_kinematics, tree_dh
+from . import arm_configurations, closed_form_ik, tree_dh
 from .closed_form_arms import NoClosedForm
 
 
@@ -39,10 +39,14 @@ def end_links(joints, leaves):
 
 def cached(chains, tree, link):
     """``tree_dh.chain_of(tree, link)`` kept in ``chains``, its
-    ``NoClosedForm`` too (raised again on each call)."""
+    ``NoClosedForm`` too (raised again on each call); the columns a slice
+    where they follow each other (the usual arm: a view, not numpy's
+    indexing by a list, some 1 us each time)."""
     if link not in chains:
         try:
-            chains[link] = tree_dh.chain_of(tree, link)
+            chain, columns = tree_dh.chain_of(tree, link)
+            chains[link] = chain, slice(columns[0], columns[-1] + 1) \
+                if columns == list(range(columns[0], columns[-1] + 1)) else np.array(columns)
         except NoClosedForm as why:
             chains[link] = why
     if isinstance(chains[link], NoClosedForm):
@@ -62,10 +66,8 @@ def others(problem, q0):
     """``q0`` as the tree takes it (clipped into the limits, ``(1 or N, n)``),
     else the middle of the limits ``(n,)``; ``InputError`` naming ``q0``."""
     if q0 is None:
-        return q0, inverse_kinematics.first_seed(problem, None, problem.lower,
-                                                 problem.upper, None)
-    q0 = np.asarray(require_finite(as_array(q0, len(problem.joint_names), "q0"), "q0"),
-                    dtype=float)
+        return q0, problem.middle
+    q0 = require_finite(as_array(q0, len(problem.joint_names), "q0"), "q0")
     # (``first_seed``'s clip, on values checked once: a solve is some 10 us)
     return q0, np.minimum(np.maximum(q0.reshape(-1, q0.shape[-1]), problem.lower),
                           problem.upper)
@@ -77,12 +79,11 @@ def ik_all(chain, columns, problem, target, q0, respect_limits, backend):
     solutions = chain.ik_all(target, None if q0 is None else q0[..., columns],
                              respect_limits, backend)
     fill = fill.reshape(-1, len(problem.joint_names))
-    q = fill[np.minimum(solutions.target, len(fill) - 1)].copy()
+    q = np.empty((len(solutions), fill.shape[1]))
+    q[...] = fill if len(fill) == 1 else fill[solutions.target]
     q[:, columns] = solutions.q
-    return closed_form_ik.IKSolutions(
-        q, solutions.code,
-        np.column_stack([solutions.position_error, solutions.rotation_error]),
-        solutions.target, solutions.targets, columns)
+    solutions.q, solutions.columns = q, columns   # (the chain's answer is this call's own)
+    return solutions
 
 
 def ik(chain, columns, problem, target, q0, configuration, options):
@@ -94,6 +95,7 @@ def ik(chain, columns, problem, target, q0, configuration, options):
     start = None if q0 is None else q0[..., columns]
     free = chain.closed_form.unlimited if q0 is not None and "turns" not in asked else ()
     if len(free):
+        start = start.copy()   # (a view of the caller's ``q0`` where the columns are a slice)
         start[..., free] -= 2 * np.pi * arm_configurations.turns_of(start[..., free])
     result = closed_form_ik.solve(chain.closed_form, target, start, configuration,
                                   **options)
