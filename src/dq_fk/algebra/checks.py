@@ -18,7 +18,7 @@ def as_array(value, last_dim, name):
 
 
 def require_finite(array, name):
-    if not np.all(np.isfinite(array)):
+    if not np.isfinite(array).all():   # (np.all's dispatch: ~1 us of a 10 us solve)
         raise InputError(f"{name}: contains NaN or Inf")
     return array
 
