@@ -30,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..algebra.backend import check_backend
+from ..algebra.backend import cached_default, check_backend
 from ..algebra.dual_quaternion import dq_multiply, dq_quaternion_conjugate
 from . import arm_configurations, closed_form_arms, inverse_kinematics
 from .arm_configurations import Configuration
@@ -53,6 +53,7 @@ is ~1 ms of work, handing it to the pool some 20 us)."""
 # What ``inverse_kinematics.solve`` takes besides those ``solve`` names.
 NUMERICAL_OPTIONS = ("position_tolerance", "rotation_tolerance", "seeds",
                      "max_iterations", "seed")
+ANY_CONFIGURATION = arm_configurations.bits_of({})   # (made once: ~0.2 us a call)
 
 
 @dataclass(frozen=True)
@@ -77,16 +78,20 @@ class IKSolutions:
     where in a row of ``q`` the arm's six joints are (a URDF tree's
     solutions hold its other joints too), for the configuration's turns."""
 
+    _code = _target = None   # (made when first read; ``of_one`` sets only the rest)
+    targets, columns = 1, slice(None)
+
     def __init__(self, q, code, errors, target, count, columns=slice(None)):
         self.q, self._code, self._errors, self._target = q, code, errors, target
         self.targets, self.columns = count, columns
 
     @classmethod
-    def of_one(cls, q, more):
+    def of_one(cls, rows):
         """The solutions of one target from ``closed_form_call.every_solution``
-        (``more``: the errors, then the codes and targets as floats, made
-        integers when first read)."""
-        return cls(q, None, more, None, 1)
+        (``rows[1]``: errors, codes, targets, made integers when first read)."""
+        one = cls.__new__(cls)   # (the class's defaults, no ``__init__``: ~0.1 us)
+        one.q, one._errors = rows[0], rows[1]
+        return one
 
     @property
     def position_error(self):
@@ -139,22 +144,22 @@ class ClosedForm:
         self.kind, self.geometry = closed_form_arms.recognise(chain)
         self.chain = chain
         self.lower, self.upper = chain.lower_limits, chain.upper_limits
+        self.unlimited = np.flatnonzero(np.isinf(self.lower) & np.isinf(self.upper))
         self._modules = {}   # (backend, module) -> the module that runs
         self._no_preference = np.zeros(6)
         problem = chain.ik_problem()   # (its seed without q0, as ``solve`` takes it)
-        self._middle = {limits: inverse_kinematics.first_seed(
-            problem, None, *((problem.lower, problem.upper) if limits else
-                             (np.full(6, -np.inf), np.full(6, np.inf))), ())
-            for limits in (False, True)}
-        self._one_target = np.concatenate([     # closed_form_call.every_solution's data
-            self.geometry, self.lower, self.upper,
-            [inverse_kinematics.UNIT_SLACK, inverse_kinematics.MAX_TARGET_DISTANCE,
-             CHECK_POSITION, CHECK_ROTATION]])
+        # by ``not respect_limits``: the seed, every_solution's data (no limits: no turns)
+        limits = ((problem.lower, problem.upper), (np.full(6, -np.inf), np.full(6, np.inf)))
+        self._middle = tuple(inverse_kinematics.first_seed(problem, None, *pair, ())
+                             for pair in limits)
+        self._one_target = tuple(np.concatenate([self.geometry, *pair, [
+            inverse_kinematics.UNIT_SLACK, inverse_kinematics.MAX_TARGET_DISTANCE,
+            CHECK_POSITION, CHECK_ROTATION]]) for pair in limits)
 
     def _run(self, backend, module=kernel):
         """``module`` as ``backend`` runs it: compiled for numba, else as
         written (kept: on a call of microseconds finding it costs one)."""
-        key = (check_backend(backend), module)
+        key = (cached_default() if backend is None else check_backend(backend), module)
         if key not in self._modules:
             if key[0] == "numba":
                 from .kernels.closed_form_numba import compiled  # (numba only then)
@@ -196,8 +201,7 @@ class ClosedForm:
     def _chunks(self, work, count, backend):
         """``work(start, stop)`` over ``range(count)``: compiled from
         ``PARALLEL_MIN`` targets on every core, the cores taking the chunks
-        as they come free, on a pool of the closed form's own. What each
-        call returned, in a list."""
+        as they come free, on a pool of the closed form's own: what each returned."""
         if count < PARALLEL_MIN or self._run(backend) is kernel:
             return [work(0, count)]
         from .kernels.numba_backend import in_parallel
@@ -230,9 +234,8 @@ class ClosedForm:
 
     def _gathered(self, raw, turns, many, respect_limits, call, backend):
         """``raw``'s solutions in one list, ``(q (K, 6), code, errors (K, 2),
-        target)``, ``many[n]`` of target ``n`` and the ranges of its turns
-        ``turns`` (``closed_form_call.solved``),
-        each chunk of targets written on one core (``_chunks``)."""
+        target)``, ``many[n]`` of target ``n`` and the ranges of its turns ``turns``
+        (``closed_form_call.solved``), each chunk written on one core (``_chunks``)."""
         ends = np.cumsum(many)
         total = int(ends[-1]) if len(ends) else 0
         out = (np.empty((total, 6)), np.empty(total, dtype=np.int64), np.empty((total, 2)),
@@ -244,27 +247,25 @@ class ClosedForm:
         return out
 
     def every(self, target, prefer=None, respect_limits=True, backend=None):
-        """``all(goal(target)[0], prefer, respect_limits)``; one float array
-        ``(8,)`` with ``prefer`` None or ``(6,)`` in one compiled call
-        (``closed_form_call``), unless a solution needs repair."""
+        """``all(goal(target)[0], prefer, respect_limits)``; one float array ``(8,)``,
+        ``prefer`` None or ``(6,)``: one compiled call, unless a solution needs repair."""
         if type(target) is np.ndarray and target.shape == (8,) and \
                 target.dtype == np.float64 and (prefer is None or prefer.shape == (6,)):
-            status, q, more = self._run(backend, closed_form_call).every_solution(
-                self._one_target, target, self._no_preference if prefer is None else prefer,
-                respect_limits)
+            status, rows = self._run(backend, closed_form_call).every_solution(
+                self._one_target[not respect_limits], target,
+                self._no_preference if prefer is None else prefer)
             if status == closed_form_call.DONE:
-                return IKSolutions.of_one(q, more)
+                return IKSolutions.of_one(rows)
         return self.all(self.goal(target, backend)[0], prefer, respect_limits, backend)
 
     def nearest_one(self, target, q0, asked, respect_limits, backend):
-        """``solve``'s answer on one float pose ``(8,)`` with ``q0`` None or
-        ``(6,)``, in one compiled call (``closed_form_call.nearest_solution``),
-        if it finds a solution in ``asked`` (``arm_configurations.bits_of``);
-        else None."""
-        status, q, position, rotation = self._run(
-            backend, closed_form_call).nearest_solution(
-                self._one_target, target, self._middle[bool(respect_limits)]
-                if q0 is None else q0, asked, bool(respect_limits))
+        """``solve``'s answer on one float pose ``(8,)``, ``q0`` None or ``(6,)``, in
+        one compiled call (``closed_form_call.nearest_solution``) if it finds a
+        solution in ``asked`` (``arm_configurations.bits_of``); else None."""
+        q = np.empty(6)
+        status, position, rotation = self._run(backend, closed_form_call).nearest_solution(
+            self._one_target[not respect_limits], target,
+            self._middle[not respect_limits] if q0 is None else q0, asked, q)
         if status != closed_form_call.DONE:
             return None
         return inverse_kinematics.IKResult(q, inverse_kinematics.CONVERGED,
@@ -289,9 +290,9 @@ def routes(closed_form, options):
     when the caller asks for seeds (a search from ``q0``: the program
     sampler's knots follow the knot before this way) or for tolerances
     finer than the check's."""
-    return closed_form is not None and "seeds" not in options and \
-        options.get("position_tolerance", CHECK_POSITION) >= CHECK_POSITION and \
-        options.get("rotation_tolerance", CHECK_ROTATION) >= CHECK_ROTATION
+    return closed_form is not None and (not options or "seeds" not in options and
+        options.get("position_tolerance", CHECK_POSITION) >= CHECK_POSITION and
+        options.get("rotation_tolerance", CHECK_ROTATION) >= CHECK_ROTATION)
 
 
 def solve(closed_form, target, q0=None, configuration=None, respect_limits=True,
@@ -319,8 +320,8 @@ def solve(closed_form, target, q0=None, configuration=None, respect_limits=True,
                 type(q0) is np.ndarray and q0.shape == (6,) and q0.dtype == np.float64)):
         # (one pose in one compiled call: the rest below is for a batch, or
         # for a pose without a solution in ``asked`` or with bad input)
-        found = closed_form.nearest_one(target, q0, arm_configurations.bits_of(asked),
-                                        respect_limits, backend)
+        found = closed_form.nearest_one(target, q0, arm_configurations.bits_of(asked) if asked
+                                        else ANY_CONFIGURATION, respect_limits, backend)
         if found is not None:
             return found
     problem = closed_form.chain.ik_problem()

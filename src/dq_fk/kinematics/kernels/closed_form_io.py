@@ -7,6 +7,7 @@ import math
 import numpy as np
 
 TWO_PI = 2.0 * math.pi
+NEAR = 6.28   # under 2 pi by more than rounding: a limit this near has no second turn
 
 
 def every_turn(q, lower, upper):
@@ -37,37 +38,54 @@ def ranges_into(q, rows, lower, upper, low, counts):
     for k in range(rows):
         product = 1
         for i in range(6):
-            value = q[k, i]
-            if math.isinf(lower[i]) or math.isinf(upper[i]):
-                first, last = 0.0, 0.0
-            else:
-                first = math.ceil((lower[i] - value) / TWO_PI)
-                last = math.floor((upper[i] - value) / TWO_PI)
-            if lower[i] <= value <= upper[i]:   # (its turns rounded out of them)
-                first, last = min(first, 0.0), max(last, 0.0)
-            low[k, i] = first
-            counts[k, i] = max(int(last - first) + 1, 0)
+            low[k, i], counts[k, i] = turn_range(q[k, i], lower[i], upper[i])
             product *= counts[k, i]
         total += product
     return total
 
 
+def turn_range(value, lower, upper):
+    """``(first, how many)`` of the whole turns ``k`` that put ``value + 2 pi
+    k`` within ``lower, upper``; an infinite limit: ``(0, 1)``."""
+    below, above = lower - value, upper - value
+    if math.isinf(below) or math.isinf(above):
+        return 0.0, 1
+    if -NEAR < below and above < NEAR:
+        # (no turn but 0 can fit, and both quotients below are in (-1, 1):
+        # the same answer, without their two divisions)
+        return 0.0, 1 if below <= 0.0 <= above else 0
+    first = math.ceil(below / TWO_PI)
+    last = math.floor(above / TWO_PI)
+    if below <= 0.0 <= above:   # (its turns rounded out of them)
+        first, last = min(first, 0.0), max(last, 0.0)
+    return first, max(int(last - first) + 1, 0)
+
+
 def write_turns(q, rows, low, counts, values, source, start, turn):
     """The turns (``turn_ranges``) of each of the first ``rows`` rows ``k``
     of ``q`` into ``values`` from row ``start``, ``k`` into ``source``;
-    ``turn`` (6 ints) the odometer of each joint's turn."""
+    ``turn`` (6 ints) the odometer of each joint's turn. The last joint's
+    turns are an inner loop, the others' values made once for it (UR5's
+    ~460 rows a target: 0.88x the time of an odometer row by row)."""
     n = start
     for k in range(rows):
         product = 1
         for i in range(6):
             product *= counts[k, i]
             turn[i] = 0
-        for _ in range(product):
-            for i in range(6):
-                values[n, i] = q[k, i] + TWO_PI * (low[k, i] + turn[i])
-            source[n] = k
-            n += 1
-            i = 5
+        for _ in range(product // counts[k, 5] if product else 0):
+            v0 = q[k, 0] + TWO_PI * (low[k, 0] + turn[0])
+            v1 = q[k, 1] + TWO_PI * (low[k, 1] + turn[1])
+            v2 = q[k, 2] + TWO_PI * (low[k, 2] + turn[2])
+            v3 = q[k, 3] + TWO_PI * (low[k, 3] + turn[3])
+            v4 = q[k, 4] + TWO_PI * (low[k, 4] + turn[4])
+            for t in range(counts[k, 5]):
+                values[n, 0], values[n, 1], values[n, 2] = v0, v1, v2
+                values[n, 3], values[n, 4] = v3, v4
+                values[n, 5] = q[k, 5] + TWO_PI * (low[k, 5] + t)
+                source[n] = k
+                n += 1
+            i = 4
             while i >= 0 and turn[i] + 1 == counts[k, i]:
                 turn[i] = 0
                 i -= 1
