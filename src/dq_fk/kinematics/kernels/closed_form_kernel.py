@@ -222,14 +222,14 @@ def keep(g, q, cs, arm, r, plane_turn, sin_elbow, goal, out_q, out_code, out_err
     and ``plane_turn`` (``sigma1 a2 (x sin f2 - y cos f2)``, the wrist
     point at ``(x, y)`` in the plane of joint 2) label it."""
     for k in range(count):
-        same = True
+        # without a branch a joint: where the first difference is found is
+        # not predictable, whether a row is the same is (it almost never is)
+        differs = False
         for i in range(6):
             # (both in (-pi, pi]: the same angle when 0 or 2 pi apart)
             d = abs(out_q[k, i] - q[i])
-            if SAME < d < TWO_PI - SAME:
-                same = False
-                break
-        if same:
+            differs |= (SAME < d) & (d < TWO_PI - SAME)
+        if not differs:
             return count
     # squared: ``solve`` takes their roots after the last (independent work,
     # not on the way to the next solution)
