@@ -95,7 +95,9 @@ def fk_errors(g, arm, cs, goal):
 
     ``M``'s rotation runs row by row through the wrist's links, each of
     them ``Rz Rx`` with its translation ``(a c, a s, d)`` (8 products and 2
-    for the translation a row, not 12); the tool is not composed: as
+    for the translation a row, not 12), the last ``Rz(f6)`` alone (``M``
+    ends in it: ``canonical_rows`` gives joint 6 no twist, ``a`` or ``d``,
+    exact zeros); the tool is not composed: as
     ``R_T`` is a rotation, ``|R_M R_T - R_g| = |R_M - R_g R_T^T|`` and
     ``p - p_g = (p_M - p_goal) + (R_M - R_goal) t_T``.
     """
@@ -107,12 +109,13 @@ def fk_errors(g, arm, cs, goal):
     for i in range(3):
         x0, x1, x2 = r[3 * i], r[3 * i + 1], r[3 * i + 2]
         p = (x, y, z)[i]
-        for j in range(3):
+        for j in range(2):
             c, s = cs[2 * j], cs[2 * j + 1]
             ca, sa = g[COS_ALPHA + 3 + j], g[SIN_ALPHA + 3 + j]
             u, v = x0 * c + x1 * s, x1 * c - x0 * s
             p += g[A + 3 + j] * u + g[D + 3 + j] * x2
             x0, x1, x2 = u, v * ca + x2 * sa, x2 * ca - v * sa
+        x0, x1 = x0 * cs[4] + x1 * cs[5], x1 * cs[4] - x0 * cs[5]
         e0, e1, e2 = x0 - rg[3 * i], x1 - rg[3 * i + 1], x2 - rg[3 * i + 2]
         chord += e0 * e0 + e1 * e1 + e2 * e2
         e = p - (gx, gy, gz)[i] + e0 * tx + e1 * ty + e2 * tz
@@ -213,14 +216,12 @@ def wrist(g, rw, branch, prefer4):
     return c4, s4, c5, s5, c6, s6
 
 
-def keep(g, q, cs, arm, r, plane_turn, sin_elbow, goal, out_q, out_code, out_error,
-         count):
-    """Write the solution ``q`` into row ``count`` unless an earlier row is
-    the same; the new count. The FK check runs from frame 3 ``arm`` on
-    ``cs``, the cosines and sines of joints 4 to 6, against ``goal``
-    (``fk_errors``). ``r`` (``shoulder``)
-    and ``plane_turn`` (``sigma1 a2 (x sin f2 - y cos f2)``, the wrist
-    point at ``(x, y)`` in the plane of joint 2) label it."""
+def keep(g, q, s5, r, plane_turn, sin_elbow, errors, out_q, out_code, out_error, count):
+    """Write the solution ``q`` and its squared FK ``errors``
+    (``fk_errors``) into row ``count`` unless an earlier row is the same;
+    the new count. ``s5`` (``sin f5``), ``r`` (``shoulder``) and
+    ``plane_turn`` (``sigma1 a2 (x sin f2 - y cos f2)``, the wrist point at
+    ``(x, y)`` in the plane of joint 2) label it."""
     for k in range(count):
         # without a branch a joint: where the first difference is found is
         # not predictable, whether a row is the same is (it almost never is)
@@ -233,9 +234,8 @@ def keep(g, q, cs, arm, r, plane_turn, sin_elbow, goal, out_q, out_code, out_err
             return count
     # squared: ``solve`` takes their roots after the last (independent work,
     # not on the way to the next solution)
-    out_error[count, 0], out_error[count, 1] = fk_errors(g, arm, cs, goal)
+    out_error[count, 0], out_error[count, 1] = errors
     side = 1.0 if r >= 0.0 else -1.0
-    s5 = cs[3]
     code = 0
     if side < 0.0:
         code |= BACK
@@ -302,13 +302,18 @@ def spherical(g, prefer, c1, s1, r, goal, out_q, out_code, out_error, count):
         q = (q1, angle(g, 1, c2, s2), angle(g, 2, c3, s3), angle(g, 3, c4, s4),
              angle(g, 4, c5, s5), angle(g, 5, c6, s6))
         turn = g[SIGMA1] * g[A2] * (x * s2 - y * c2)
-        count = keep(g, q, (c4, s4, c5, s5, c6, s6), arm, r, turn, sin_elbow, goal,
+        # the FK check outside ``keep``, a call of fewer arguments that
+        # LLVM inlines (numba passes each float of a tuple and each field of
+        # an array as an argument of its own)
+        count = keep(g, q, s5, r, turn, sin_elbow,
+                     fk_errors(g, arm, (c4, s4, c5, s5, c6, s6), goal),
                      out_q, out_code, out_error, count)
         if s5 != 0.0:
             flipped = (q[0], q[1], q[2], wrap(q[3] + math.pi),
                        wrap(-q[4] - 2.0 * g[THETA + 4]), wrap(q[5] + math.pi))
-            count = keep(g, flipped, (-c4, -s4, c5, -s5, -c6, -s6), arm, r, turn,
-                         sin_elbow, goal, out_q, out_code, out_error, count)
+            count = keep(g, flipped, -s5, r, turn, sin_elbow,
+                         fk_errors(g, arm, (-c4, -s4, c5, -s5, -c6, -s6), goal),
+                         out_q, out_code, out_error, count)
         if sin_elbow == 0.0:
             break
     return count
@@ -357,9 +362,10 @@ def offset_wrist(g, prefer, c1, s1, r, goal, out_q, out_code, out_error, count):
             c4, s4 = minus(c4, s4, cg, sg)
             c3, s3, s4 = cg, g[EPS2] * sg, kappa * s4
             q = (q1, angle(g, 1, c2, s2), angle(g, 2, c3, s3), angle(g, 3, c4, s4), q5, q6)
-            count = keep(g, q, (c4, s4, c5, s5, c6, s6), arm_fk(g, c1, s1, c2, s2, c3, s3),
-                         r, sigma1 * g[A2] * (x * s2 - y * c2), sin_elbow, goal, out_q,
-                         out_code, out_error, count)
+            errors = fk_errors(g, arm_fk(g, c1, s1, c2, s2, c3, s3),
+                               (c4, s4, c5, s5, c6, s6), goal)
+            count = keep(g, q, s5, r, sigma1 * g[A2] * (x * s2 - y * c2), sin_elbow, errors,
+                         out_q, out_code, out_error, count)
             if sin_elbow == 0.0:
                 break
         if s5 == 0.0:
