@@ -216,6 +216,16 @@ def wrist(g, rw, branch, prefer4):
     return c4, s4, c5, s5, c6, s6
 
 
+def differ(out_q, k, q, first):
+    """Whether row ``k`` and ``q`` differ in one of joints ``first`` to
+    ``first + 2`` (both in (-pi, pi]: the same angle when 0 or 2 pi apart)."""
+    differs = False
+    for i in range(first, first + 3):
+        d = abs(out_q[k, i] - q[i])
+        differs |= (SAME < d) & (d < TWO_PI - SAME)
+    return differs
+
+
 def keep(g, q, s5, r, plane_turn, sin_elbow, errors, out_q, out_code, out_error, count):
     """Write the solution ``q`` and its squared FK ``errors``
     (``fk_errors``) into row ``count`` unless an earlier row is the same;
@@ -224,14 +234,11 @@ def keep(g, q, s5, r, plane_turn, sin_elbow, errors, out_q, out_code, out_error,
     ``(x, y)`` in the plane of joint 2) label it."""
     for k in range(count):
         # without a branch a joint: where the first difference is found is
-        # not predictable, whether a row is the same is (it almost never is)
-        differs = False
-        for i in range(6):
-            # (both in (-pi, pi]: the same angle when 0 or 2 pi apart)
-            d = abs(out_q[k, i] - q[i])
-            differs |= (SAME < d) & (d < TWO_PI - SAME)
-        if not differs:
-            return count
+        # not predictable, whether the arm's joints are the same is (a
+        # pattern of the branches: the wrist's flip keeps them)
+        if not differ(out_q, k, q, 0):
+            if not differ(out_q, k, q, 3):
+                return count
     # squared: ``solve`` takes their roots after the last (independent work,
     # not on the way to the next solution)
     out_error[count, 0], out_error[count, 1] = errors
