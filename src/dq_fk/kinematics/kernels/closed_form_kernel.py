@@ -338,15 +338,19 @@ def offset_wrist(g, prefer, c1, s1, r, goal, out_q, out_code, out_error, count):
     nx, ny = sigma1 * s1, -sigma1 * c1
     c5_all = -g[SIGMA4] * g[SIGMA5] * kappa * (nx * rm[2] + ny * rm[5])
     h = math.sqrt((c1 * rm[2] + s1 * rm[5]) ** 2 + rm[8] ** 2)
+    # the flipped wrist is (c5, -s5) and -(c6, s6): the same roots and
+    # divisions, and atan2's odd symmetry (exact) for joint 5
+    if h < FREE:
+        c5, s5_front = (1.0 if c5_all >= 0.0 else -1.0), 0.0
+        f6 = g[THETA + 5] + prefer[5]
+        c6_front, s6_front = math.cos(f6), math.sin(f6)
+    else:
+        c5, s5_front = unit(c5_all, h)
+        k = g[SIGMA4] * kappa
+        c6_front, s6_front = unit(k * (rm[0] * nx + rm[3] * ny), -k * (rm[1] * nx + rm[4] * ny))
+    f5 = atan2(s5_front, c5)
     for noflip in (1.0, -1.0):
-        if h < FREE:
-            c5, s5 = (1.0 if c5_all >= 0.0 else -1.0), 0.0
-            f6 = g[THETA + 5] + prefer[5]
-            c6, s6 = math.cos(f6), math.sin(f6)
-        else:
-            c5, s5 = unit(c5_all, noflip * h)
-            k = g[SIGMA4] * kappa * noflip
-            c6, s6 = unit(k * (rm[0] * nx + rm[3] * ny), -k * (rm[1] * nx + rm[4] * ny))
+        s5, c6, s6 = noflip * s5_front, noflip * c6_front, noflip * s6_front
         # frame 4 before X4: M Rz(-f6) X5^-1 Z5^-1 X4^-1, of which only its
         # x axis, (c5, -s5, 0) in M Rz(-f6) Rx(-alpha5) (its x and y axes,
         # rm times (c6, -s6, 0) and (s6 ca5, c6 ca5, -sa5)), and its origin,
@@ -356,7 +360,7 @@ def offset_wrist(g, prefer, c1, s1, r, goal, out_q, out_code, out_error, count):
         ey = apply(rm, s6 * ca5, c6 * ca5, -sa5)
         ez = apply(rm, s6 * sa5, c6 * sa5, ca5)
         x, y, _ = arm_plane(g, c1, s1, mx - d5 * ez[0], my - d5 * ez[1], mz - d5 * ez[2])
-        q5, q6 = angle(g, 4, c5, s5), angle(g, 5, c6, s6)
+        q5, q6 = wrap(noflip * f5 - g[THETA + 4]), angle(g, 5, c6, s6)
         # its x axis in the plane of joint 2: the sum of the planar angles
         c_sum, s_sum = unit(c1 * (c5 * ex[0] - s5 * ey[0]) + s1 * (c5 * ex[1] - s5 * ey[1]),
                             sigma1 * (c5 * ex[2] - s5 * ey[2]))
