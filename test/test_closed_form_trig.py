@@ -4,7 +4,8 @@ which shares no code with them): ``atan2`` within ``ULPS`` of the result
 in every octant, on the lines between them, next to the switch of its
 rational function (t = 0.66) and for signed zeros; ``asin`` on both sides
 of where it leaves the series; the kernel's ``wrap`` against the IEEE
-remainder. Both as Python runs them and as numba compiles them (with the
+remainder; ``keep``'s duplicate search against how its candidates are made.
+Both as Python runs them and as numba compiles them (with the
 kernel, FMA allowed)."""
 
 import math
@@ -87,3 +88,33 @@ def test_wrap_is_the_same_angle_in_the_half_open_turn(backend):
         exact = math.remainder(float(x), two_pi)
         exact = math.pi if exact == -math.pi else exact
         assert abs(got - exact) <= 2 * np.spacing(math.pi), (x, got, exact)
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_keep_drops_a_solution_only_where_every_joint_is_the_same_angle(backend):
+    """The kernel's duplicate search (``keep``, branch-free, the wrist's
+    joints compared only where the arm's are the same) against how the
+    candidates are made: an earlier row moved by ``0.3 SAME`` (the same
+    solution) or ``3 SAME`` (another) in each joint, and by whole turns,
+    wrapped into (-pi, pi] by the IEEE remainder."""
+    kernel = closed_form_numba_module() if backend == "numba" else closed_form_kernel
+    same = closed_form_kernel.SAME
+    g = np.zeros(closed_form_kernel.SIZE)
+    rng = np.random.default_rng(194)
+    for _ in range(300):
+        rows = rng.uniform(-math.pi, math.pi, (3, 6))
+        rows[0, rng.integers(6)] = math.pi                       # at the seam
+        out_q, out_code, out_error = np.zeros((8, 6)), np.zeros(8, np.int64), np.zeros((8, 2))
+        out_q[:3] = rows
+        moved = rng.random(6) < 0.2
+        step = np.where(moved, 3.0, 0.3) * same * rng.choice([-1.0, 1.0], 6)
+        base = rows[rng.integers(3)]
+        q = tuple(math.remainder(float(v), 2 * math.pi) for v in base + step
+                  + 2 * math.pi * rng.integers(-1, 2, 6))
+        q = tuple(math.pi if v == -math.pi else v for v in q)
+        count = kernel.keep(g, q, 0.5, 1.0, 1.0, 0.5, (0.0, 0.0), out_q, out_code,
+                            out_error, 3)
+        duplicate = not moved.any() or any(
+            np.all(np.abs(np.remainder(rows[k] - q + math.pi, 2 * math.pi) - math.pi)
+                   <= same) for k in range(3))
+        assert count == (3 if duplicate else 4), (rows, q, moved)
