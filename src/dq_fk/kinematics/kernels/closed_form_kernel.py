@@ -95,7 +95,9 @@ def fk_errors(g, arm, cs, goal):
 
     ``M``'s rotation runs row by row through the wrist's links, each of
     them ``Rz Rx`` with its translation ``(a c, a s, d)`` (8 products and 2
-    for the translation a row, not 12); the tool is not composed: as
+    for the translation a row, not 12), the last ``Rz(f6)`` alone (``M``
+    ends in it: ``canonical_rows`` gives joint 6 no twist, ``a`` or ``d``,
+    exact zeros); the tool is not composed: as
     ``R_T`` is a rotation, ``|R_M R_T - R_g| = |R_M - R_g R_T^T|`` and
     ``p - p_g = (p_M - p_goal) + (R_M - R_goal) t_T``.
     """
@@ -107,12 +109,13 @@ def fk_errors(g, arm, cs, goal):
     for i in range(3):
         x0, x1, x2 = r[3 * i], r[3 * i + 1], r[3 * i + 2]
         p = (x, y, z)[i]
-        for j in range(3):
+        for j in range(2):
             c, s = cs[2 * j], cs[2 * j + 1]
             ca, sa = g[COS_ALPHA + 3 + j], g[SIN_ALPHA + 3 + j]
             u, v = x0 * c + x1 * s, x1 * c - x0 * s
             p += g[A + 3 + j] * u + g[D + 3 + j] * x2
             x0, x1, x2 = u, v * ca + x2 * sa, x2 * ca - v * sa
+        x0, x1 = x0 * cs[4] + x1 * cs[5], x1 * cs[4] - x0 * cs[5]
         e0, e1, e2 = x0 - rg[3 * i], x1 - rg[3 * i + 1], x2 - rg[3 * i + 2]
         chord += e0 * e0 + e1 * e1 + e2 * e2
         e = p - (gx, gy, gz)[i] + e0 * tx + e1 * ty + e2 * tz
@@ -213,29 +216,33 @@ def wrist(g, rw, branch, prefer4):
     return c4, s4, c5, s5, c6, s6
 
 
-def keep(g, q, cs, arm, r, plane_turn, sin_elbow, goal, out_q, out_code, out_error,
-         count):
-    """Write the solution ``q`` into row ``count`` unless an earlier row is
-    the same; the new count. The FK check runs from frame 3 ``arm`` on
-    ``cs``, the cosines and sines of joints 4 to 6, against ``goal``
-    (``fk_errors``). ``r`` (``shoulder``)
-    and ``plane_turn`` (``sigma1 a2 (x sin f2 - y cos f2)``, the wrist
-    point at ``(x, y)`` in the plane of joint 2) label it."""
+def differ(out_q, k, q, first):
+    """Whether row ``k`` and ``q`` differ in one of joints ``first`` to
+    ``first + 2`` (both in (-pi, pi]: the same angle when 0 or 2 pi apart)."""
+    differs = False
+    for i in range(first, first + 3):
+        d = abs(out_q[k, i] - q[i])
+        differs |= (SAME < d) & (d < TWO_PI - SAME)
+    return differs
+
+
+def keep(g, q, s5, r, plane_turn, sin_elbow, errors, out_q, out_code, out_error, count):
+    """Write the solution ``q`` and its squared FK ``errors``
+    (``fk_errors``) into row ``count`` unless an earlier row is the same;
+    the new count. ``s5`` (``sin f5``), ``r`` (``shoulder``) and
+    ``plane_turn`` (``sigma1 a2 (x sin f2 - y cos f2)``, the wrist point at
+    ``(x, y)`` in the plane of joint 2) label it."""
     for k in range(count):
-        same = True
-        for i in range(6):
-            # (both in (-pi, pi]: the same angle when 0 or 2 pi apart)
-            d = abs(out_q[k, i] - q[i])
-            if SAME < d < TWO_PI - SAME:
-                same = False
-                break
-        if same:
-            return count
+        # without a branch a joint: where the first difference is found is
+        # not predictable, whether the arm's joints are the same is (a
+        # pattern of the branches: the wrist's flip keeps them)
+        if not differ(out_q, k, q, 0):
+            if not differ(out_q, k, q, 3):
+                return count
     # squared: ``solve`` takes their roots after the last (independent work,
     # not on the way to the next solution)
-    out_error[count, 0], out_error[count, 1] = fk_errors(g, arm, cs, goal)
+    out_error[count, 0], out_error[count, 1] = errors
     side = 1.0 if r >= 0.0 else -1.0
-    s5 = cs[3]
     code = 0
     if side < 0.0:
         code |= BACK
@@ -302,13 +309,18 @@ def spherical(g, prefer, c1, s1, r, goal, out_q, out_code, out_error, count):
         q = (q1, angle(g, 1, c2, s2), angle(g, 2, c3, s3), angle(g, 3, c4, s4),
              angle(g, 4, c5, s5), angle(g, 5, c6, s6))
         turn = g[SIGMA1] * g[A2] * (x * s2 - y * c2)
-        count = keep(g, q, (c4, s4, c5, s5, c6, s6), arm, r, turn, sin_elbow, goal,
+        # the FK check outside ``keep``, a call of fewer arguments that
+        # LLVM inlines (numba passes each float of a tuple and each field of
+        # an array as an argument of its own)
+        count = keep(g, q, s5, r, turn, sin_elbow,
+                     fk_errors(g, arm, (c4, s4, c5, s5, c6, s6), goal),
                      out_q, out_code, out_error, count)
         if s5 != 0.0:
             flipped = (q[0], q[1], q[2], wrap(q[3] + math.pi),
                        wrap(-q[4] - 2.0 * g[THETA + 4]), wrap(q[5] + math.pi))
-            count = keep(g, flipped, (-c4, -s4, c5, -s5, -c6, -s6), arm, r, turn,
-                         sin_elbow, goal, out_q, out_code, out_error, count)
+            count = keep(g, flipped, -s5, r, turn, sin_elbow,
+                         fk_errors(g, arm, (-c4, -s4, c5, -s5, -c6, -s6), goal),
+                         out_q, out_code, out_error, count)
         if sin_elbow == 0.0:
             break
     return count
@@ -326,15 +338,19 @@ def offset_wrist(g, prefer, c1, s1, r, goal, out_q, out_code, out_error, count):
     nx, ny = sigma1 * s1, -sigma1 * c1
     c5_all = -g[SIGMA4] * g[SIGMA5] * kappa * (nx * rm[2] + ny * rm[5])
     h = math.sqrt((c1 * rm[2] + s1 * rm[5]) ** 2 + rm[8] ** 2)
+    # the flipped wrist is (c5, -s5) and -(c6, s6): the same roots and
+    # divisions, and atan2's odd symmetry (exact) for joint 5
+    if h < FREE:
+        c5, s5_front = (1.0 if c5_all >= 0.0 else -1.0), 0.0
+        f6 = g[THETA + 5] + prefer[5]
+        c6_front, s6_front = math.cos(f6), math.sin(f6)
+    else:
+        c5, s5_front = unit(c5_all, h)
+        k = g[SIGMA4] * kappa
+        c6_front, s6_front = unit(k * (rm[0] * nx + rm[3] * ny), -k * (rm[1] * nx + rm[4] * ny))
+    f5 = atan2(s5_front, c5)
     for noflip in (1.0, -1.0):
-        if h < FREE:
-            c5, s5 = (1.0 if c5_all >= 0.0 else -1.0), 0.0
-            f6 = g[THETA + 5] + prefer[5]
-            c6, s6 = math.cos(f6), math.sin(f6)
-        else:
-            c5, s5 = unit(c5_all, noflip * h)
-            k = g[SIGMA4] * kappa * noflip
-            c6, s6 = unit(k * (rm[0] * nx + rm[3] * ny), -k * (rm[1] * nx + rm[4] * ny))
+        s5, c6, s6 = noflip * s5_front, noflip * c6_front, noflip * s6_front
         # frame 4 before X4: M Rz(-f6) X5^-1 Z5^-1 X4^-1, of which only its
         # x axis, (c5, -s5, 0) in M Rz(-f6) Rx(-alpha5) (its x and y axes,
         # rm times (c6, -s6, 0) and (s6 ca5, c6 ca5, -sa5)), and its origin,
@@ -344,7 +360,7 @@ def offset_wrist(g, prefer, c1, s1, r, goal, out_q, out_code, out_error, count):
         ey = apply(rm, s6 * ca5, c6 * ca5, -sa5)
         ez = apply(rm, s6 * sa5, c6 * sa5, ca5)
         x, y, _ = arm_plane(g, c1, s1, mx - d5 * ez[0], my - d5 * ez[1], mz - d5 * ez[2])
-        q5, q6 = angle(g, 4, c5, s5), angle(g, 5, c6, s6)
+        q5, q6 = wrap(noflip * f5 - g[THETA + 4]), angle(g, 5, c6, s6)
         # its x axis in the plane of joint 2: the sum of the planar angles
         c_sum, s_sum = unit(c1 * (c5 * ex[0] - s5 * ey[0]) + s1 * (c5 * ex[1] - s5 * ey[1]),
                             sigma1 * (c5 * ex[2] - s5 * ey[2]))
@@ -357,9 +373,10 @@ def offset_wrist(g, prefer, c1, s1, r, goal, out_q, out_code, out_error, count):
             c4, s4 = minus(c4, s4, cg, sg)
             c3, s3, s4 = cg, g[EPS2] * sg, kappa * s4
             q = (q1, angle(g, 1, c2, s2), angle(g, 2, c3, s3), angle(g, 3, c4, s4), q5, q6)
-            count = keep(g, q, (c4, s4, c5, s5, c6, s6), arm_fk(g, c1, s1, c2, s2, c3, s3),
-                         r, sigma1 * g[A2] * (x * s2 - y * c2), sin_elbow, goal, out_q,
-                         out_code, out_error, count)
+            errors = fk_errors(g, arm_fk(g, c1, s1, c2, s2, c3, s3),
+                               (c4, s4, c5, s5, c6, s6), goal)
+            count = keep(g, q, s5, r, sigma1 * g[A2] * (x * s2 - y * c2), sin_elbow, errors,
+                         out_q, out_code, out_error, count)
             if sin_elbow == 0.0:
                 break
         if s5 == 0.0:
