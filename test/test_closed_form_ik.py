@@ -472,3 +472,32 @@ def test_the_fk_check_measures_a_wrong_solution_as_the_oracle_does(name):
         np.testing.assert_allclose(math.sqrt(distance2), expected[0], rtol=1e-9)
         np.testing.assert_allclose(2 * math.asin(math.sqrt(chord) * kernel.CHORD_TO_SINE),
                                    expected[1], rtol=1e-9)
+
+
+def perturbed_puma():
+    """The Puma 560 with its wrist within the closed form's tolerance of
+    spherical, not on it: the solutions are ~6e-13 off their targets."""
+    rows = [list(row) for row in PUMA560_ROWS]
+    rows[3][3], rows[4][2], rows[4][4] = 4e-13, -3e-13, -PI / 2 + 6e-13
+    return Arm([tuple(row) for row in rows], base=BASE, tool=TOOL)
+
+
+@pytest.mark.parametrize("name", ["lirl15", "puma560", "puma560_mdh", "kuka", "perturbed"])
+def test_every_solution_reports_its_own_poses_errors(name):
+    """A flipped spherical wrist takes the FK errors of its twin only where
+    the table's wrist is exact (``SAME_FLIP``); either way each solution's
+    reported errors are the oracle's distance of its own pose from the
+    target, to the oracle's rounding (5e-15: up to 2.4e-15 seen on KUKA),
+    the flipped ones included."""
+    arm = perturbed_puma() if name == "perturbed" else ARMS[name]()
+    assert arm.chain.closed_form.geometry[kernel.SAME_FLIP] == (name != "perturbed")
+    flipped = 0
+    for q_true in random_q(arm, 60, seed=195):
+        target = arm.pose(q_true)
+        for solution in arm.chain.ik_all(dq_of_matrix(target)):
+            # wrapped: the kernel checks the angles before their turns are added
+            expected = distance(arm.pose(wrapped(solution.q)), target)
+            assert abs(solution.position_error - expected[0]) <= 5e-15
+            assert abs(solution.rotation_error - expected[1]) <= 5e-15
+            flipped += solution.configuration.wrist == "flip"
+    assert flipped > 60
