@@ -118,9 +118,6 @@ def recognise(chain):
     geometry[kernel.BASE_INV:kernel.BASE_INV + 12] = _stored(dq_quaternion_conjugate(base))
     geometry[kernel.TOOL:kernel.TOOL + 12] = _stored(tool)
     geometry[kernel.TOOL_INV:kernel.TOOL_INV + 12] = _stored(dq_quaternion_conjugate(tool))
-    geometry[kernel.SAME_FLIP] = float(
-        kind == SPHERICAL and a[3] == a[4] == d[4] == 0.0
-        and max(abs(cos_alpha[3]), abs(cos_alpha[4])) <= kernel.EXACT_TWIST)
     length = math.sqrt(arm_link[0] ** 2 + arm_link[1] ** 2)
     geometry[[kernel.ELBOW_SCALE, kernel.LENGTH, kernel.COS_LINK, kernel.SIN_LINK]] = (
         1.0 / (2.0 * a[1] * length), length, arm_link[0] / length, arm_link[1] / length)

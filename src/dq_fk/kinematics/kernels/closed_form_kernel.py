@@ -28,12 +28,7 @@ BASE_INV, TOOL, TOOL_INV = 42, 54, 66
 # derived from A2, A3, B3 (a division fewer on each elbow branch):
 # 1 / (2 A2 |(A3, B3)|), |(A3, B3)| and (A3, B3) / |(A3, B3)|
 ELBOW_SCALE, LENGTH, COS_LINK, SIN_LINK = 78, 79, 80, 81
-# 1.0 where a4 = a5 = d5 = 0 and |cos alpha4|, |cos alpha5| <= EXACT_TWIST
-# (the flipped spherical wrist is then the other's pose, its FK errors
-# theirs); 0.0 where the table is only within TOLERANCE of that (checked apart)
-SAME_FLIP = 82
-SIZE = 83
-EXACT_TWIST = 1e-15
+SIZE = 82
 SPHERICAL, UR = 0.0, 1.0
 # out_code bits: the configuration and the singularities within SINGULAR
 BACK, DOWN, FLIP = 1, 2, 4
@@ -317,17 +312,14 @@ def spherical(g, prefer, c1, s1, r, goal, out_q, out_code, out_error, count):
         # the FK check outside ``keep``, a call of fewer arguments that
         # LLVM inlines (numba passes each float of a tuple and each field of
         # an array as an argument of its own)
-        errors = fk_errors(g, arm, (c4, s4, c5, s5, c6, s6), goal)
-        count = keep(g, q, s5, r, turn, sin_elbow, errors, out_q, out_code, out_error, count)
+        count = keep(g, q, s5, r, turn, sin_elbow,
+                     fk_errors(g, arm, (c4, s4, c5, s5, c6, s6), goal),
+                     out_q, out_code, out_error, count)
         if s5 != 0.0:
-            # Rz(f4 + pi) Rx(alpha4) Rz(-f5) Rx(alpha5) Rz(f6 + pi) is the
-            # other's rotation where both twists are +-pi/2: its FK check
-            # would measure the same pose again, to its rounding
-            if g[SAME_FLIP] == 0.0:
-                errors = fk_errors(g, arm, (-c4, -s4, c5, -s5, -c6, -s6), goal)
             flipped = (q[0], q[1], q[2], wrap(q[3] + math.pi),
                        wrap(-q[4] - 2.0 * g[THETA + 4]), wrap(q[5] + math.pi))
-            count = keep(g, flipped, -s5, r, turn, sin_elbow, errors,
+            count = keep(g, flipped, -s5, r, turn, sin_elbow,
+                         fk_errors(g, arm, (-c4, -s4, c5, -s5, -c6, -s6), goal),
                          out_q, out_code, out_error, count)
         if sin_elbow == 0.0:
             break
