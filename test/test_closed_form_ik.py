@@ -482,15 +482,13 @@ def perturbed_puma():
     return Arm([tuple(row) for row in rows], base=BASE, tool=TOOL)
 
 
-@pytest.mark.parametrize("name", ["lirl15", "puma560", "puma560_mdh", "kuka", "perturbed"])
+@pytest.mark.parametrize("name", ["lirl15", "ur5", "puma560", "puma560_mdh", "kuka", "perturbed"])
 def test_every_solution_reports_its_own_poses_errors(name):
-    """A flipped spherical wrist takes the FK errors of its twin only where
-    the table's wrist is exact (``SAME_FLIP``); either way each solution's
-    reported errors are the oracle's distance of its own pose from the
-    target, to the oracle's rounding (5e-15: up to 2.4e-15 seen on KUKA),
-    the flipped ones included."""
+    """Each solution's reported FK errors, the flipped wrists' included, are
+    the oracle's distance of its own pose from the target, to the oracle's
+    rounding (5e-15: up to 2.4e-15 seen on KUKA); on a wrist within the
+    tolerance of spherical too, whose errors (~6e-13) the check must see."""
     arm = perturbed_puma() if name == "perturbed" else ARMS[name]()
-    assert arm.chain.closed_form.geometry[kernel.SAME_FLIP] == (name != "perturbed")
     flipped = 0
     for q_true in random_q(arm, 60, seed=195):
         target = arm.pose(q_true)
