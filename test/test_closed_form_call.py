@@ -38,15 +38,23 @@ def targets(chain, count, seed):
     return chain.fk(rng.uniform(chain.lower_limits, chain.upper_limits, (count, 6)))
 
 
-def same(a, b):
-    """The same solutions, bit for bit, integer columns as integers."""
+LAST_BITS = {"numpy": 0.0, "numba": 1e-14}
+"""How far one target's call and a batch's may be apart (rad, m): as Python
+they run the same operations, bit for bit; compiled, each entry point is
+LLVM's own, which fuses multiplies and adds (``contract``) where it
+inlines the kernel, and one may come from numba's cache, compiled by
+another process (3e-17 and 4.4e-16 were seen): the last bits."""
+
+
+def same(a, b, backend):
+    """The same solutions (to ``LAST_BITS``), integer columns as integers."""
     assert a.q.shape == b.q.shape
-    np.testing.assert_array_equal(a.q, b.q)
     for name in ("code", "target"):
         assert getattr(a, name).dtype == np.int64 == getattr(b, name).dtype
         np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
-    np.testing.assert_array_equal(a.position_error, b.position_error)
-    np.testing.assert_array_equal(a.rotation_error, b.rotation_error)
+    for name in ("q", "position_error", "rotation_error"):
+        np.testing.assert_allclose(getattr(a, name), getattr(b, name), rtol=0,
+                                   atol=LAST_BITS[backend])
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
@@ -59,7 +67,7 @@ def test_one_target_in_one_call_is_the_general_path(backend, respect_limits):
         prefer = None if k % 2 else rng.uniform(-1, 1, 6)
         goal = closed_form.goal(dq, backend)[0]
         same(closed_form.every(dq, prefer, respect_limits, backend),
-             closed_form.all(goal, prefer, respect_limits, backend))
+             closed_form.all(goal, prefer, respect_limits, backend), backend)
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
@@ -113,8 +121,8 @@ def test_the_kernel_pass_counts_the_turns_and_checks_every_solution(backend, cou
 @pytest.mark.parametrize("respect_limits", [True, False])
 def test_a_batch_in_chunks_is_its_targets_one_by_one(backend, respect_limits):
     """From ``PARALLEL_MIN`` targets a batch runs in chunks (on every core,
-    compiled): the same solutions, bit for bit, in target order, as each
-    target alone (``every_solution``); joint 6's +-2 pi gives turns."""
+    compiled): the same solutions (to ``LAST_BITS``), in target order, as
+    each target alone (``every_solution``); joint 6's +-2 pi gives turns."""
     chain = lirl15()
     dq = targets(chain, 2 * closed_form_ik.PARALLEL_MIN + 11, seed=12)
     batch = chain.ik_all(dq, respect_limits=respect_limits, backend=backend)
@@ -123,9 +131,10 @@ def test_a_batch_in_chunks_is_its_targets_one_by_one(backend, respect_limits):
     assert len(batch) > len(dq) * (4 if respect_limits else 2)
     np.testing.assert_array_equal(batch.target, np.concatenate(
         [np.full(len(one), k) for k, one in enumerate(ones)]))
-    for name in ("q", "code", "position_error", "rotation_error"):
-        np.testing.assert_array_equal(getattr(batch, name), np.concatenate(
-            [getattr(one, name) for one in ones]))
+    np.testing.assert_array_equal(batch.code, np.concatenate([one.code for one in ones]))
+    for name in ("q", "position_error", "rotation_error"):
+        np.testing.assert_allclose(getattr(batch, name), np.concatenate(
+            [getattr(one, name) for one in ones]), rtol=0, atol=LAST_BITS[backend])
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
@@ -309,9 +318,10 @@ def test_one_pose_nearest_in_one_call_is_the_nearest_of_every_solution(backend):
         tied = [s for s, d in zip(fits, distance) if d <= min(distance) + 1e-9]
         expected = max(tied, key=lambda s: sum(s.q))
         assert result.status == "converged" and result.seeds == 1
-        np.testing.assert_array_equal(result.q, expected.q)
-        assert (result.position_error, result.rotation_error) == \
-            (expected.position_error, expected.rotation_error)
+        np.testing.assert_allclose(
+            [*result.q, result.position_error, result.rotation_error],
+            [*expected.q, expected.position_error, expected.rotation_error],
+            rtol=0, atol=LAST_BITS[backend])
         np.testing.assert_allclose(result.pose, chain.fk(expected.q, backend="numpy"),
                                    rtol=0, atol=1e-15)
         converged += 1
