@@ -63,8 +63,7 @@ def kernel_call(kernel, geometry):
 
 def one_call(closed):
     """``f(dq)``: the compiled call ``ik_all(dq)`` makes, alone."""
-    prefer = np.zeros(6)
-    return lambda dq: compiled().every_solution(closed._one_target[0], dq, prefer)
+    return lambda dq: compiled().every_solution(closed._one_target[0], dq)
 
 
 def kernel_batch(kernel, geometry, count, every_core=False):

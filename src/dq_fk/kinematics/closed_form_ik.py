@@ -54,6 +54,7 @@ is ~1 ms of work, handing it to the pool some 20 us)."""
 NUMERICAL_OPTIONS = ("position_tolerance", "rotation_tolerance", "seeds",
                      "max_iterations", "seed")
 ANY_CONFIGURATION = arm_configurations.bits_of({})   # (made once: ~0.2 us a call)
+ndarray, FLOAT = np.ndarray, np.dtype(np.float64)   # (``dtype is``: ~60 ns under ``==``)
 
 
 @dataclass(frozen=True)
@@ -78,20 +79,12 @@ class IKSolutions:
     where in a row of ``q`` the arm's six joints are (a URDF tree's
     solutions hold its other joints too), for the configuration's turns."""
 
-    _code = _target = None   # (made when first read; ``of_one`` sets only the rest)
+    _code = _target = None   # (made when first read; ``ClosedForm.every`` sets the rest)
     targets, columns = 1, slice(None)
 
     def __init__(self, q, code, errors, target, count, columns=slice(None)):
         self.q, self._code, self._errors, self._target = q, code, errors, target
         self.targets, self.columns = count, columns
-
-    @classmethod
-    def of_one(cls, rows):
-        """The solutions of one target from ``closed_form_call.every_solution``
-        (``rows[1]``: errors, codes, targets, made integers when first read)."""
-        one = cls.__new__(cls)   # (the class's defaults, no ``__init__``: ~0.1 us)
-        one.q, one._errors = rows[0], rows[1]
-        return one
 
     @property
     def position_error(self):
@@ -146,7 +139,6 @@ class ClosedForm:
         self.lower, self.upper = chain.lower_limits, chain.upper_limits
         self.unlimited = np.flatnonzero(np.isinf(self.lower) & np.isinf(self.upper))
         self._modules = {}   # (backend, module) -> the module that runs
-        self._no_preference = np.zeros(6)
         problem = chain.ik_problem()   # (its seed without q0, as ``solve`` takes it)
         # by ``not respect_limits``: the seed, every_solution's data (no limits: no turns)
         limits = ((problem.lower, problem.upper), (np.full(6, -np.inf), np.full(6, np.inf)))
@@ -154,14 +146,16 @@ class ClosedForm:
                              for pair in limits)
         self._one_target = tuple(np.concatenate([self.geometry, *pair, [
             inverse_kinematics.UNIT_SLACK, inverse_kinematics.MAX_TARGET_DISTANCE,
-            CHECK_POSITION, CHECK_ROTATION]]) for pair in limits)
+            CHECK_POSITION, CHECK_ROTATION], np.zeros(6)]) for pair in limits)
 
     def _run(self, backend, module=kernel):
         """``module`` as ``backend`` runs it: compiled for numba, else as
         written (kept: on a call of microseconds finding it costs one)."""
-        key = (cached_default() if backend is None else check_backend(backend), module)
-        if key not in self._modules:
-            if key[0] == "numba":
+        key = (cached_default() if backend is None else backend, module)
+        try:
+            return self._modules[key]
+        except (KeyError, TypeError):   # (a name first seen: checked then, once)
+            if check_backend(backend) == "numba":
                 from .kernels.closed_form_numba import compiled  # (numba only then)
                 self._modules[key] = compiled()
             else:
@@ -249,13 +243,17 @@ class ClosedForm:
     def every(self, target, prefer=None, respect_limits=True, backend=None):
         """``all(goal(target)[0], prefer, respect_limits)``; one float array ``(8,)``,
         ``prefer`` None or ``(6,)``: one compiled call, unless a solution needs repair."""
-        if type(target) is np.ndarray and target.shape == (8,) and \
-                target.dtype == np.float64 and (prefer is None or prefer.shape == (6,)):
-            status, rows = self._run(backend, closed_form_call).every_solution(
-                self._one_target[not respect_limits], target,
-                self._no_preference if prefer is None else prefer)
+        if type(target) is ndarray and target.shape == (8,) and target.dtype is FLOAT and \
+                (prefer is None or prefer.shape == (6,)):
+            call, data = self._run(backend, closed_form_call), self._one_target[not respect_limits]
+            status, rows = call.every_solution(data, target) if prefer is None else \
+                call.every_solution_from(data, target, prefer)
             if status == closed_form_call.DONE:
-                return IKSolutions.of_one(rows)
+                # (the class's defaults, no ``__init__``; ``rows[1]``: errors, codes
+                # and targets, made integers when first read)
+                one = IKSolutions.__new__(IKSolutions)
+                one.q, one._errors = rows[0], rows[1]
+                return one
         return self.all(self.goal(target, backend)[0], prefer, respect_limits, backend)
 
     def nearest_one(self, target, q0, asked, respect_limits, backend):
@@ -315,9 +313,8 @@ def solve(closed_form, target, q0=None, configuration=None, respect_limits=True,
         inverse_kinematics.check_options(**{k: v for k, v in options.items()
                                             if k != "seed"})
     asked = {} if configuration is None else arm_configurations.wanted(configuration, 6)
-    if type(target) is np.ndarray and target.shape == (8,) and \
-            target.dtype == np.float64 and (q0 is None or (
-                type(q0) is np.ndarray and q0.shape == (6,) and q0.dtype == np.float64)):
+    if type(target) is ndarray and target.shape == (8,) and target.dtype is FLOAT and (
+            q0 is None or type(q0) is ndarray and q0.shape == (6,) and q0.dtype is FLOAT):
         # (one pose in one compiled call: the rest below is for a batch, or
         # for a pose without a solution in ``asked`` or with bad input)
         found = closed_form.nearest_one(target, q0, arm_configurations.bits_of(asked) if asked

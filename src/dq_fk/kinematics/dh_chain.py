@@ -6,6 +6,7 @@ its joints, base and tool are fixed at construction, so the kernels it
 generates on first use never go stale.
 """
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -250,16 +251,16 @@ class DHChain:
                                         q0, configuration, **options)
         return inverse_kinematics.solve(self.ik_problem(), target, q0, **options)
 
-    @property
+    @functools.cached_property
     def closed_form(self):
         """The chain's ``closed_form_ik.ClosedForm``, or None: a 6R arm with a
-        spherical wrist or a UR-like one (``closed_form_arms``)."""
-        if not hasattr(self, "_closed_form"):
-            try:
-                self._closed_form = closed_form_ik.ClosedForm(self)
-            except closed_form_arms.NoClosedForm as why:
-                self._closed_form, self._no_closed_form = None, why
-        return self._closed_form
+        spherical wrist or a UR-like one (``closed_form_arms``). (Kept in the
+        instance's dict: read by every ``ik`` call, ~60 ns as a property.)"""
+        try:
+            return closed_form_ik.ClosedForm(self)
+        except closed_form_arms.NoClosedForm as why:
+            self._no_closed_form = why
+        return None
 
     def ik_all(self, target, q0=None, respect_limits=True, backend=None):
         """Every solution of ``target`` (as ``ik`` takes it) within the limits,
@@ -274,7 +275,7 @@ class DHChain:
         if self.closed_form is None:
             raise closed_form_arms.NoClosedForm(
                 f"{self.name or 'this chain'}: {self._no_closed_form}")
-        return self._closed_form
+        return self.closed_form
 
     def _matrix(self, output, q, backend):
         out = self._kernels.call(output, q, self.check_configuration, backend)
