@@ -55,6 +55,7 @@ NUMERICAL_OPTIONS = ("position_tolerance", "rotation_tolerance", "seeds",
                      "max_iterations", "seed")
 ANY_CONFIGURATION = arm_configurations.bits_of({})   # (made once: ~0.2 us a call)
 ndarray, FLOAT = np.ndarray, np.dtype(np.float64)   # (``dtype is``: ~60 ns under ``==``)
+DONE = closed_form_call.DONE
 
 
 @dataclass(frozen=True)
@@ -138,7 +139,7 @@ class ClosedForm:
         self.chain = chain
         self.lower, self.upper = chain.lower_limits, chain.upper_limits
         self.unlimited = np.flatnonzero(np.isinf(self.lower) & np.isinf(self.upper))
-        self._modules = {}   # (backend, module) -> the module that runs
+        self._modules = {}   # module -> backend -> the module that runs
         problem = chain.ik_problem()   # (its seed without q0, as ``solve`` takes it)
         # by ``not respect_limits``: the seed, every_solution's data (no limits: no turns)
         limits = ((problem.lower, problem.upper), (np.full(6, -np.inf), np.full(6, np.inf)))
@@ -151,16 +152,16 @@ class ClosedForm:
     def _run(self, backend, module=kernel):
         """``module`` as ``backend`` runs it: compiled for numba, else as
         written (kept: on a call of microseconds finding it costs one)."""
-        key = (cached_default() if backend is None else backend, module)
+        name = cached_default() if backend is None else backend
         try:
-            return self._modules[key]
+            return self._modules[module][name]
         except (KeyError, TypeError):   # (a name first seen: checked then, once)
             if check_backend(backend) == "numba":
                 from .kernels.closed_form_numba import compiled  # (numba only then)
-                self._modules[key] = compiled()
+                self._modules.setdefault(module, {})[name] = compiled()
             else:
-                self._modules[key] = module
-        return self._modules[key]
+                self._modules.setdefault(module, {})[name] = module
+        return self._modules[module][name]
 
     def goal(self, target, backend=None):
         """``target`` as unit dual quaternions ``(N, 8)``, and the shape of
@@ -248,7 +249,7 @@ class ClosedForm:
             call, data = self._run(backend, closed_form_call), self._one_target[not respect_limits]
             status, rows = call.every_solution(data, target) if prefer is None else \
                 call.every_solution_from(data, target, prefer)
-            if status == closed_form_call.DONE:
+            if status == DONE:
                 # (the class's defaults, no ``__init__``; ``rows[1]``: errors, codes
                 # and targets, made integers when first read)
                 one = IKSolutions.__new__(IKSolutions)
