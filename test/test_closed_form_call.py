@@ -11,6 +11,7 @@ indexing, every turn listed by ``itertools.product``, the goal by
 
 import itertools
 import math
+import pickle
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
@@ -229,6 +230,33 @@ def test_one_targets_answers_share_no_memory_with_the_next_call():
     one, two = chain.ik(dq, np.zeros(6)), chain.ik(dq, np.zeros(6))
     assert not np.shares_memory(one.q, two.q)
     np.testing.assert_array_equal(one.q, two.q)
+
+
+@pytest.mark.parametrize("backend", ["fortran", "", ["numba"]])
+def test_a_bad_backend_on_one_targets_paths_is_refused_every_time(backend):
+    """``ClosedForm._run`` checks a backend the first time it sees it (then
+    finds its modules by the name): a name refused once is refused again."""
+    chain = lirl15()
+    dq = targets(chain, 1, seed=14)[0]
+    for _ in range(2):
+        with pytest.raises(InputError, match="backend: .* is not one of"):
+            chain.ik_all(dq, backend=backend)
+        with pytest.raises(InputError, match="backend: .* is not one of"):
+            chain.ik(dq, np.zeros(6), backend=backend)
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_a_float_target_whose_dtype_is_another_object_gets_the_same_answer(backend):
+    """One target's fast path takes numpy's own float64 dtype object
+    (``dtype is``); an unpickled array's is an equal copy, which goes the
+    general path: the same solutions."""
+    chain = lirl15()
+    for dq in targets(chain, 4, seed=15):
+        copied = pickle.loads(pickle.dumps(dq))
+        assert copied.dtype == dq.dtype and copied.dtype is not dq.dtype
+        same(chain.ik_all(copied, backend=backend), chain.ik_all(dq, backend=backend))
+        np.testing.assert_array_equal(chain.ik(copied, np.zeros(6), backend=backend).q,
+                                      chain.ik(dq, np.zeros(6), backend=backend).q)
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
