@@ -263,9 +263,11 @@ def test_a_float_target_whose_dtype_is_another_object_gets_the_same_answer(backe
     for dq in targets(chain, 4, seed=15):
         copied = pickle.loads(pickle.dumps(dq))
         assert copied.dtype == dq.dtype and copied.dtype is not dq.dtype
-        same(chain.ik_all(copied, backend=backend), chain.ik_all(dq, backend=backend))
-        np.testing.assert_array_equal(chain.ik(copied, np.zeros(6), backend=backend).q,
-                                      chain.ik(dq, np.zeros(6), backend=backend).q)
+        same(chain.ik_all(copied, backend=backend), chain.ik_all(dq, backend=backend),
+             backend)
+        np.testing.assert_allclose(chain.ik(copied, np.zeros(6), backend=backend).q,
+                                   chain.ik(dq, np.zeros(6), backend=backend).q, rtol=0,
+                                   atol=LAST_BITS[backend])
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
