@@ -37,6 +37,9 @@ INITIAL = [0.0, 0.3, -0.5, 0.0, 0.8, 0.0]
 TARGET_Q = [0.25, 0.45, -0.35, 0.3, 0.9, -0.2]
 TOLERANCE = 1e-8          # IK to 1e-9, then /tf's floats composed by tf2
 DEADLINE = 15.0
+STARTUP = 90.0
+"""Seconds for the teleops to come up: with numba's cache cold a node compiles
+its closed form first (~20 s of CPU on a loaded machine; it once took 19 s)."""
 RED = (1.0, 0.0, 0.0)
 
 
@@ -72,7 +75,7 @@ class ToolTeleopTest(unittest.TestCase):
         self.targets = rospy.Publisher("/tool_teleop/target_pose", PoseStamped,
                                        queue_size=100)
         wait_for(lambda: self.targets.get_num_connections() > 0, "the teleop to subscribe",
-                 DEADLINE)
+                 STARTUP)
 
     def _update(self, message):
         for marker in message.markers:
@@ -159,7 +162,7 @@ class ToolTeleopTest(unittest.TestCase):
         targets = rospy.Publisher("/slow/tool_teleop/target_pose", PoseStamped,
                                   queue_size=1)
         wait_for(lambda: targets.get_num_connections() > 0 and arrivals and status,
-                 "the slow teleop", DEADLINE)
+                 "the slow teleop", STARTUP)
         far = tool(INITIAL)
         far[:3, 3] = [3.0, 0.0, 0.5]
         sent = time.monotonic()
