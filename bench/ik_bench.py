@@ -63,7 +63,8 @@ def kernel_call(kernel, geometry):
 
 def one_call(closed):
     """``f(dq)``: the compiled call ``ik_all(dq)`` makes, alone."""
-    return lambda dq: compiled().every_solution(closed._one_target[0], dq)
+    return lambda dq: compiled().every_solution(closed._one_target[0], dq,
+                                                closed._no_preference)
 
 
 def kernel_batch(kernel, geometry, count, every_core=False):

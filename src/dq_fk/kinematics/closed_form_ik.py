@@ -147,7 +147,8 @@ class ClosedForm:
                              for pair in limits)
         self._one_target = tuple(np.concatenate([self.geometry, *pair, [
             inverse_kinematics.UNIT_SLACK, inverse_kinematics.MAX_TARGET_DISTANCE,
-            CHECK_POSITION, CHECK_ROTATION], np.zeros(6)]) for pair in limits)
+            CHECK_POSITION, CHECK_ROTATION]]) for pair in limits)
+        self._no_preference = np.zeros(6)   # (the free angles' 0, made once)
 
     def _run(self, backend, module=kernel):
         """``module`` as ``backend`` runs it: compiled for numba, else as
@@ -247,8 +248,8 @@ class ClosedForm:
         if type(target) is ndarray and target.shape == (8,) and target.dtype is FLOAT and \
                 (prefer is None or prefer.shape == (6,)):
             call, data = self._run(backend, closed_form_call), self._one_target[not respect_limits]
-            status, rows = call.every_solution(data, target) if prefer is None else \
-                call.every_solution_from(data, target, prefer)
+            status, rows = call.every_solution(
+                data, target, self._no_preference if prefer is None else prefer)
             if status == DONE:
                 # (the class's defaults, no ``__init__``; ``rows[1]``: errors, codes
                 # and targets, made integers when first read)

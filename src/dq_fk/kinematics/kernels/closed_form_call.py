@@ -22,14 +22,14 @@ FK check (``ClosedForm.all`` repairs it), or the solutions; and
 ``closed_form_ik.solve`` says why, the statuses and the numerical search)."""
 CODE, TARGET = 2, 3     # columns of ``every_solution``'s ``rows[1]`` after the errors
 WORK = 8 + 8 * 6 + 8 * 2 + 8 * 6 + 8 + 8 * 6 + 6
-"""``every_solution_from``'s work: goal, q, errors, the first turns (floats), then
+"""``every_solution``'s work: goal, q, errors, the first turns (floats), then
 the codes, the turns' counts and ``write_turns``'s odometer (int64)."""
 # ``every_solution``'s ``data``: the geometry array (``closed_form_kernel``),
 # then the limits, the input check's slack and farthest target, and the FK
-# check's tolerances, then six zeros: the free angles without a preference
-# (one array: a call from Python costs ~140 ns an array argument)
-LOWER, UPPER, SLACK, FARTHEST, CHECK_POSITION, CHECK_ROTATION, NO_PREFERENCE = (
-    SIZE, SIZE + 6, SIZE + 12, SIZE + 13, SIZE + 14, SIZE + 15, SIZE + 16)
+# check's tolerances (one array: a call from Python costs ~140 ns an array
+# argument)
+LOWER, UPPER, SLACK, FARTHEST, CHECK_POSITION, CHECK_ROTATION = (
+    SIZE, SIZE + 6, SIZE + 12, SIZE + 13, SIZE + 14, SIZE + 15)
 MASK, BITS, HAS_TURNS, TURNS = 0, 1, 2, 3
 """``nearest_solution``'s ``asked`` (int64): the configuration bits that
 must match (``closed_form_kernel.BACK, DOWN, FLIP``), their values, and
@@ -84,13 +84,7 @@ def gathered(q, code, errors, count, low, counts, many, respect_limits, first, o
         m += many[n]
 
 
-def every_solution(data, dq):
-    """``every_solution_from`` with no preferred free angles (0: the zeros
-    at ``data[NO_PREFERENCE:]``, not an argument of its own)."""
-    return every_solution_from(data, dq, data[NO_PREFERENCE:NO_PREFERENCE + 6])
-
-
-def every_solution_from(data, dq, prefer):
+def every_solution(data, dq, prefer):
     """``(status, rows (2, K, 6))`` of the pose ``dq`` (8,), free angles from
     ``prefer`` (6,): what ``ClosedForm.all`` gives on its goal, with the
     status ``DONE``; ``rows[0]`` the solutions, ``rows[1]`` each one's
@@ -124,7 +118,7 @@ def every_solution_from(data, dq, prefer):
 
 def nearest_solution(data, dq, q0, asked, out):
     """``(status, position error, rotation error)``, the solution into
-    ``out (6,)``: of the pose ``dq`` (8,)'s solutions (``every_solution_from``,
+    ``out (6,)``: of the pose ``dq`` (8,)'s solutions (``every_solution``,
     ``q0`` the preferred free angles once clipped into ``data``'s limits),
     the one nearest ``q0`` with the configuration ``asked`` (``MASK``...),
     ties as ``closed_form_ik.nearest`` breaks them; ``BAD_INPUT`` also for
@@ -136,7 +130,7 @@ def nearest_solution(data, dq, q0, asked, out):
         if not math.isfinite(q0[i]):
             return BAD_INPUT, 0.0, 0.0
         start[i] = min(max(q0[i], data[LOWER + i]), data[UPPER + i])
-    status, rows = every_solution_from(data, dq, start)
+    status, rows = every_solution(data, dq, start)
     if status != DONE:
         return status, 0.0, 0.0
     q, more = rows[0], rows[1]
