@@ -78,3 +78,25 @@ def model():
 def meshes():
     from collision_oracle import link_meshes
     return link_meshes()
+
+
+# -- the closed form's batch, nudged ------------------------------------------------
+# Its answers moved 1e-7 rad off (as rounding near a singularity might leave
+# them), their errors 1e-7: the first pass reports them refused by the FK
+# check, and ``ClosedForm.all`` asks again without the check, to repair them.
+
+@pytest.fixture
+def nudged_batch(monkeypatch):
+    import math
+
+    from dq_fk.kinematics import closed_form_batch
+    every_solution = closed_form_batch.every_solution
+
+    def nudged(*args):
+        found = every_solution(*args)
+        checks = args[5]
+        if found is None or math.isfinite(checks[0]):
+            return None
+        q, code, errors, target = found
+        return q + 1e-7, code, errors * 0 + 1e-7, target
+    monkeypatch.setattr(closed_form_batch, "every_solution", nudged)

@@ -71,20 +71,27 @@ def test_one_target_in_one_call_is_the_general_path(backend, respect_limits):
              closed_form.all(goal, prefer, respect_limits, backend), backend)
 
 
+def kernel_output(closed_form, goal, prefer, backend):
+    """The kernel's own answer on each target (``solve_batch``, as the
+    backend runs it): ``(q (N, 8, 6), code, errors, count)``."""
+    out = (np.zeros((len(goal), 8, 6)), np.zeros((len(goal), 8), dtype=np.int64),
+           np.zeros((len(goal), 8, 2)), np.zeros(len(goal), dtype=np.int64))
+    closed_form._run(backend).solve_batch(closed_form.geometry, prefer, goal, *out)
+    return out
+
+
 @pytest.mark.parametrize("backend", BACKENDS)
 def test_a_batch_gathered_in_one_call_is_numpy_indexing(backend):
     chain = lirl15()
     closed_form = chain.closed_form
     goal = closed_form.goal(targets(chain, 30, seed=5), backend)[0]
-    (q, code, errors, count), _, many, passed = closed_form.raw(goal, np.zeros((30, 6)),
-                                                                False, backend)
-    assert passed
-    np.testing.assert_array_equal(many, count)
+    q, code, errors, count = kernel_output(closed_form, goal, np.zeros((30, 6)), backend)
     kept = np.arange(8)[None, :] < count[:, None]
     solutions = closed_form.all(goal, None, False, backend)
     np.testing.assert_array_equal(solutions.q, q[kept])
     np.testing.assert_array_equal(solutions.code, code[kept])
     np.testing.assert_array_equal(solutions.position_error, errors[kept][:, 0])
+    np.testing.assert_array_equal(solutions.rotation_error, errors[kept][:, 1])
     np.testing.assert_array_equal(solutions.target, np.nonzero(kept)[0])
 
 
@@ -93,16 +100,17 @@ def test_a_batch_gathered_in_one_call_is_numpy_indexing(backend):
 def test_the_kernel_pass_counts_the_turns_and_checks_every_solution(backend, count,
                                                                      monkeypatch):
     """``closed_form_call.solved`` (one call, or in chunks on every core):
-    ``many``, each target's turns within the limits, is their count listed
-    here one by one; whether all passed is the worst of the errors it wrote
-    against the check's tolerances, one a float below the worst refusing."""
+    each target's solutions with their turns within the limits are as many
+    as listed here one by one from the kernel's; whether all passed is the
+    worst of the kernel's errors against the check's tolerances, one a
+    float below the worst sending the batch to the repair."""
     chain = lirl15()
     closed_form = chain.closed_form
     goal = closed_form.goal(targets(chain, count, seed=15), backend)[0]
     prefer = np.zeros((count, 6))
-    (q, _, errors, solutions), _, many, passed = closed_form.raw(goal, prefer, True, backend)
-    assert passed
+    q, _, errors, solutions = kernel_output(closed_form, goal, prefer, backend)
     lower, upper = chain.lower_limits, chain.upper_limits
+    many = np.bincount(closed_form.all(goal, prefer, True, backend).target, minlength=count)
     for n in range(count):
         assert many[n] == sum(math.prod(
             sum(lower[i] <= v + 2 * math.pi * t <= upper[i] for t in range(-3, 4))
@@ -110,12 +118,18 @@ def test_the_kernel_pass_counts_the_turns_and_checks_every_solution(backend, cou
     assert many.sum() > 1.1 * solutions.sum()   # (joint 6's turns)
     worst = errors[np.arange(8)[None, :] < solutions[:, None]].max(axis=0)
     assert (worst > 0).all()
+    repaired = []   # (the rows sent to the repair, which passes them as they are)
+    monkeypatch.setattr(type(closed_form), "_repair", lambda self, goal, q, backend:
+                        repaired.append(len(q)) or (q, np.zeros((len(q), 2))))
     for column, name in enumerate(("CHECK_POSITION", "CHECK_ROTATION")):
-        for tolerance, expected in ((worst[column], True),
-                                    (np.nextafter(worst[column], 0), False)):
+        original = getattr(closed_form_ik, name)
+        for tolerance, passed in ((worst[column], True),
+                                  (np.nextafter(worst[column], 0), False)):
+            repaired.clear()
             monkeypatch.setattr(closed_form_ik, name, tolerance)
-            assert closed_form.raw(goal, prefer, True, backend)[3] == expected
-        monkeypatch.undo()
+            closed_form.all(goal, prefer, True, backend)
+            assert (not repaired) == passed
+        monkeypatch.setattr(closed_form_ik, name, original)
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
@@ -292,24 +306,19 @@ def test_a_bad_target_on_the_fast_paths_says_what_is_wrong(backend, shape):
         chain.ik_all(dq, backend=backend)
 
 
-def test_a_batch_solution_that_fails_the_fk_check_is_repaired(monkeypatch):
+def test_a_batch_solution_that_fails_the_fk_check_is_repaired(monkeypatch, request):
     """As test_closed_form_ik's repair, on a batch (one target goes by
     ``every_solution``, which checks inside the compiled call)."""
     chain = lirl15()
     batch = targets(chain, 3, seed=9)
     exact = chain.ik_all(batch, respect_limits=False)
-    raw, repair = type(chain.closed_form).raw, type(chain.closed_form)._repair
     repaired_rows = []
-
-    def nudged(self, *args, **options):
-        (q, code, errors, count), turns, many, _ = raw(self, *args, **options)
-        errors[:] = 1e-7   # (what ``solved``'s check refuses)
-        return (q + 1e-7, code, errors, count), turns, many, False
+    request.getfixturevalue("nudged_batch")
+    repair = type(chain.closed_form)._repair
 
     def counted(self, goal, q, backend):
         repaired_rows.append(len(q))
         return repair(self, goal, q, backend)
-    monkeypatch.setattr(type(chain.closed_form), "raw", nudged)
     monkeypatch.setattr(type(chain.closed_form), "_repair", counted)
     repaired = chain.ik_all(batch, respect_limits=False)
     assert repaired_rows == [len(exact)]

@@ -422,23 +422,15 @@ def test_a_batch_on_every_core_is_the_batch_in_pieces():
                                   np.concatenate([p.target + 5000 * k for k, p in enumerate(pieces)]))
 
 
-def test_a_solution_that_fails_the_fk_check_is_repaired(monkeypatch):
+def test_a_solution_that_fails_the_fk_check_is_repaired(nudged_batch):
     """The kernel's answer nudged by 1e-7 rad (as rounding near a
     singularity might leave it): the check refuses it, a few damped
     least-squares steps bring it back to 1e-12, and it is returned. A batch
     of one target: a single target's compiled call checks inside itself
-    and would not meet the nudged ``raw``."""
+    and would not meet the nudged batch."""
     arm = ARMS["puma560"]()
     target = dq_of_matrix(arm.pose([0.3, 0.2, -0.4, 0.7, 0.9, 0.5]))
-    exact = arm.chain.ik_all(target, respect_limits=False)
-    closed_form = arm.chain.closed_form
-    raw = type(closed_form).raw
-
-    def nudged(self, *args, **options):
-        (q, code, errors, count), turns, many, _ = raw(self, *args, **options)
-        errors[:] = 1e-7   # (what ``solved``'s check refuses)
-        return (q + 1e-7, code, errors, count), turns, many, False
-    monkeypatch.setattr(type(closed_form), "raw", nudged)
+    exact = arm.chain.closed_form.every(target, respect_limits=False)
     repaired = arm.chain.ik_all(target[None], respect_limits=False)
     assert len(repaired) == len(exact)
     np.testing.assert_allclose(repaired.q, exact.q, atol=1e-9)

@@ -9,10 +9,9 @@ is checked by the table's forward kinematics: position within
 it is repaired (a few damped least-squares steps from it, checked again)
 or dropped. Then every turn of every joint that fits its limits is added
 (``closed_form_io.every_turn``): a joint with a range beyond +-pi gives one
-solution per turn. The kernel counts each target's solutions as it
-solves it (``closed_form_call.solved``, into arrays a thread keeps between
-batches), then ``gathered`` writes them where they go, both chunk by chunk
-on every core; ``every(target)`` on one float target makes one compiled
+solution per turn. A batch (``closed_form_batch``) writes each target's
+solutions as the kernel solves it, chunk by chunk on every core, then lists
+them in one; ``every(target)`` on one float target makes one compiled
 call of all of it, its input check included (``every_solution``):
 ``chain.ik_all(dq)``'s path; ``solve`` (``chain.ik``) on one, one call
 that also chooses (``nearest_solution``).
@@ -25,16 +24,14 @@ are marked (``arm_configurations.SINGULAR``). No solution holds NaN.
 """
 
 import math
-import os
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..algebra.backend import cached_default, check_backend
 from ..algebra.dual_quaternion import dq_multiply, dq_quaternion_conjugate
-from . import arm_configurations, closed_form_arms, inverse_kinematics
+from . import arm_configurations, closed_form_arms, closed_form_batch, inverse_kinematics
 from .arm_configurations import Configuration
-from .closed_form_scratch import raw_arrays, scratch
 from .kernels import closed_form_call, closed_form_io
 from .kernels import closed_form_kernel as kernel
 
@@ -42,14 +39,7 @@ CHECK_POSITION = 1e-12   # m
 CHECK_ROTATION = 1e-12   # rad
 REPAIR_TOLERANCE = 2e-13  # m and rad, what a repair aims at (then checked)
 TIE = closed_form_call.TIE  # rad: nearer by less is rounding, not nearer (nearest)
-PARALLEL_MIN = 64
-"""Targets from which a batch runs on every core: a target is ~1.5 us of
-the kernel's work, starting the pool's threads some 50 us (the FK batches'
-``numba_backend.PARALLEL_MIN`` is 16,384 configurations of ~50 ns)."""
-CHUNK = 512
-"""Targets of a chunk at most, in a large batch: the cores take the chunks
-as they come free, so a core that other work holds takes fewer (a chunk
-is ~1 ms of work, handing it to the pool some 20 us)."""
+PARALLEL_MIN = closed_form_batch.PARALLEL_MIN
 # What ``inverse_kinematics.solve`` takes besides those ``solve`` names.
 NUMERICAL_OPTIONS = ("position_tolerance", "rotation_tolerance", "seeds",
                      "max_iterations", "seed")
@@ -179,44 +169,26 @@ class ClosedForm:
         targets = inverse_kinematics.target_poses(target)
         return targets.reshape(-1, 8), targets.shape[:-1]
 
-    def raw(self, goal, prefer, respect_limits=False, backend=None, out=None):
-        """The kernel on targets ``goal (N, 8)`` (unit), free angles from
-        ``prefer (N, 6)``, each target counted as it is solved
-        (``closed_form_call.solved``): ``((q (N, 8, 6), code (N, 8), errors
-        (N, 8, 2), count (N,)), (low, counts) (N, 8, 6) of the turns, many
-        (N,), whether all passed the FK check)``, written into ``out``
-        (``closed_form_scratch``) if given."""
-        out = out or raw_arrays(len(goal))
-        solved = self._run(backend, closed_form_call).solved
-        passed = self._chunks(lambda a, b: solved(
-            self.geometry, prefer[a:b], goal[a:b], CHECK_POSITION, CHECK_ROTATION,
-            self.lower, self.upper, respect_limits, *(o[a:b] for o in out)), len(goal), backend)
-        return out[:4], out[4:6], out[6], all(passed)
-
-    def _chunks(self, work, count, backend):
-        """``work(start, stop)`` over ``range(count)``: compiled from
-        ``PARALLEL_MIN`` targets on every core, the cores taking the chunks
-        as they come free, on a pool of the closed form's own: what each returned."""
-        if count < PARALLEL_MIN or self._run(backend) is kernel:
-            return [work(0, count)]
-        from .kernels.numba_backend import in_parallel
-        cores = os.cpu_count() or 1
-        return in_parallel(work, count, PARALLEL_MIN, -(-count // (CHUNK * cores)),
-                           "dq_fk_closed_form")
-
     def all(self, goal, prefer=None, respect_limits=True, backend=None):
         """``IKSolutions`` of the targets ``goal (N, 8)``: every solution
         within the limits and every turn of it (``respect_limits=False``:
-        the solutions in ``(-pi, pi]`` alone)."""
+        the solutions in ``(-pi, pi]`` alone), ``closed_form_batch``."""
         prefer = np.zeros((len(goal), 6)) if prefer is None else \
             np.ascontiguousarray(np.broadcast_to(prefer, (len(goal), 6)), dtype=float)
         call = self._run(backend, closed_form_call)
-        raw, turns, many, passed = self.raw(np.ascontiguousarray(goal), prefer,
-                                            respect_limits, backend, scratch(len(goal)))
-        if passed:
-            return IKSolutions(*self._gathered(raw, turns, many, respect_limits, call,
-                                               backend), len(goal))
-        q, code, errors, target = self._gathered(raw, turns, raw[3], False, call, backend)
+        goal = np.ascontiguousarray(goal)
+        compiled = call is not closed_form_call
+        checks = CHECK_POSITION, CHECK_ROTATION
+        found = closed_form_batch.every_solution(call, compiled, self.geometry, goal, prefer,
+                                                 checks, self.lower, self.upper,
+                                                 respect_limits)
+        if found is not None:
+            return IKSolutions(*found, len(goal))
+        # (a solution failed the check: every solution, those beyond the
+        # limits too, repaired, checked again, then turned)
+        q, code, errors, target = closed_form_batch.every_solution(
+            call, compiled, self.geometry, goal, prefer, (math.inf, math.inf), self.lower,
+            self.upper, False)
         failed = np.flatnonzero((errors[:, 0] > CHECK_POSITION) |
                                 (errors[:, 1] > CHECK_ROTATION))
         q[failed], errors[failed] = self._repair(goal[target[failed]], q[failed], backend)
@@ -226,20 +198,6 @@ class ClosedForm:
             q, rows = self._run(backend, closed_form_io).every_turn(q, self.lower, self.upper)
             code, errors, target = code[rows], errors[rows], target[rows]
         return IKSolutions(q, code, errors, target, len(goal))
-
-    def _gathered(self, raw, turns, many, respect_limits, call, backend):
-        """``raw``'s solutions in one list, ``(q (K, 6), code, errors (K, 2),
-        target)``, ``many[n]`` of target ``n`` and the ranges of its turns ``turns``
-        (``closed_form_call.solved``), each chunk written on one core (``_chunks``)."""
-        ends = np.cumsum(many)
-        total = int(ends[-1]) if len(ends) else 0
-        out = (np.empty((total, 6)), np.empty(total, dtype=np.int64), np.empty((total, 2)),
-               np.empty(total, dtype=np.int64))
-        if total:
-            self._chunks(lambda a, b: call.gathered(
-                *(r[a:b] for r in raw + turns + (many,)), respect_limits, a,
-                *(o[ends[a] - many[a]:ends[b - 1]] for o in out)), len(many), backend)
-        return out
 
     def every(self, target, prefer=None, respect_limits=True, backend=None):
         """``all(goal(target)[0], prefer, respect_limits)``; one float array ``(8,)``,
