@@ -35,97 +35,78 @@ MASK, BITS, HAS_TURNS, TURNS = 0, 1, 2, 3
 must match (``closed_form_kernel.BACK, DOWN, FLIP``), their values, and
 whether the whole turns (``arm_configurations.turns_of``) must be the six
 that follow."""
-BLOCK = 1
-"""Targets the kernel solves at a time in ``solved`` before their solutions
-are written out. One: the writes then overlap the next target's
-arithmetic (32, their arrays in cache, wrote in bursts: 0.1 us a target
-more)."""
 TIE = 1e-9   # rad: nearer by less is rounding, not nearer (``closed_form_ik.nearest``)
 
 
 def solved(g, prefer, goal, check_position, check_rotation, lower, upper, respect_limits,
            expand, first, q, errors, code, target, low, counts):
     """The kernel (``closed_form_kernel.solve``) on each target of ``goal
-    (n, 8)``, free angles from ``prefer (n, 6)``, into arrays of ``BLOCK``
-    targets, then each target's solutions, while in cache, into ``q (R,
-    6), errors (R, 2), code, target (R,)`` (``first + `` its row) from row
-    0, target after target. Without ``respect_limits``, each solution; with
-    it and ``expand``, each turn of each within ``lower, upper``
-    (``closed_form_io.every_turn``); else each solution with a turn within
-    them, its turns' ranges into ``low, counts (R, 6)`` (``gathered``
-    lists them). ``(all within the FK check's check_position and
-    check_rotation?, rows written (-1: more than ``R``), solutions with
-    their turns)``."""
-    size = min(BLOCK, goal.shape[0])
-    block_q, block_errors = np.empty((size, 8, 6)), np.empty((size, 8, 2))
-    block_code, block_count = np.empty((size, 8), np.int64), np.empty(size, np.int64)
+    (n, 8)``, free angles from ``prefer (n, 6)``, then its solutions, while
+    in cache, into ``q (R, 6), errors (R, 2), code, target (R,)`` (``first +
+    `` its row) from row 0, target after target. Without
+    ``respect_limits``, each solution; with it and ``expand``, each turn of
+    each within ``lower, upper`` (``closed_form_io.every_turn``); else each
+    solution with a turn within them, its turns' ranges into ``low, counts
+    (R, 6)`` (``gathered`` lists them). ``(all within the FK check's
+    check_position and check_rotation?, rows written (-1: more than
+    ``R``), solutions with their turns)``. (No array views in the loops:
+    each costs numba two atomic reference counts, a cache line the cores
+    would pass to and fro.)"""
+    solution_q, solution_errors = np.empty((8, 6)), np.empty((8, 2))
+    solution_code = np.empty(8, np.int64)
     turn_low, turn_counts = np.empty((8, 6)), np.empty((8, 6), np.int64)
     turn = np.empty(6, np.int64)
     passed = True
     r = every = 0
-    for a in range(0, goal.shape[0], BLOCK):
-        b = min(a + BLOCK, goal.shape[0])
-        for n in range(b - a):
-            block_count[n] = solve(g, prefer[a + n], goal[a + n], block_q[n],
-                                   block_code[n], block_errors[n])
-        for n in range(b - a):
-            count = block_count[n]
+    for n in range(goal.shape[0]):
+        count = solve(g, prefer[n], goal[n], solution_q, solution_code, solution_errors)
+        for k in range(count):
+            if solution_errors[k, 0] > check_position or solution_errors[k, 1] > check_rotation:
+                passed = False
+        if respect_limits and expand:
+            total = 0
             for k in range(count):
-                if block_errors[n, k, 0] > check_position or \
-                        block_errors[n, k, 1] > check_rotation:
-                    passed = False
-            if respect_limits and expand:
-                total = 0
-                for k in range(count):
-                    total += fitting(block_q[n, k], lower, upper, turn_low[k], turn_counts[k])
-                if r + total > q.shape[0]:
-                    return passed, -1, 0
-                write_turns(block_q[n], count, turn_low, turn_counts, q, target, r, turn)
-                for j in range(r, r + total):
-                    k = target[j]
-                    code[j], target[j] = block_code[n, k], first + a + n
-                    errors[j, 0], errors[j, 1] = block_errors[n, k, 0], block_errors[n, k, 1]
-                r += total
-                every += total
-                continue
-            for k in range(count):
-                product = fitting(block_q[n, k], lower, upper, low[r], counts[r]) \
-                    if respect_limits else 1
-                if product:
-                    for i in range(6):
-                        q[r, i] = block_q[n, k, i]
-                    errors[r, 0], errors[r, 1] = block_errors[n, k, 0], block_errors[n, k, 1]
-                    code[r], target[r] = block_code[n, k], first + a + n
-                    every += product
-                    r += 1
+                total += fitting(solution_q, k, lower, upper, turn_low, turn_counts, k)
+            if r + total > q.shape[0]:
+                return passed, -1, 0
+            write_turns(solution_q, count, turn_low, turn_counts, q, target, r, turn)
+            for j in range(r, r + total):
+                k = target[j]
+                code[j], target[j] = solution_code[k], first + n
+                errors[j, 0], errors[j, 1] = solution_errors[k, 0], solution_errors[k, 1]
+            r += total
+            every += total
+            continue
+        for k in range(count):
+            product = fitting(solution_q, k, lower, upper, low, counts, r) \
+                if respect_limits else 1
+            if product:
+                for i in range(6):
+                    q[r, i] = solution_q[k, i]
+                errors[r, 0], errors[r, 1] = solution_errors[k, 0], solution_errors[k, 1]
+                code[r], target[r] = solution_code[k], first + n
+                every += product
+                r += 1
     return passed, r, every
 
 
-def fitting(q, lower, upper, low, counts):
-    """The turns of the solution ``q (6,)`` within ``lower, upper``
-    (``turn_range``) into ``low, counts (6,)``: how many (the joints after
-    the first without one left as they were: the count then 0 either way)."""
+def fitting(q, k, lower, upper, low, counts, row):
+    """The turns of solution ``q[k]`` within ``lower, upper``
+    (``turn_range``) into ``low[row], counts[row]``: how many (the joints
+    after the first without one left as they were: the count 0 either way)."""
     product = 1
     for i in range(6):
-        low[i], counts[i] = turn_range(q[i], lower[i], upper[i])
-        product *= counts[i]
+        low[row, i], counts[row, i] = turn_range(q[k, i], lower[i], upper[i])
+        product *= counts[row, i]
         if not product:   # (LIRL15's 42% of solutions, mostly by joints 1 to 3)
             break
     return product
 
 
-def gathered(q, errors, code, target, low, counts, rows, turns, out_q, out_code,
-             out_errors, out_target):
-    """The second pass: the first ``rows`` solutions ``solved`` wrote
-    (``q``...) into the ``out`` arrays, each turn of each if ``turns``
-    (``solved`` without ``expand``)."""
-    if not turns:
-        for m in range(rows):
-            for i in range(6):
-                out_q[m, i] = q[m, i]
-            out_code[m], out_target[m] = code[m], target[m]
-            out_errors[m, 0], out_errors[m, 1] = errors[m, 0], errors[m, 1]
-        return
+def gathered(q, errors, code, target, low, counts, rows, out_q, out_errors, out_code,
+             out_target):
+    """The second pass after ``solved`` without ``expand``: its first
+    ``rows`` solutions (``q``...), each turn of each, into the ``out`` arrays."""
     write_turns(q, rows, low, counts, out_q, out_target, 0, np.empty(6, dtype=np.int64))
     for m in range(out_q.shape[0]):
         k = out_target[m]
