@@ -8,7 +8,7 @@ import numpy as np
 
 MOST = 8   # solutions per target before the turns
 
-KEEP = 1 << 19
+KEEP = 1 << 18
 """Rows up to which a thread keeps the first pass's arrays for its next
 batch (``scratch``; 80 bytes a row, and 96 for the turns' ranges, of which
 the pass touches those it writes: LIRL15's 8.4 rows a target, 680 bytes,
