@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from .closed_form_io import ranges_into, unit_target, write_turns
+from .closed_form_io import ranges_into, turn_range, unit_target, write_turns
 from .closed_form_kernel import SIZE, solve
 
 BAD_INPUT, REPAIR, DONE, NONE_FITS = 0, 1, 2, 3
@@ -39,49 +39,79 @@ TIE = 1e-9   # rad: nearer by less is rounding, not nearer (``closed_form_ik.nea
 
 
 def solved(g, prefer, goal, check_position, check_rotation, lower, upper, respect_limits,
-           q, code, errors, count, low, counts, many):
+           expand, first, q, errors, code, target, low, counts):
     """The kernel (``closed_form_kernel.solve``) on each target of ``goal
-    (n, 8)``, free angles from ``prefer (n, 6)``, into ``q (n, 8, 6), code
-    (n, 8), errors (n, 8, 2), count (n,)``, each target counted while its
-    solutions are in cache: ``many[n]``, its solutions (each turn of each
-    within ``lower, upper`` if ``respect_limits``:
-    ``closed_form_io.every_turn``, whose ranges go into ``low, counts (n, 8,
-    6)`` for ``gathered``). Are all within the FK check's ``check_position``
-    and ``check_rotation``?"""
+    (n, 8)``, free angles from ``prefer (n, 6)``, then its solutions, while
+    in cache, into ``q (R, 6), errors (R, 2), code, target (R,)`` (``first +
+    `` its row) from row 0, target after target. Without
+    ``respect_limits``, each solution; with it and ``expand``, each turn of
+    each within ``lower, upper`` (``closed_form_io.every_turn``); else each
+    solution with a turn within them, its turns' ranges into ``low, counts
+    (R, 6)`` (``gathered`` lists them). ``(all within the FK check's
+    check_position and check_rotation?, rows written (-1: more than
+    ``R``), solutions with their turns)``. (No array views in the loops:
+    each costs numba two atomic reference counts, a cache line the cores
+    would pass to and fro.)"""
+    solution_q, solution_errors = np.empty((8, 6)), np.empty((8, 2))
+    solution_code = np.empty(8, np.int64)
+    turn_low, turn_counts = np.empty((8, 6)), np.empty((8, 6), np.int64)
+    turn = np.empty(6, np.int64)
     passed = True
+    r = every = 0
     for n in range(goal.shape[0]):
-        count[n] = solve(g, prefer[n], goal[n], q[n], code[n], errors[n])
-        for k in range(count[n]):
-            if errors[n, k, 0] > check_position or errors[n, k, 1] > check_rotation:
+        count = solve(g, prefer[n], goal[n], solution_q, solution_code, solution_errors)
+        for k in range(count):
+            if solution_errors[k, 0] > check_position or solution_errors[k, 1] > check_rotation:
                 passed = False
-        many[n] = ranges_into(q[n], count[n], lower, upper, low[n], counts[n]) \
-            if respect_limits else count[n]
-    return passed
-
-
-def gathered(q, code, errors, count, low, counts, many, respect_limits, first, out_q,
-             out_code, out_errors, out_target):
-    """The second pass (``solved``'s ``many`` and its sums giving where each
-    target's solutions go): the solutions of targets ``first, first + 1``...
-    (``q``... as ``solved`` wrote them) written into the ``out`` arrays,
-    target after target (each turn of each if ``respect_limits``)."""
-    turn = np.empty(6, dtype=np.int64)
-    m = 0
-    for n in range(count.shape[0]):
-        if not respect_limits:
-            for k in range(count[n]):
-                for i in range(6):
-                    out_q[m, i] = q[n, k, i]
-                out_code[m], out_target[m] = code[n, k], first + n
-                out_errors[m, 0], out_errors[m, 1] = errors[n, k, 0], errors[n, k, 1]
-                m += 1
+        if respect_limits and expand:
+            total = 0
+            for k in range(count):
+                total += fitting(solution_q, k, lower, upper, turn_low, turn_counts, k)
+            if r + total > q.shape[0]:
+                return passed, -1, 0
+            write_turns(solution_q, count, turn_low, turn_counts, q, target, r, turn)
+            for j in range(r, r + total):
+                k = target[j]
+                code[j], target[j] = solution_code[k], first + n
+                errors[j, 0], errors[j, 1] = solution_errors[k, 0], solution_errors[k, 1]
+            r += total
+            every += total
             continue
-        write_turns(q[n], count[n], low[n], counts[n], out_q, out_target, m, turn)
-        for j in range(m, m + many[n]):
-            k = out_target[j]
-            out_code[j], out_target[j] = code[n, k], first + n
-            out_errors[j, 0], out_errors[j, 1] = errors[n, k, 0], errors[n, k, 1]
-        m += many[n]
+        for k in range(count):
+            product = fitting(solution_q, k, lower, upper, low, counts, r) \
+                if respect_limits else 1
+            if product:
+                for i in range(6):
+                    q[r, i] = solution_q[k, i]
+                errors[r, 0], errors[r, 1] = solution_errors[k, 0], solution_errors[k, 1]
+                code[r], target[r] = solution_code[k], first + n
+                every += product
+                r += 1
+    return passed, r, every
+
+
+def fitting(q, k, lower, upper, low, counts, row):
+    """The turns of solution ``q[k]`` within ``lower, upper``
+    (``turn_range``) into ``low[row], counts[row]``: how many (the joints
+    after the first without one left as they were: the count 0 either way)."""
+    product = 1
+    for i in range(6):
+        low[row, i], counts[row, i] = turn_range(q[k, i], lower[i], upper[i])
+        product *= counts[row, i]
+        if not product:   # (LIRL15's 42% of solutions, mostly by joints 1 to 3)
+            break
+    return product
+
+
+def gathered(q, errors, code, target, low, counts, rows, out_q, out_errors, out_code,
+             out_target):
+    """The second pass after ``solved`` without ``expand``: its first
+    ``rows`` solutions (``q``...), each turn of each, into the ``out`` arrays."""
+    write_turns(q, rows, low, counts, out_q, out_target, 0, np.empty(6, dtype=np.int64))
+    for m in range(out_q.shape[0]):
+        k = out_target[m]
+        out_code[m], out_target[m] = code[k], target[k]
+        out_errors[m, 0], out_errors[m, 1] = errors[k, 0], errors[k, 1]
 
 
 def every_solution(data, dq, prefer):
