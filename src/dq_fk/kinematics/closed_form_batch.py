@@ -3,11 +3,10 @@
 The first pass (``closed_form_call.solved``), chunk by chunk on every core,
 runs the kernel on each target and writes its solutions at once, while
 they are in cache. Where a target has at most ``SPARE`` solutions with
-their turns (``rows_per_target``: LIRL15's 48, 8.4 on average), each chunk
-writes them, turns and all, into the result's own arrays from ``SPARE`` rows
-a target of the chunk's start, and one compiled call moves the chunks'
-blocks down into one list (``compacted``), the arrays then cut to it
-(``ndarray.resize``: the allocator keeps them where they are). Else (UR5's
+their turns (``rows_per_target``: LIRL15's 32, 8.4 on average), each chunk
+writes them, turns and all, into arrays its thread keeps
+(``closed_form_scratch``) from that many rows a target of the chunk's
+start, and numpy copies the chunks' blocks into one list (``listed``). Else (UR5's
 +-2 pi on every joint: 5,832 at most, 456 on average) each chunk writes
 each solution once with its turns' ranges (``closed_form_scratch``) and a
 second pass lists the turns (``gathered``), the result being mostly turns

@@ -12,7 +12,7 @@ KEEP = 1 << 18
 """Rows up to which a thread keeps the first pass's arrays for its next
 batch (``scratch``; 80 bytes a row, and 96 for the turns' ranges, of which
 the pass touches those it writes: LIRL15's 8.4 rows a target, 680 bytes,
-in room for 48; UR5's 7.1 with ranges, 1,250 bytes): a batch's fresh
+in room for 32; UR5's 7.1 with ranges, 1,250 bytes): a batch's fresh
 arrays are pages the allocator took back from the system when the last
 batch's were freed, each faulted in again when first written (some 2 us a
 page in this VM, the kernel's work on two targets)."""
