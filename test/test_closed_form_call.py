@@ -21,6 +21,7 @@ from dq_fk import DHChain, DHJoint, InputError
 from dq_fk.algebra import backend as backends
 from dq_fk.algebra.dual_quaternion import dq_normalize
 from dq_fk.kinematics import closed_form_ik
+from dq_fk.kinematics.kernels import closed_form_lanes
 from oracle import LIRL15_ROWS, dq_of_matrix, rot_x, trans
 
 BACKENDS = ["numpy"] + (["numba"] if backends.numba_available() else [])
@@ -39,12 +40,12 @@ def targets(chain, count, seed):
     return chain.fk(rng.uniform(chain.lower_limits, chain.upper_limits, (count, 6)))
 
 
-LAST_BITS = {"numpy": 0.0, "numba": 1e-14}
-"""How far one target's call and a batch's may be apart (rad, m): as Python
-they run the same operations, bit for bit; compiled, each entry point is
-LLVM's own, which fuses multiplies and adds (``contract``) where it
-inlines the kernel, and one may come from numba's cache, compiled by
-another process (3e-17 and 4.4e-16 were seen): the last bits."""
+LAST_BITS = {"numpy": 0.0, "numba": 0.0}
+"""How far one target's call and a batch's may be apart (rad, m): none.
+Both run the same IEEE operations, the batch's across targets
+(``closed_form_lanes``) too: the closed form fuses no multiply-add (with
+``contract`` each entry point was LLVM's own, fused where it inlined the
+kernel, 3e-17 to 4.4e-16 apart, and 2e-13 with the lanes)."""
 
 
 def same(a, b, backend):
@@ -76,7 +77,8 @@ def kernel_output(closed_form, goal, prefer, backend):
     backend runs it): ``(q (N, 8, 6), code, errors, count)``."""
     out = (np.zeros((len(goal), 8, 6)), np.zeros((len(goal), 8), dtype=np.int64),
            np.zeros((len(goal), 8, 2)), np.zeros(len(goal), dtype=np.int64))
-    closed_form._run(backend).solve_batch(closed_form.geometry, prefer, goal, *out)
+    closed_form._run(backend, closed_form_lanes).solve_batch(closed_form.geometry, prefer, goal,
+                                                            *out)
     return out
 
 

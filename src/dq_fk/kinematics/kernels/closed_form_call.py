@@ -13,6 +13,7 @@ import numpy as np
 
 from .closed_form_io import ranges_into, turn_range, unit_target, write_turns
 from .closed_form_kernel import SIZE, solve
+from .closed_form_lanes import BLOCK, rows_for_block, solve_block
 
 BAD_INPUT, REPAIR, DONE, NONE_FITS = 0, 1, 2, 3
 """What ``every_solution`` found: a target ``unit_target`` does not take
@@ -40,8 +41,8 @@ TIE = 1e-9   # rad: nearer by less is rounding, not nearer (``closed_form_ik.nea
 
 def solved(g, prefer, goal, check_position, check_rotation, lower, upper, respect_limits,
            expand, first, q, errors, code, target, low, counts):
-    """The kernel (``closed_form_kernel.solve``) on each target of ``goal
-    (n, 8)``, free angles from ``prefer (n, 6)``, then its solutions, while
+    """The kernel (``closed_form_lanes.solve_block``: ``solve`` across a
+    block of targets) on each target of ``goal (n, 8)``, free angles from ``prefer (n, 6)``, then its solutions, while
     in cache, into ``q (R, 6), errors (R, 2), code, target (R,)`` (``first +
     `` its row) from row 0, target after target. Without
     ``respect_limits``, each solution; with it and ``expand``, each turn of
@@ -54,12 +55,25 @@ def solved(g, prefer, goal, check_position, check_rotation, lower, upper, respec
     would pass to and fro.)"""
     solution_q, solution_errors = np.empty((8, 6)), np.empty((8, 2))
     solution_code = np.empty(8, np.int64)
+    poses, sides, branches = rows_for_block()
+    block_q, block_errors = np.empty((BLOCK, 8, 6)), np.empty((BLOCK, 8, 2))
+    block_code, block_count = np.empty((BLOCK, 8), np.int64), np.empty(BLOCK, np.int64)
     turn_low, turn_counts = np.empty((8, 6)), np.empty((8, 6), np.int64)
     turn = np.empty(6, np.int64)
     passed = True
     r = every = 0
     for n in range(goal.shape[0]):
-        count = solve(g, prefer[n], goal[n], solution_q, solution_code, solution_errors)
+        j = n % BLOCK
+        if j == 0:
+            solve_block(g, prefer, goal, n, min(n + BLOCK, goal.shape[0]), poses, sides,
+                        branches, block_q, block_code, block_errors, block_count)
+        count = block_count[j]
+        for k in range(count):   # (a copy: a view costs two atomic reference counts)
+            for i in range(6):
+                solution_q[k, i] = block_q[j, k, i]
+            solution_errors[k, 0], solution_errors[k, 1] = block_errors[j, k, 0], \
+                block_errors[j, k, 1]
+            solution_code[k] = block_code[j, k]
         for k in range(count):
             if solution_errors[k, 0] > check_position or solution_errors[k, 1] > check_rotation:
                 passed = False

@@ -1,9 +1,14 @@
 """Rotations and poses of the closed-form kernel, on tuples of floats.
 
 A rotation is a tuple of 9 floats, row by row; a pose is a rotation and a
-translation. Plain Python, compiled with the kernel
-(``closed_form_numba``).
+translation; angles as their cosine and sine. Plain Python, compiled with
+the kernel (``closed_form_numba``).
 """
+
+import math
+
+TWO_PI = 2.0 * math.pi
+INV_TWO_PI = 1.0 / TWO_PI
 
 
 def mul(a, b):
@@ -46,3 +51,27 @@ def pose_of(dq):
     return (r, 2.0 * (w * d1 - d0 * x + y * d3 - z * d2),
             2.0 * (w * d2 - d0 * y + z * d1 - x * d3),
             2.0 * (w * d3 - d0 * z + x * d2 - y * d1))
+
+
+def wrap(angle):
+    """``angle`` in (-pi, pi]."""
+    # a multiply, not a division (a division's latency, ~13 cycles, is much
+    # of the kernel's time); its turns may be one off where the quotient is
+    # next to an integer, which the comparisons put right
+    a = angle - TWO_PI * math.ceil((angle - math.pi) * INV_TWO_PI)
+    if a > math.pi:
+        return a - TWO_PI
+    if a <= -math.pi:
+        return a + TWO_PI
+    return a
+
+
+def unit(x, y):
+    """``(x, y)`` normalised: the cosine and sine of its direction."""
+    inverse = 1.0 / math.sqrt(x * x + y * y)     # one division, not two
+    return x * inverse, y * inverse
+
+
+def minus(c1, s1, c2, s2):
+    """Cosine and sine of the difference of two angles."""
+    return c1 * c2 + s1 * s2, s1 * c2 - c1 * s2

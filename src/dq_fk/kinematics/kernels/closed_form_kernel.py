@@ -18,7 +18,8 @@ an ulp).
 
 import math
 
-from .closed_form_frames import apply, compose, mul, pose_of, stored, transpose
+from .closed_form_frames import (TWO_PI, apply, compose, minus, mul, pose_of, stored,
+                                 transpose, unit, wrap)
 from .closed_form_trig import asin, atan2
 
 # g: the geometry array (closed_form_arms.GEOMETRY_FIELDS, in this order)
@@ -41,33 +42,7 @@ FREE = 1e-13         # below this an angle is free: the preferred one is taken
 STRETCHED = 1e-7
 ELBOW_SLACK = 1e-12  # |cos| beyond 1 by this much is rounding, not out of reach
 SAME = 1e-9          # rad: two candidates this close are one solution
-TWO_PI = 2.0 * math.pi
-INV_TWO_PI = 1.0 / TWO_PI
 CHORD_TO_SINE = 1.0 / (2.0 * math.sqrt(2.0))   # |R1 - R2| = 2 sqrt(2) sin(angle / 2)
-
-
-def wrap(angle):
-    """``angle`` in (-pi, pi]."""
-    # a multiply, not a division (a division's latency, ~13 cycles, is much
-    # of the kernel's time); its turns may be one off where the quotient is
-    # next to an integer, which the comparisons put right
-    a = angle - TWO_PI * math.ceil((angle - math.pi) * INV_TWO_PI)
-    if a > math.pi:
-        return a - TWO_PI
-    if a <= -math.pi:
-        return a + TWO_PI
-    return a
-
-
-def unit(x, y):
-    """``(x, y)`` normalised: the cosine and sine of its direction."""
-    inverse = 1.0 / math.sqrt(x * x + y * y)     # one division, not two
-    return x * inverse, y * inverse
-
-
-def minus(c1, s1, c2, s2):
-    """Cosine and sine of the difference of two angles."""
-    return c1 * c2 + s1 * s2, s1 * c2 - c1 * s2
 
 
 def link(g, i, c, s):
@@ -146,10 +121,16 @@ def shoulder(g, prefer, px, py, branch):
     if math.sqrt(rho2) < FREE:
         f1 = g[THETA] + prefer[0]
         return True, math.cos(f1), math.sin(f1), r
-    c_to, s_to = unit(px, py)
-    c_off, s_off = unit(r, -g[SIGMA1] * w)
-    c1, s1 = minus(c_to, s_to, c_off, s_off)
+    c1, s1 = shoulder_at(g, px, py, r)
     return True, c1, s1, r
+
+
+def shoulder_at(g, px, py, r):
+    """``(cos f1, sin f1)`` of the shoulder whose wrist point is at ``r``
+    along DH x1 (``shoulder``'s general case, ``(px, py)`` not 0)."""
+    c_to, s_to = unit(px, py)
+    c_off, s_off = unit(r, -g[SIGMA1] * g[LATERAL])
+    return minus(c_to, s_to, c_off, s_off)
 
 
 def arm_plane(g, c1, s1, px, py, pz):
@@ -165,20 +146,35 @@ def elbow(g, x, y):
     turned by ``gamma``; ``sin`` of the angle between the two links at
     branch +1. ``elbow_branch`` makes a branch of it (both from one set of
     square roots and divisions)."""
-    a2, length = g[A2], g[LENGTH]
-    c = (x * x + y * y - a2 * a2 - length * length) * g[ELBOW_SCALE]
+    c = elbow_cos(g, x, y)
     if abs(c) > 1.0 + ELBOW_SLACK:
         return False, 1.0, 0.0, 1.0, 0.0, 1.0, 0.0
-    c = min(1.0, max(-1.0, c))
-    s = math.sqrt(max(0.0, 1.0 - c * c))
+    c, s = elbow_sine(c)
     if s < STRETCHED:
         s = 0.0
     if x * x + y * y < FREE * FREE:       # the point on joint 2's axis
         c_to, s_to = 1.0, 0.0
     else:
         c_to, s_to = unit(x, y)
-    c_off, s_off = unit(a2 + length * c, length * s)
+    c_off, s_off = elbow_offset(g, c, s)
     return True, c, s, c_to, s_to, c_off, s_off
+
+
+def elbow_cos(g, x, y):
+    """``elbow``'s cosine between its links (beyond +-1: out of reach)."""
+    a2, length = g[A2], g[LENGTH]
+    return (x * x + y * y - a2 * a2 - length * length) * g[ELBOW_SCALE]
+
+
+def elbow_sine(c):
+    """``elbow_cos``'s ``c`` within +-1, and the sine at branch +1."""
+    c = min(1.0, max(-1.0, c))
+    return c, math.sqrt(max(0.0, 1.0 - c * c))
+
+
+def elbow_offset(g, c, s):
+    """``(cos, sin)`` of the elbow's offset from the direction to its point."""
+    return unit(g[A2] + g[LENGTH] * c, g[LENGTH] * s)
 
 
 def elbow_branch(g, elbow_at, branch):
@@ -200,9 +196,20 @@ def wrist(g, rw, branch, prefer4):
         c4, s4 = math.cos(prefer4), math.sin(prefer4)
         c5, s5 = (1.0 if c5 >= 0.0 else -1.0), 0.0
     else:
-        k = sigma5 * branch / h
-        c4, s4 = k * rw[2], k * rw[5]
-        c5, s5 = unit(c5, branch * h)
+        c4, s4, c5, s5 = wrist_tilt(g, rw, branch, h, c5)
+    c6, s6 = wrist_last(g, rw, c4, s4, c5, s5)
+    return c4, s4, c5, s5, c6, s6
+
+
+def wrist_tilt(g, rw, branch, h, c5):
+    """``wrist``'s ``f4`` and ``f5`` of its branch, ``h`` (``|rw[2], rw[5]|``) not 0."""
+    k = g[SIGMA5] * branch / h
+    c5, s5 = unit(c5, branch * h)
+    return k * rw[2], k * rw[5], c5, s5
+
+
+def wrist_last(g, rw, c4, s4, c5, s5):
+    """``wrist``'s ``f6`` from ``f4`` and ``f5``."""
     # rw e_x against q e_x and q e_y, q = Rz(f4) Rx(alpha4) Rz(f5) Rx(alpha5):
     # Rz(f6) = q^T rw; q e_x = Rz(f4) Rx(alpha4) (c5, s5, 0), q e_y the same
     # of Rz(f5) (0, cos alpha5, sin alpha5) (the two columns alone)
@@ -211,9 +218,8 @@ def wrist(g, rw, branch, prefer4):
     xb, xc = ca4 * s5, sa4 * s5
     ya, yb, yc = -s5 * ca5, c5 * ca5, sa5
     yb, yc = ca4 * yb - sa4 * yc, sa4 * yb + ca4 * yc
-    c6, s6 = unit((c4 * c5 - s4 * xb) * rw[0] + (s4 * c5 + c4 * xb) * rw[3] + xc * rw[6],
-                  (c4 * ya - s4 * yb) * rw[0] + (s4 * ya + c4 * yb) * rw[3] + yc * rw[6])
-    return c4, s4, c5, s5, c6, s6
+    return unit((c4 * c5 - s4 * xb) * rw[0] + (s4 * c5 + c4 * xb) * rw[3] + xc * rw[6],
+                (c4 * ya - s4 * yb) * rw[0] + (s4 * ya + c4 * yb) * rw[3] + yc * rw[6])
 
 
 def differ(out_q, k, q, first):
@@ -283,10 +289,15 @@ def solve(g, prefer, dq, out_q, out_code, out_error):
                                  count)
         if r == 0.0:
             break
+    roots(out_error, count)
+    return count
+
+
+def roots(out_error, count):
+    """The squared FK errors of ``keep``'s first ``count`` rows made distances (m, rad)."""
     for k in range(count):
         out_error[k, 0] = math.sqrt(out_error[k, 0])
         out_error[k, 1] = 2.0 * asin(min(1.0, math.sqrt(out_error[k, 1]) * CHORD_TO_SINE))
-    return count
 
 
 def spherical(g, prefer, c1, s1, r, goal, out_q, out_code, out_error, count):
@@ -316,14 +327,18 @@ def spherical(g, prefer, c1, s1, r, goal, out_q, out_code, out_error, count):
                      fk_errors(g, arm, (c4, s4, c5, s5, c6, s6), goal),
                      out_q, out_code, out_error, count)
         if s5 != 0.0:
-            flipped = (q[0], q[1], q[2], wrap(q[3] + math.pi),
-                       wrap(-q[4] - 2.0 * g[THETA + 4]), wrap(q[5] + math.pi))
-            count = keep(g, flipped, -s5, r, turn, sin_elbow,
+            count = keep(g, flip(g, q), -s5, r, turn, sin_elbow,
                          fk_errors(g, arm, (-c4, -s4, c5, -s5, -c6, -s6), goal),
                          out_q, out_code, out_error, count)
         if sin_elbow == 0.0:
             break
     return count
+
+
+def flip(g, q):
+    """The spherical wrist's other solution of ``q``: ``(f4 + pi, -f5, f6 + pi)``."""
+    return (q[0], q[1], q[2], wrap(q[3] + math.pi), wrap(-q[4] - 2.0 * g[THETA + 4]),
+            wrap(q[5] + math.pi))
 
 
 def offset_wrist(g, prefer, c1, s1, r, goal, out_q, out_code, out_error, count):
@@ -382,10 +397,4 @@ def offset_wrist(g, prefer, c1, s1, r, goal, out_q, out_code, out_error, count):
         if s5 == 0.0:
             break
     return count
-
-
-def solve_batch(g, prefer, dqs, out_q, out_code, out_error, out_count):
-    """``solve`` for every row of ``dqs (N, 8)`` and ``prefer (N, 6)``."""
-    for n in range(dqs.shape[0]):
-        out_count[n] = solve(g, prefer[n], dqs[n], out_q[n], out_code[n], out_error[n])
 

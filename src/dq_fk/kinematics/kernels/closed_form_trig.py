@@ -30,7 +30,10 @@ def atan2(y, x):
     """``math.atan2(y, x)`` to 2 ulp, for ``(x, y)`` not ``(0, 0)``."""
     ax, ay = abs(x), abs(y)
     steep = ay > ax
-    low, high = (ax, ay) if steep else (ay, ax)
+    # (two selects of floats, not one of a pair: LLVM vectorises no loop
+    # holding a choice between tuples)
+    low = ax if steep else ay
+    high = ay if steep else ax
     # t = low / high; (t - 1) / (t + 1) in one division, not two
     near_one = low > 0.66 * high
     u = (low - high if near_one else low) / (low + high if near_one else high)

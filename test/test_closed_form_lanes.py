@@ -1,0 +1,202 @@
+"""The closed-form kernel across a block of targets (``closed_form_lanes``)
+against ``solve`` on each target alone, and against the oracle's 4x4 matrix
+FK (``test_closed_form_ik.Arm``): the same counts, codes and solutions to
+the bit (no FMA contraction on either side, so each runs the same IEEE
+operations), on seeded targets of several arms, at singularities that
+``solve`` treats on its own path (the flag), and in blocks of 1, an odd
+count and more than ``BLOCK``. Both backends."""
+
+import math
+
+import numpy as np
+import pytest
+
+from dq_fk.algebra import backend as backends
+from dq_fk.kinematics.kernels import closed_form_kernel as kernel
+from dq_fk.kinematics.kernels import closed_form_lanes as lanes
+from oracle import dq_of_matrix
+from test_closed_form_ik import ARMS, CHECK, distance, labels
+
+BACKENDS = ["numpy"] + (["numba"] if backends.numba_available() else [])
+COUNT = {"numpy": 300, "numba": 4000}   # targets an arm (Python runs ~0.2 ms a target)
+
+
+def modules(arm, backend):
+    """``(module with solve_batch, module with solve)`` as ``backend`` runs them."""
+    closed_form = arm.chain.closed_form
+    return closed_form._run(backend, lanes), closed_form._run(backend, kernel)
+
+
+def outputs(n):
+    return (np.full((n, 8, 6), np.nan), np.full((n, 8), -1, dtype=np.int64),
+            np.full((n, 8, 2), np.nan), np.full(n, -1, dtype=np.int64))
+
+
+def both(arm, goal, prefer, backend):
+    """The block's answer and ``solve``'s on each target, on ``goal (N, 8)``."""
+    batch, single = modules(arm, backend)
+    g = arm.chain.closed_form.geometry
+    block, alone = outputs(len(goal)), outputs(len(goal))
+    batch.solve_batch(g, prefer, goal, *block)
+    for n in range(len(goal)):
+        alone[3][n] = single.solve(g, prefer[n], goal[n], alone[0][n], alone[1][n],
+                                   alone[2][n])
+    return block, alone
+
+
+def assert_same(block, alone):
+    q, code, errors, count = block
+    np.testing.assert_array_equal(count, alone[3])
+    for n in range(len(count)):
+        k = count[n]
+        np.testing.assert_array_equal(code[n, :k], alone[1][n, :k])
+        np.testing.assert_array_equal(q[n, :k], alone[0][n, :k])
+        np.testing.assert_array_equal(errors[n, :k], alone[2][n, :k])
+
+
+def goals(arm, qs):
+    """The oracle's poses of ``qs`` as the kernel's unit dual quaternions."""
+    return np.ascontiguousarray(
+        [dq_of_matrix(arm.pose(q)) for q in qs]).reshape(len(qs), 8)
+
+
+def random_q(arm, n, seed):
+    rng = np.random.default_rng(seed)
+    q = rng.uniform(arm.chain.lower_limits, arm.chain.upper_limits, (n, 6))
+    # some near the singular sets: the wrist nearly straight, joint 3 at 0
+    # or a quarter turn (the elbow's branches then far from each other)
+    q[: n // 20, 4] = rng.choice([1e-3, -1e-6, 1e-9], n // 20)
+    q[n // 20: n // 10, 2] = rng.choice([0.0, math.pi / 2, -math.pi / 2], n // 10 - n // 20)
+    return q
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+@pytest.mark.parametrize("name", ["lirl15", "puma560", "puma560_mdh", "kuka", "ur5"])
+def test_the_block_is_solve_on_each_target_and_the_oracle_agrees(backend, name):
+    arm = ARMS[name]()
+    n = COUNT[backend] if name == "lirl15" else COUNT[backend] // 4
+    q = random_q(arm, n, seed=20)
+    goal = goals(arm, q)
+    block, alone = both(arm, goal, np.zeros((n, 6)), backend)
+    assert_same(block, alone)
+    solutions, code, errors, count = block
+    assert count.min() >= 1 and count.max() <= 8
+    for t in range(0, n, max(1, n // 200)):    # the oracle on 200 of them (4x4 products)
+        target = arm.pose(q[t])
+        found = False
+        for k in range(count[t]):
+            position, rotation = distance(arm.pose(solutions[t, k]), target)
+            # the reported FK errors are the distances of the solution's own
+            # pose (over the check near a straight wrist: ``all`` repairs those)
+            assert abs(errors[t, k, 0] - position) < 1e-13 + 1e-9 * position
+            assert abs(errors[t, k, 1] - rotation) < 2e-8   # (the chord's asin near 0)
+            if max(errors[t, k]) <= CHECK:
+                assert position <= CHECK and rotation <= CHECK
+                found |= np.abs(np.angle(np.exp(1j * (solutions[t, k] - q[t])))).max() < 1e-6
+        # the configuration the target was made from is among them (unless
+        # its wrist is within 1e-6 of straight: joints 4 and 6 then turn together)
+        assert found or abs(math.sin(q[t, 4])) < 1e-5, t
+
+
+def singular_q(name):
+    """Configurations where ``solve`` leaves its general path."""
+    stretched = {"lirl15": -math.atan2(0.66, 0.11)}
+    cases = [[0.3, 0.2, -0.4, 0.7, 0.0, 0.5],        # the wrist straight
+             [0.3, 0.2, 0.0, 0.7, 0.0, 0.5],         # ... and joint 3 at 0
+             [0.3, 0.2, math.pi / 2, 0.7, 1e-15, 0.5]]
+    if name in stretched:
+        cases.append([0.3, 0.2, stretched[name], 0.7, 0.8, 0.5])   # the elbow stretched
+    return cases
+
+
+def on_joint_1(arm):
+    """A configuration with the wrist centre on the plane of joints 1 and 2
+    (the shoulder's branches one, ``r = 0``: on joint 1's axis where the
+    arm has no lateral offset), by bisection on the oracle's ``r`` (an arm
+    where it changes sign with joint 3 at joint 2's 0.9)."""
+    def r_at(q3):
+        return labels(arm, [0.3, 0.9, q3, 0.7, 0.8, 0.5], "spherical")[1][0]
+    grid = np.linspace(-math.pi, math.pi, 64)
+    signs = np.sign([r_at(q3) for q3 in grid])
+    i = int(np.flatnonzero(signs[:-1] != signs[1:])[0])
+    low, high = grid[i], grid[i + 1]
+    for _ in range(200):
+        middle = 0.5 * (low + high)
+        low, high = (middle, high) if r_at(low) * r_at(middle) > 0 else (low, middle)
+    return [0.3, 0.9, 0.5 * (low + high), 0.7, 0.8, 0.5]
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+@pytest.mark.parametrize("name", ["lirl15", "puma560", "kuka"])
+def test_a_singular_target_in_a_block_takes_solves_own_path(backend, name):
+    """One singular target a block among random ones, with a preference for
+    the free angles that only ``solve``'s own path takes (joint 4 where the
+    wrist is straight): missed by the flag, the block's answer differs."""
+    arm = ARMS[name]()
+    singular = singular_q(name) + ([on_joint_1(arm)] if name == "puma560" else [])
+    q = random_q(arm, lanes.BLOCK * len(singular), seed=21)
+    for i, row in enumerate(singular):
+        q[lanes.BLOCK * i + 17] = row
+    goal = goals(arm, q)
+    prefer = np.tile([0.0, 0.0, 0.0, 1.1, 0.0, -0.6], (len(q), 1))
+    block, alone = both(arm, goal, prefer, backend)
+    assert_same(block, alone)
+    for i in range(len(singular)):
+        t = lanes.BLOCK * i + 17
+        assert block[1][t, :block[3][t]].any()        # a singular flag in a code
+        for k in range(block[3][t]):
+            assert max(distance(arm.pose(block[0][t, k]), arm.pose(q[t]))) <= CHECK
+
+
+def test_the_flag_marks_exactly_the_degenerate_targets():
+    """The passes' flags (plain Python) on a block: set on each singular
+    target, on none of the random ones around it."""
+    arm = ARMS["puma560"]()
+    q = random_q(arm, 20, seed=22)[10:]   # (none near the singular sets)
+    singular = singular_q("puma560")[:1] + [on_joint_1(arm)]
+    q = np.vstack([q[:4], singular[0], q[4:], singular[1]])
+    goal = goals(arm, q)
+    g = arm.chain.closed_form.geometry
+    rows = lanes.rows_for_block()
+    lanes.goals(g, goal, len(q), rows[0])
+    for side in range(2):
+        lanes.shoulders(g, side, len(q), rows[0], rows[1][side])
+        for up in range(2):
+            lanes.wrists(g, up, len(q), rows[0], rows[1][side], rows[2][2 * side + up])
+    flagged = [lanes.flagged(*rows, j) for j in range(len(q))]
+    assert flagged == [j in (4, len(q) - 1) for j in range(len(q))]
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+@pytest.mark.parametrize("n", [1, 37, 2 * lanes.BLOCK + 5])
+def test_blocks_of_any_size(backend, n):
+    arm = ARMS["lirl15"]()
+    goal = goals(arm, random_q(arm, n, seed=23))
+    assert_same(*both(arm, goal, np.zeros((n, 6)), backend))
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_a_batch_through_ik_all_is_the_block(backend):
+    """``ik_all``'s batch (``ClosedForm.all``: ``closed_form_call.solved`` calls the block)
+    gives each target's solutions as ``solve`` alone does, in its order."""
+    arm = ARMS["lirl15"]()
+    rng = np.random.default_rng(24)
+    q = rng.uniform(arm.chain.lower_limits, arm.chain.upper_limits, (150, 6))
+    goal = arm.chain.closed_form.goal(goals(arm, q), backend)[0]   # (as ``ik_all`` makes it)
+    block, alone = both(arm, goal, np.zeros((len(q), 6)), backend)
+    result = arm.chain.closed_form.all(goal, None, False, backend)
+    for t in range(len(q)):
+        mine = result.q[result.target == t]
+        np.testing.assert_array_equal(mine, alone[0][t, :alone[3][t]])
+
+
+def test_no_name_is_two_things_in_the_compiled_module():
+    """``closed_form_numba`` runs all the modules' source as one: a constant
+    of one module named like another's (a row of the lanes called ``Q1``,
+    the ``atan2``'s coefficient ``Q1``) would change the other's value."""
+    from dq_fk.kinematics.kernels import closed_form_numba
+    seen = {}
+    for module in closed_form_numba.MODULES + (lanes,):
+        for name, value in vars(module).items():
+            if name.isupper() and isinstance(value, (int, float)):
+                assert seen.setdefault(name, value) == value, (name, module.__name__)
