@@ -46,7 +46,7 @@ from bench_support import machine  # noqa: E402
 from fk_bench import CONFIG  # noqa: E402
 
 from dq_fk.kinematics import closed_form_ik  # noqa: E402
-from dq_fk.kinematics.kernels import closed_form_kernel  # noqa: E402
+from dq_fk.kinematics.kernels import closed_form_solve  # noqa: E402
 from dq_fk.kinematics.kernels.closed_form_numba import compiled  # noqa: E402
 from dq_fk.kinematics.kernels.numba_backend import in_parallel  # noqa: E402
 
@@ -133,7 +133,7 @@ def bench_robot(name, n, rounds, calls, numeric_count):
     single = [("ik_all(dq)", lambda dq: chain.ik_all(dq), goal),
               ("every_solution (compiled)", one_call(closed), goal),
               ("kernel solve", kernel_call(compiled(), closed.geometry), goal),
-              ("kernel in Python", kernel_call(closed_form_kernel, closed.geometry),
+              ("kernel in Python", kernel_call(closed_form_solve, closed.geometry),
                goal[:calls]),
               ("chain.ik(dq, q0)", lambda knot: chain.ik(*knot), chain_knots),
               ("tree.ik(dq, q0)", lambda knot: tree.ik(*knot), tree_knots),

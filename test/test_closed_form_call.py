@@ -21,7 +21,7 @@ from dq_fk import DHChain, DHJoint, InputError
 from dq_fk.algebra import backend as backends
 from dq_fk.algebra.dual_quaternion import dq_normalize
 from dq_fk.kinematics import closed_form_ik
-from dq_fk.kinematics.kernels import closed_form_lanes
+from dq_fk.kinematics.kernels import closed_form_lanes_ur
 from oracle import LIRL15_ROWS, dq_of_matrix, rot_x, trans
 
 BACKENDS = ["numpy"] + (["numba"] if backends.numba_available() else [])
@@ -43,7 +43,7 @@ def targets(chain, count, seed):
 LAST_BITS = {"numpy": 0.0, "numba": 0.0}
 """How far one target's call and a batch's may be apart (rad, m): none.
 Both run the same IEEE operations, the batch's across targets
-(``closed_form_lanes``) too: the closed form fuses no multiply-add (with
+(``closed_form_lanes``, ``closed_form_lanes_ur``) too: the closed form fuses no multiply-add (with
 ``contract`` each entry point was LLVM's own, fused where it inlined the
 kernel, 3e-17 to 4.4e-16 apart, and 2e-13 with the lanes)."""
 
@@ -77,8 +77,8 @@ def kernel_output(closed_form, goal, prefer, backend):
     backend runs it): ``(q (N, 8, 6), code, errors, count)``."""
     out = (np.zeros((len(goal), 8, 6)), np.zeros((len(goal), 8), dtype=np.int64),
            np.zeros((len(goal), 8, 2)), np.zeros(len(goal), dtype=np.int64))
-    closed_form._run(backend, closed_form_lanes).solve_batch(closed_form.geometry, prefer, goal,
-                                                            *out)
+    closed_form._run(backend, closed_form_lanes_ur).solve_batch(closed_form.geometry, prefer,
+                                                                goal, *out)
     return out
 
 

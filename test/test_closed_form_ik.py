@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 
 from dq_fk import DHChain, DHJoint, InputError, ModifiedDHChain
+from dq_fk.kinematics.kernels import closed_form_frames as frames
 from dq_fk.kinematics.kernels import closed_form_kernel as kernel
 from oracle import (LIRL15_ROWS, PANDA_MDH_ROWS, chain_matrices, dq_of_matrix,
                     matrix_of_dq, rot_x, rot_z, trans)
@@ -454,10 +455,10 @@ def test_the_fk_check_measures_a_wrong_solution_as_the_oracle_does(name):
         wrong = q + rng.uniform(-1e-3, 1e-3, 6)
         f = [g[kernel.THETA + i] + wrong[i] for i in range(6)]
         cs = [v for angle in f for v in (math.cos(angle), math.sin(angle))]
-        rt, tx, ty, tz = kernel.pose_of(dq_of_matrix(target))
-        rb, bx, by, bz = kernel.stored(g, kernel.BASE_INV)
+        rt, tx, ty, tz = frames.pose_of(dq_of_matrix(target))
+        rb, bx, by, bz = frames.stored(g, kernel.BASE_INV)
         r, x, y, z = kernel.compose(rb, bx, by, bz, rt, tx, ty, tz)
-        goal = kernel.compose(r, x, y, z, *kernel.stored(g, kernel.TOOL_INV))
+        goal = kernel.compose(r, x, y, z, *frames.stored(g, kernel.TOOL_INV))
         distance2, chord = kernel.fk_errors(g, kernel.arm_fk(g, *cs[:6]), tuple(cs[6:]), goal)
         expected = distance(arm.pose(wrong), target)
         assert expected[0] > 1e-5 and expected[1] > 1e-5

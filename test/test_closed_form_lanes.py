@@ -12,8 +12,9 @@ import numpy as np
 import pytest
 
 from dq_fk.algebra import backend as backends
-from dq_fk.kinematics.kernels import closed_form_kernel as kernel
 from dq_fk.kinematics.kernels import closed_form_lanes as lanes
+from dq_fk.kinematics.kernels import closed_form_lanes_ur as lanes_ur
+from dq_fk.kinematics.kernels import closed_form_solve
 from oracle import dq_of_matrix
 from test_closed_form_ik import ARMS, CHECK, distance, labels
 
@@ -24,7 +25,7 @@ COUNT = {"numpy": 300, "numba": 4000}   # targets an arm (Python runs ~0.2 ms a 
 def modules(arm, backend):
     """``(module with solve_batch, module with solve)`` as ``backend`` runs them."""
     closed_form = arm.chain.closed_form
-    return closed_form._run(backend, lanes), closed_form._run(backend, kernel)
+    return closed_form._run(backend, lanes_ur), closed_form._run(backend, closed_form_solve)
 
 
 def outputs(n):
@@ -163,7 +164,7 @@ def test_the_flag_marks_exactly_the_degenerate_targets():
         lanes.shoulders(g, side, len(q), rows[0], rows[1][side])
         for up in range(2):
             lanes.wrists(g, up, len(q), rows[0], rows[1][side], rows[2][2 * side + up])
-    flagged = [lanes.flagged(*rows, j) for j in range(len(q))]
+    flagged = [lanes.flagged(rows[0], rows[1], 2, rows[2], 4, j) for j in range(len(q))]
     assert flagged == [j in (4, len(q) - 1) for j in range(len(q))]
 
 

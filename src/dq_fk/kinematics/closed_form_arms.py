@@ -35,6 +35,7 @@ from ..algebra.dual_quaternion import dq_multiply, dq_quaternion_conjugate
 from ..algebra.errors import InputError
 from .dh_convention import MODIFIED, REVOLUTE, h_x, h_z
 from .kernels import closed_form_kernel as kernel
+from .kernels.closed_form_frames import pose_of
 
 TOLERANCE = 1e-12
 """m, and cos or sin of a twist: the FK check's own tolerance, so that the
@@ -126,5 +127,5 @@ def recognise(chain):
 
 def _stored(dq):
     """Rotation (row by row) and translation of a unit dual quaternion."""
-    rotation, x, y, z = kernel.pose_of(dq)
+    rotation, x, y, z = pose_of(dq)
     return np.array(rotation + (x, y, z))

@@ -12,8 +12,10 @@ import math
 import numpy as np
 
 from .closed_form_io import ranges_into, turn_range, unit_target, write_turns
-from .closed_form_kernel import SIZE, solve
-from .closed_form_lanes import BLOCK, rows_for_block, solve_block
+from .closed_form_kernel import SIZE
+from .closed_form_solve import solve
+from .closed_form_lanes import BLOCK, rows_for_block
+from .closed_form_lanes_ur import solve_block
 
 BAD_INPUT, REPAIR, DONE, NONE_FITS = 0, 1, 2, 3
 """What ``every_solution`` found: a target ``unit_target`` does not take
@@ -41,7 +43,7 @@ TIE = 1e-9   # rad: nearer by less is rounding, not nearer (``closed_form_ik.nea
 
 def solved(g, prefer, goal, check_position, check_rotation, lower, upper, respect_limits,
            expand, first, q, errors, code, target, low, counts):
-    """The kernel (``closed_form_lanes.solve_block``: ``solve`` across a
+    """The kernel (``closed_form_lanes_ur.solve_block``: ``solve`` across a
     block of targets) on each target of ``goal (n, 8)``, free angles from ``prefer (n, 6)``, then its solutions, while
     in cache, into ``q (R, 6), errors (R, 2), code, target (R,)`` (``first +
     `` its row) from row 0, target after target. Without

@@ -18,9 +18,8 @@ an ulp).
 
 import math
 
-from .closed_form_frames import (TWO_PI, apply, compose, minus, mul, pose_of, stored,
-                                 transpose, unit, wrap)
-from .closed_form_trig import asin, atan2
+from .closed_form_frames import TWO_PI, compose, minus, mul, transpose, unit, wrap
+from .closed_form_trig import atan2
 
 # g: the geometry array (closed_form_arms.GEOMETRY_FIELDS, in this order)
 KIND, SIGMA1, A1, A2, A3, B3, EPS2, KAPPA, LATERAL, D5 = range(10)
@@ -268,38 +267,6 @@ def keep(g, q, s5, r, plane_turn, sin_elbow, errors, out_q, out_code, out_error,
     return count + 1
 
 
-def solve(g, prefer, dq, out_q, out_code, out_error):
-    """Every solution of the pose ``dq`` (8,) into ``out_q (8, 6)``, their
-    codes (``BACK``...) and FK errors (m, rad) ``out_error (8, 2)``: the count.
-    Where a joint's angle is free (a singularity), it is ``prefer``'s."""
-    rt, tx, ty, tz = pose_of(dq)
-    rb, bx, by, bz = stored(g, BASE_INV)
-    target = compose(rb, bx, by, bz, rt, tx, ty, tz)
-    ri, ix, iy, iz = stored(g, TOOL_INV)
-    goal = compose(target[0], target[1], target[2], target[3], ri, ix, iy, iz)
-    count = 0
-    for side in (1.0, -1.0):
-        ok, c1, s1, r = shoulder(g, prefer, goal[1], goal[2], side)
-        if not ok:
-            continue
-        if g[KIND] == SPHERICAL:
-            count = spherical(g, prefer, c1, s1, r, goal, out_q, out_code, out_error, count)
-        else:
-            count = offset_wrist(g, prefer, c1, s1, r, goal, out_q, out_code, out_error,
-                                 count)
-        if r == 0.0:
-            break
-    roots(out_error, count)
-    return count
-
-
-def roots(out_error, count):
-    """The squared FK errors of ``keep``'s first ``count`` rows made distances (m, rad)."""
-    for k in range(count):
-        out_error[k, 0] = math.sqrt(out_error[k, 0])
-        out_error[k, 1] = 2.0 * asin(min(1.0, math.sqrt(out_error[k, 1]) * CHORD_TO_SINE))
-
-
 def spherical(g, prefer, c1, s1, r, goal, out_q, out_code, out_error, count):
     """The solutions with joint 1 at ``(c1, s1)`` of an arm whose wrist
     centre is ``M``'s origin (``goal``: rotation, translation): joints 2 and
@@ -339,62 +306,3 @@ def flip(g, q):
     """The spherical wrist's other solution of ``q``: ``(f4 + pi, -f5, f6 + pi)``."""
     return (q[0], q[1], q[2], wrap(q[3] + math.pi), wrap(-q[4] - 2.0 * g[THETA + 4]),
             wrap(q[5] + math.pi))
-
-
-def offset_wrist(g, prefer, c1, s1, r, goal, out_q, out_code, out_error, count):
-    """The solutions with joint 1 at ``(c1, s1)`` of a UR-like arm (joints 2,
-    3, 4 parallel; ``M``'s origin, ``goal``'s translation, on the axes of
-    joints 5 and 6): joint 5 from the tool axis against joint 2's axis
-    ``n``, joint 6 from ``n`` in the tool frame, then the planar arm from
-    the pose of frame 4."""
-    rm, mx, my, mz = goal
-    sigma1, kappa = g[SIGMA1], g[KAPPA]
-    q1 = angle(g, 0, c1, s1)
-    nx, ny = sigma1 * s1, -sigma1 * c1
-    c5_all = -g[SIGMA4] * g[SIGMA5] * kappa * (nx * rm[2] + ny * rm[5])
-    h = math.sqrt((c1 * rm[2] + s1 * rm[5]) ** 2 + rm[8] ** 2)
-    # the flipped wrist is (c5, -s5) and -(c6, s6): the same roots and
-    # divisions, and atan2's odd symmetry (exact) for joint 5
-    if h < FREE:
-        c5, s5_front = (1.0 if c5_all >= 0.0 else -1.0), 0.0
-        f6 = g[THETA + 5] + prefer[5]
-        c6_front, s6_front = math.cos(f6), math.sin(f6)
-    else:
-        c5, s5_front = unit(c5_all, h)
-        k = g[SIGMA4] * kappa
-        c6_front, s6_front = unit(k * (rm[0] * nx + rm[3] * ny), -k * (rm[1] * nx + rm[4] * ny))
-    f5 = atan2(s5_front, c5)
-    for noflip in (1.0, -1.0):
-        s5, c6, s6 = noflip * s5_front, noflip * c6_front, noflip * s6_front
-        # frame 4 before X4: M Rz(-f6) X5^-1 Z5^-1 X4^-1, of which only its
-        # x axis, (c5, -s5, 0) in M Rz(-f6) Rx(-alpha5) (its x and y axes,
-        # rm times (c6, -s6, 0) and (s6 ca5, c6 ca5, -sa5)), and its origin,
-        # -D5 along the z axis (rm times (s6 sa5, c6 sa5, ca5))
-        ca5, sa5, d5 = g[COS_ALPHA + 4], g[SIN_ALPHA + 4], g[D5]
-        ex = apply(rm, c6, -s6, 0.0)
-        ey = apply(rm, s6 * ca5, c6 * ca5, -sa5)
-        ez = apply(rm, s6 * sa5, c6 * sa5, ca5)
-        x, y, _ = arm_plane(g, c1, s1, mx - d5 * ez[0], my - d5 * ez[1], mz - d5 * ez[2])
-        q5, q6 = wrap(noflip * f5 - g[THETA + 4]), angle(g, 5, c6, s6)
-        # its x axis in the plane of joint 2: the sum of the planar angles
-        c_sum, s_sum = unit(c1 * (c5 * ex[0] - s5 * ey[0]) + s1 * (c5 * ex[1] - s5 * ey[1]),
-                            sigma1 * (c5 * ex[2] - s5 * ey[2]))
-        elbow_at = elbow(g, x, y)
-        for up in (1.0, -1.0):
-            if not elbow_at[0]:
-                break
-            c2, s2, cg, sg, sin_elbow = elbow_branch(g, elbow_at, up)
-            c4, s4 = minus(c_sum, s_sum, c2, s2)
-            c4, s4 = minus(c4, s4, cg, sg)
-            c3, s3, s4 = cg, g[EPS2] * sg, kappa * s4
-            q = (q1, angle(g, 1, c2, s2), angle(g, 2, c3, s3), angle(g, 3, c4, s4), q5, q6)
-            errors = fk_errors(g, arm_fk(g, c1, s1, c2, s2, c3, s3),
-                               (c4, s4, c5, s5, c6, s6), goal)
-            count = keep(g, q, s5, r, sigma1 * g[A2] * (x * s2 - y * c2), sin_elbow, errors,
-                         out_q, out_code, out_error, count)
-            if sin_elbow == 0.0:
-                break
-        if s5 == 0.0:
-            break
-    return count
-

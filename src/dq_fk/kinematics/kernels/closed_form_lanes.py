@@ -33,11 +33,12 @@ import math
 import numpy as np
 
 from .closed_form_frames import compose, mul, pose_of, stored, transpose
-from .closed_form_kernel import (BASE_INV, EPS2, ELBOW_SLACK, FREE, KIND, LATERAL,
-                                 SIGMA1, SIGMA4, SIGMA5, SINGULAR, SPHERICAL, STRETCHED,
+from .closed_form_kernel import (BASE_INV, EPS2, ELBOW_SLACK, FREE, LATERAL,
+                                 SIGMA1, SIGMA4, SIGMA5, SINGULAR, STRETCHED,
                                  TOOL_INV, A2, angle, arm_fk, arm_plane, elbow_branch,
                                  elbow_cos, elbow_offset, elbow_sine, fk_errors, flip, keep,
-                                 roots, shoulder_at, solve, unit, wrist_last, wrist_tilt)
+                                 shoulder_at, unit, wrist_last, wrist_tilt)
+from .closed_form_solve import roots, solve
 
 BLOCK = 64
 """Targets a pass (the rows, 52 KB, stay in the core's cache)."""
@@ -50,37 +51,25 @@ GOAL_ROWS = 13
 (SIDE_REACH, SIDE_R, SIDE_C1, SIDE_S1, SIDE_Q1, SIDE_X, SIDE_Y, SIDE_C, SIDE_S, SIDE_C_TO,
  SIDE_S_TO, SIDE_C_OFF, SIDE_S_OFF) = range(13)
 # (names of their own: the compiled module is one namespace for all the modules)
-SIDE_ROWS = 14
+# the UR arm's sides are a side and wrist sign each (``closed_form_lanes_ur``),
+# with its frame 4 and joints 5 and 6 in more rows
+SIDE_C_SUM, SIDE_S_SUM, SIDE_Q5, SIDE_Q6, SIDE_C5, SIDE_S5, SIDE_C6, SIDE_S6 = range(13, 21)
+SIDE_ROWS = 22
 BRANCH_S5, BRANCH_TURN, BRANCH_SIN_ELBOW = range(3)
 BRANCH_CANDIDATE = 4       # then 8 rows a wrist: the joints, the squared errors
 BRANCH_ROWS = BRANCH_CANDIDATE + 16
 
 
 def rows_for_block():
-    """The arrays of a block: goal, sides (2, ...), branches (4, ...)."""
-    return (np.empty(GOAL_ROWS * BLOCK), np.empty((2, SIDE_ROWS * BLOCK)),
-            np.empty((4, BRANCH_ROWS * BLOCK)))
+    """The arrays of a block: goal, sides (4, ...), branches (8, ...) (the
+    spherical arm's passes use the first 2 and 4)."""
+    return (np.empty(GOAL_ROWS * BLOCK), np.empty((4, SIDE_ROWS * BLOCK)),
+            np.empty((8, BRANCH_ROWS * BLOCK)))
 
 
-def solve_batch(g, prefer, dqs, out_q, out_code, out_error, out_count):
-    """``solve`` for every row of ``dqs (N, 8)`` and ``prefer (N, 6)``."""
-    goal, sides, branches = rows_for_block()
-    for start in range(0, dqs.shape[0], BLOCK):
-        stop = min(start + BLOCK, dqs.shape[0])
-        solve_block(g, prefer, dqs, start, stop, goal, sides, branches, out_q[start:stop],
-                    out_code[start:stop], out_error[start:stop], out_count[start:stop])
-
-
-def solve_block(g, prefer, dqs, start, stop, goal, sides, branches, out_q, out_code,
-                out_error, out_count):
-    """``solve_batch`` on rows ``start`` to ``stop`` (at most ``BLOCK``) of
-    ``dqs`` and ``prefer``, through the arrays of ``rows_for_block``, into
-    rows 0 to ``stop - start`` of the ``out`` arrays."""
-    if g[KIND] != SPHERICAL:
-        for n in range(start, stop):
-            j = n - start
-            out_count[j] = solve(g, prefer[n], dqs[n], out_q[j], out_code[j], out_error[j])
-        return
+def spherical_block(g, prefer, dqs, start, stop, goal, sides, branches, out_q, out_code,
+                    out_error, out_count):
+    """``closed_form_lanes_ur.solve_block`` for a spherical arm."""
     goals(g, dqs[start:stop], stop - start, goal)
     for side in range(2):
         shoulders(g, side, stop - start, goal, sides[side])
@@ -88,19 +77,20 @@ def solve_block(g, prefer, dqs, start, stop, goal, sides, branches, out_q, out_c
             wrists(g, up, stop - start, goal, sides[side], branches[2 * side + up])
     for n in range(start, stop):
         j = n - start
-        if flagged(goal, sides, branches, j):
+        if flagged(goal, sides, 2, branches, 4, j):
             out_count[j] = solve(g, prefer[n], dqs[n], out_q[j], out_code[j], out_error[j])
         else:
             out_count[j] = kept(g, sides, branches, j, out_q[j], out_code[j], out_error[j])
 
 
-def flagged(goal, sides, branches, j):
+def flagged(goal, sides, side_count, branches, branch_count, j):
     """Whether a pass flagged the block's target ``j`` (each in its own
-    array: a row read and written in one loop is not vectorised)."""
+    array: a row read and written in one loop is not vectorised), of the
+    first ``side_count`` sides and ``branch_count`` branches."""
     flags = goal[GOAL_FLAG * BLOCK + j]
-    for side in range(2):
+    for side in range(side_count):
         flags += sides[side, (SIDE_ROWS - 1) * BLOCK + j]
-    for k in range(4):
+    for k in range(branch_count):
         flags += branches[k, (BRANCH_CANDIDATE - 1) * BLOCK + j]
     return flags != 0.0
 
@@ -147,22 +137,38 @@ def shoulders(g, side, m, goal, rows):
         r = branch * math.sqrt(max(r2, 0.0))
         c1, s1 = shoulder_at(g, px, py, r)
         x, y, _ = arm_plane(g, c1, s1, px, py, pz)
-        c = elbow_cos(g, x, y)
-        reach = (not r2 < -2.0 * SINGULAR * abs(w)) & (not abs(c) > 1.0 + ELBOW_SLACK)
-        c, s = elbow_sine(c)
-        singular = reach & ((s < STRETCHED) | (x * x + y * y < FREE * FREE))
-        c_to, s_to = unit(x, y)
-        c_off, s_off = elbow_offset(g, c, s)
-        rows[SIDE_REACH * BLOCK + j] = 1.0 if reach else 0.0
-        rows[(SIDE_ROWS - 1) * BLOCK + j] = 1.0 if singular else 0.0
+        elbow_rows(g, x, y, not r2 < -2.0 * SINGULAR * abs(w), False, rows, j)
         rows[SIDE_R * BLOCK + j] = r
         rows[SIDE_C1 * BLOCK + j], rows[SIDE_S1 * BLOCK + j] = c1, s1
         rows[SIDE_Q1 * BLOCK + j] = angle(g, 0, c1, s1)
-        rows[SIDE_X * BLOCK + j], rows[SIDE_Y * BLOCK + j] = x, y
-        rows[SIDE_C * BLOCK + j], rows[SIDE_S * BLOCK + j] = c, s
-        rows[SIDE_C_TO * BLOCK + j], rows[SIDE_S_TO * BLOCK + j] = c_to, s_to
-        rows[SIDE_C_OFF * BLOCK + j], rows[SIDE_S_OFF * BLOCK + j] = c_off, s_off
         j += 1
+
+
+def elbow_rows(g, x, y, reach, singular, rows, j):
+    """The elbow (``elbow``) putting the arm's point at ``(x, y)`` in the
+    plane of joint 2 into a side's ``rows`` at ``j``: out of reach unless
+    ``reach``; flagged where ``singular``, or within reach stretched or
+    the point on joint 2's axis."""
+    c = elbow_cos(g, x, y)
+    within = reach & (not abs(c) > 1.0 + ELBOW_SLACK)
+    c, s = elbow_sine(c)
+    flag = singular | (within & ((s < STRETCHED) | (x * x + y * y < FREE * FREE)))
+    c_to, s_to = unit(x, y)
+    c_off, s_off = elbow_offset(g, c, s)
+    rows[SIDE_REACH * BLOCK + j] = 1.0 if within else 0.0
+    rows[(SIDE_ROWS - 1) * BLOCK + j] = 1.0 if flag else 0.0
+    rows[SIDE_X * BLOCK + j], rows[SIDE_Y * BLOCK + j] = x, y
+    rows[SIDE_C * BLOCK + j], rows[SIDE_S * BLOCK + j] = c, s
+    rows[SIDE_C_TO * BLOCK + j], rows[SIDE_S_TO * BLOCK + j] = c_to, s_to
+    rows[SIDE_C_OFF * BLOCK + j], rows[SIDE_S_OFF * BLOCK + j] = c_off, s_off
+
+
+def goal_at(goal, j):
+    """The block's target ``j``'s goal (``goals``' rows): rotation, translation."""
+    return ((goal[j], goal[BLOCK + j], goal[2 * BLOCK + j], goal[3 * BLOCK + j],
+             goal[4 * BLOCK + j], goal[5 * BLOCK + j], goal[6 * BLOCK + j],
+             goal[7 * BLOCK + j], goal[8 * BLOCK + j]), goal[9 * BLOCK + j],
+            goal[10 * BLOCK + j], goal[11 * BLOCK + j])
 
 
 def wrists(g, up, m, goal, side, rows):
@@ -173,10 +179,8 @@ def wrists(g, up, m, goal, side, rows):
     branch = 1.0 - 2.0 * up
     j = 0
     while j < m:
-        rm = (goal[j], goal[BLOCK + j], goal[2 * BLOCK + j], goal[3 * BLOCK + j],
-              goal[4 * BLOCK + j], goal[5 * BLOCK + j], goal[6 * BLOCK + j],
-              goal[7 * BLOCK + j], goal[8 * BLOCK + j])
-        pose = (rm, goal[9 * BLOCK + j], goal[10 * BLOCK + j], goal[11 * BLOCK + j])
+        pose = goal_at(goal, j)
+        rm = pose[0]
         c1, s1 = side[SIDE_C1 * BLOCK + j], side[SIDE_S1 * BLOCK + j]
         elbow_at = (True, side[SIDE_C * BLOCK + j], side[SIDE_S * BLOCK + j],
                     side[SIDE_C_TO * BLOCK + j], side[SIDE_S_TO * BLOCK + j],
@@ -222,12 +226,17 @@ def kept(g, sides, branches, j, out_q, out_code, out_error):
             rows = branches[2 * side + up]
             s5 = rows[BRANCH_S5 * BLOCK + j]
             for flipped in range(2):
-                first = (BRANCH_CANDIDATE + 8 * flipped) * BLOCK + j
-                q = (rows[first], rows[first + BLOCK], rows[first + 2 * BLOCK],
-                     rows[first + 3 * BLOCK], rows[first + 4 * BLOCK], rows[first + 5 * BLOCK])
-                count = keep(g, q, -s5 if flipped else s5, r, rows[BRANCH_TURN * BLOCK + j],
-                             rows[BRANCH_SIN_ELBOW * BLOCK + j],
-                             (rows[first + 6 * BLOCK], rows[first + 7 * BLOCK]), out_q,
-                             out_code, out_error, count)
+                count = keep_row(g, rows, BRANCH_CANDIDATE + 8 * flipped, j,
+                                 -s5 if flipped else s5, r, out_q, out_code, out_error, count)
     roots(out_error, count)
     return count
+
+
+def keep_row(g, rows, first, j, s5, r, out_q, out_code, out_error, count):
+    """``keep`` of the candidate in rows ``first``... at ``j`` of a branch's
+    ``rows`` (``candidate``'s), labelled by ``s5``, ``r`` and the branch's rows."""
+    at = first * BLOCK + j
+    q = (rows[at], rows[at + BLOCK], rows[at + 2 * BLOCK], rows[at + 3 * BLOCK],
+         rows[at + 4 * BLOCK], rows[at + 5 * BLOCK])
+    return keep(g, q, s5, r, rows[BRANCH_TURN * BLOCK + j], rows[BRANCH_SIN_ELBOW * BLOCK + j],
+                (rows[at + 6 * BLOCK], rows[at + 7 * BLOCK]), out_q, out_code, out_error, count)

@@ -1,14 +1,15 @@
 """The closed-form kernel compiled by numba, kept on disk.
 
 The own source of ``closed_form_trig``, ``closed_form_frames``,
-``closed_form_kernel``, ``closed_form_lanes``, ``closed_form_io`` and
+``closed_form_kernel``, ``closed_form_solve``, ``closed_form_lanes``,
+``closed_form_lanes_ur``, ``closed_form_io`` and
 ``closed_form_call``, in one module (their imports of each other left out)
 with every function compiled (``njit``), so that the calls between them
 are compiled calls: one text for both backends, loaded like the generated
 kernels (``numba_backend.load``: a file named by its hash, numba's cache
 next to it). Imported only when the numba backend runs.
 
-``closed_form_lanes``' loops across targets call copies of the helpers
+``closed_form_lanes``' and ``closed_form_lanes_ur``'s loops across targets call copies of the helpers
 they use (``HELPERS``, each named with ``COPY`` after it), compiled with
 numba's ``error_model='numpy'`` (a division of the default model is a
 branch that raises, and a loop with one is not vectorised), the larger
@@ -22,33 +23,38 @@ import inspect
 import re
 
 from . import (closed_form_call, closed_form_frames, closed_form_io, closed_form_kernel,
-               closed_form_lanes, closed_form_trig, numba_backend)
+               closed_form_lanes, closed_form_lanes_ur, closed_form_solve, closed_form_trig,
+               numba_backend)
 
 DECORATOR = "@njit(cache=True, nogil=True)\n"
 VECTOR = "@njit(cache=True, nogil=True, error_model='numpy')\n"
 INLINED = "@njit(cache=True, error_model='numpy', inline='always')\n"
 
-MODULES = (closed_form_trig, closed_form_frames, closed_form_kernel, closed_form_io,
-           closed_form_call)
+MODULES = (closed_form_trig, closed_form_frames, closed_form_kernel, closed_form_solve,
+           closed_form_io, closed_form_call)
 HELPERS = tuple(getattr(closed_form_trig, name) for name in ("atan2",)) + tuple(
     getattr(closed_form_frames, name) for name in (
         "mul", "transpose", "apply", "stored", "compose", "pose_of", "wrap", "unit",
         "minus")) + tuple(getattr(closed_form_kernel, name) for name in (
             "link", "arm_fk", "fk_errors", "angle", "shoulder_at", "arm_plane", "elbow_cos",
             "elbow_sine", "elbow_offset", "elbow_branch", "wrist_tilt", "wrist_last",
-            "flip"))
+            "flip")) + tuple(getattr(closed_form_solve, name) for name in (
+                "tool_axes", "frame_four", "planar_wrist"))
 INLINE = ("fk_errors", "angle", "pose_of", "compose", "arm_fk", "link", "flip",
-          "wrist_tilt", "wrist_last", "candidate")
+          "wrist_tilt", "wrist_last", "candidate", "elbow_rows", "goal_at", "frame_four",
+          "planar_wrist", "tool_axes")
 COPY = "_lanes"
 
 
 @functools.lru_cache(maxsize=None)
 def compiled():
     """The functions of every module of ``MODULES``, compiled, in one module,
-    with ``closed_form_lanes`` on the copies of its helpers."""
+    with ``closed_form_lanes`` and ``closed_form_lanes_ur`` on the copies of
+    their helpers."""
     source = "\n\n".join(_text(inspect.getsource(m), DECORATOR) for m in MODULES)
     copies = "\n\n".join(_text(inspect.getsource(f), VECTOR) for f in HELPERS) + "\n\n" + \
-        _text(inspect.getsource(closed_form_lanes), VECTOR)
+        "\n\n".join(_text(inspect.getsource(m), VECTOR)
+                    for m in (closed_form_lanes, closed_form_lanes_ur))
     for f in HELPERS:
         copies = re.sub(rf"\b{f.__name__}\(", f"{f.__name__}{COPY}(", copies)
     for name in INLINE:
