@@ -6,17 +6,27 @@ operations), on seeded targets of several arms, at singularities that
 ``solve`` treats on its own path (the flag), and in blocks of 1, an odd
 count and more than ``BLOCK``. Both backends."""
 
+import inspect
 import math
 
 import numpy as np
 import pytest
 
 from dq_fk.algebra import backend as backends
+from dq_fk.kinematics.kernels import closed_form_kernel as kernel
 from dq_fk.kinematics.kernels import closed_form_lanes as lanes
 from dq_fk.kinematics.kernels import closed_form_lanes_ur as lanes_ur
 from dq_fk.kinematics.kernels import closed_form_solve
 from oracle import dq_of_matrix
-from test_closed_form_ik import ARMS, CHECK, distance, labels
+from test_closed_form_ik import ARMS, CHECK, PI, TOOL, Arm, distance, labels
+
+# a UR10-like table (other lengths than UR5's, no base): both UR-like arms
+# run ``closed_form_lanes_ur``'s passes
+UR10_ROWS = [("revolute", 0.0, 0.1273, 0.0, PI / 2), ("revolute", 0.0, 0.0, -0.612, 0.0),
+             ("revolute", 0.0, 0.0, -0.5723, 0.0), ("revolute", 0.0, 0.163941, 0.0, PI / 2),
+             ("revolute", 0.0, 0.1157, 0.0, -PI / 2), ("revolute", 0.0, 0.0922, 0.0, 0.0)]
+ARMS = dict(ARMS, ur10=lambda: Arm(UR10_ROWS, tool=TOOL))
+UR_LIKE = ("ur5", "ur10")
 
 BACKENDS = ["numpy"] + (["numba"] if backends.numba_available() else [])
 COUNT = {"numpy": 300, "numba": 4000}   # targets an arm (Python runs ~0.2 ms a target)
@@ -72,7 +82,7 @@ def random_q(arm, n, seed):
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
-@pytest.mark.parametrize("name", ["lirl15", "puma560", "puma560_mdh", "kuka", "ur5"])
+@pytest.mark.parametrize("name", ["lirl15", "puma560", "puma560_mdh", "kuka", "ur5", "ur10"])
 def test_the_block_is_solve_on_each_target_and_the_oracle_agrees(backend, name):
     arm = ARMS[name]()
     n = COUNT[backend] if name == "lirl15" else COUNT[backend] // 4
@@ -101,7 +111,7 @@ def test_the_block_is_solve_on_each_target_and_the_oracle_agrees(backend, name):
 
 def singular_q(name):
     """Configurations where ``solve`` leaves its general path."""
-    stretched = {"lirl15": -math.atan2(0.66, 0.11)}
+    stretched = {"lirl15": -math.atan2(0.66, 0.11), "ur5": 0.0, "ur10": 0.0}
     cases = [[0.3, 0.2, -0.4, 0.7, 0.0, 0.5],        # the wrist straight
              [0.3, 0.2, 0.0, 0.7, 0.0, 0.5],         # ... and joint 3 at 0
              [0.3, 0.2, math.pi / 2, 0.7, 1e-15, 0.5]]
@@ -110,13 +120,13 @@ def singular_q(name):
     return cases
 
 
-def on_joint_1(arm):
+def on_joint_1(arm, kind="spherical"):
     """A configuration with the wrist centre on the plane of joints 1 and 2
     (the shoulder's branches one, ``r = 0``: on joint 1's axis where the
     arm has no lateral offset), by bisection on the oracle's ``r`` (an arm
     where it changes sign with joint 3 at joint 2's 0.9)."""
     def r_at(q3):
-        return labels(arm, [0.3, 0.9, q3, 0.7, 0.8, 0.5], "spherical")[1][0]
+        return labels(arm, [0.3, 0.9, q3, 0.7, 0.8, 0.5], kind)[1][0]
     grid = np.linspace(-math.pi, math.pi, 64)
     signs = np.sign([r_at(q3) for q3 in grid])
     i = int(np.flatnonzero(signs[:-1] != signs[1:])[0])
@@ -128,13 +138,15 @@ def on_joint_1(arm):
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
-@pytest.mark.parametrize("name", ["lirl15", "puma560", "kuka"])
+@pytest.mark.parametrize("name", ["lirl15", "puma560", "kuka", "ur5", "ur10"])
 def test_a_singular_target_in_a_block_takes_solves_own_path(backend, name):
     """One singular target a block among random ones, with a preference for
     the free angles that only ``solve``'s own path takes (joint 4 where the
-    wrist is straight): missed by the flag, the block's answer differs."""
+    spherical wrist is straight, joint 6 where the UR's is): missed by the
+    flag, the block's answer differs."""
     arm = ARMS[name]()
-    singular = singular_q(name) + ([on_joint_1(arm)] if name == "puma560" else [])
+    singular = singular_q(name) + ([on_joint_1(arm)] if name == "puma560" else []) + (
+        [on_joint_1(arm, "offset")] if name in UR_LIKE else [])
     q = random_q(arm, lanes.BLOCK * len(singular), seed=21)
     for i, row in enumerate(singular):
         q[lanes.BLOCK * i + 17] = row
@@ -149,6 +161,50 @@ def test_a_singular_target_in_a_block_takes_solves_own_path(backend, name):
             assert max(distance(arm.pose(block[0][t, k]), arm.pose(q[t]))) <= CHECK
 
 
+def passes_flagged(name, q):
+    """Which targets of ``q`` (a block) the passes (plain Python) flag."""
+    arm = ARMS[name]()
+    goal, g = goals(arm, q), arm.chain.closed_form.geometry
+    rows = lanes.rows_for_block()
+    lanes.goals(g, goal, len(q), rows[0])
+    for side in range(2):
+        if name in UR_LIKE:
+            for flipped in range(2):
+                lanes_ur.elbows(g, side, flipped, len(q), rows[0], rows[1][2 * side + flipped])
+        else:
+            lanes.shoulders(g, side, len(q), rows[0], rows[1][side])
+            for up in range(2):
+                lanes.wrists(g, up, len(q), rows[0], rows[1][side], rows[2][2 * side + up])
+    counts = (4, 0) if name in UR_LIKE else (2, 4)
+    return [lanes.flagged(rows[0], rows[1], counts[0], rows[2], counts[1], j)
+            for j in range(len(q))]
+
+
+@pytest.mark.parametrize("name", UR_LIKE)
+def test_the_flag_marks_exactly_the_degenerate_ur_targets(name):
+    """The UR passes' flags on a block: set on the wrist straight, the elbow
+    stretched and the shoulder's branches one, on none of the random
+    targets around them (none near the singular sets: no singular code in
+    ``solve``'s answer for them)."""
+    arm = ARMS[name]()
+    rng = np.random.default_rng(25)
+    q = rng.uniform(-math.pi, math.pi, (40, 6))
+    q[:, 4] = rng.choice([-1.0, 1.0], 40) * rng.uniform(0.3, 2.8, 40)    # the wrist bent
+    q[:, 2] = rng.choice([-1.0, 1.0], 40) * rng.uniform(0.3, 2.8, 40)    # the elbow too
+    singular = singular_q(name) + [on_joint_1(arm, "offset")]
+    at = [3, 11, 12, 25, 39]
+    for i, row in zip(at, singular):
+        q[i] = row
+    assert passes_flagged(name, q) == [j in at for j in range(len(q))]
+    goal = goals(arm, q)
+    block, alone = both(arm, goal, np.zeros((len(q), 6)), "numpy")
+    assert_same(block, alone)
+    singular = block[1] & (kernel.SHOULDER_SINGULAR | kernel.ELBOW_SINGULAR |
+                           kernel.WRIST_SINGULAR)
+    for j in set(range(len(q))) - set(at):
+        assert not singular[j, :block[3][j]].any(), j
+
+
 def test_the_flag_marks_exactly_the_degenerate_targets():
     """The passes' flags (plain Python) on a block: set on each singular
     target, on none of the random ones around it."""
@@ -156,22 +212,14 @@ def test_the_flag_marks_exactly_the_degenerate_targets():
     q = random_q(arm, 20, seed=22)[10:]   # (none near the singular sets)
     singular = singular_q("puma560")[:1] + [on_joint_1(arm)]
     q = np.vstack([q[:4], singular[0], q[4:], singular[1]])
-    goal = goals(arm, q)
-    g = arm.chain.closed_form.geometry
-    rows = lanes.rows_for_block()
-    lanes.goals(g, goal, len(q), rows[0])
-    for side in range(2):
-        lanes.shoulders(g, side, len(q), rows[0], rows[1][side])
-        for up in range(2):
-            lanes.wrists(g, up, len(q), rows[0], rows[1][side], rows[2][2 * side + up])
-    flagged = [lanes.flagged(rows[0], rows[1], 2, rows[2], 4, j) for j in range(len(q))]
-    assert flagged == [j in (4, len(q) - 1) for j in range(len(q))]
+    assert passes_flagged("puma560", q) == [j in (4, len(q) - 1) for j in range(len(q))]
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
 @pytest.mark.parametrize("n", [1, 37, 2 * lanes.BLOCK + 5])
-def test_blocks_of_any_size(backend, n):
-    arm = ARMS["lirl15"]()
+@pytest.mark.parametrize("name", ["lirl15", "ur5"])
+def test_blocks_of_any_size(backend, n, name):
+    arm = ARMS[name]()
     goal = goals(arm, random_q(arm, n, seed=23))
     assert_same(*both(arm, goal, np.zeros((n, 6)), backend))
 
@@ -196,8 +244,11 @@ def test_no_name_is_two_things_in_the_compiled_module():
     of one module named like another's (a row of the lanes called ``Q1``,
     the ``atan2``'s coefficient ``Q1``) would change the other's value."""
     from dq_fk.kinematics.kernels import closed_form_numba
-    seen = {}
-    for module in closed_form_numba.MODULES + (lanes,):
+    seen, defined = {}, {}
+    for module in closed_form_numba.MODULES + (lanes, lanes_ur):
         for name, value in vars(module).items():
             if name.isupper() and isinstance(value, (int, float)):
                 assert seen.setdefault(name, value) == value, (name, module.__name__)
+            # a function too (the UR passes' ``kept`` once replaced the spherical one's)
+            if inspect.isfunction(value) and value.__module__ == module.__name__:
+                assert defined.setdefault(name, module) is module, (name, module.__name__)
