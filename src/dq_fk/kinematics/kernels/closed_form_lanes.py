@@ -1,6 +1,6 @@
-"""The closed-form kernel across targets: ``solve_batch``.
+"""The closed-form kernel across targets (``closed_form_lanes_ur.solve_batch``).
 
-``closed_form_kernel.solve`` works out one target's up to 8 solutions as a
+``closed_form_solve.solve`` works out one target's up to 8 solutions as a
 chain of square roots, divisions and ``atan2``s, one after the other: its
 time is their latency. Here a block of ``BLOCK`` targets goes through each
 step together, in loops over the targets without a branch (choices as
@@ -10,9 +10,10 @@ target ``keep`` takes the candidates in the order ``solve`` makes them
 (shoulder front and back, elbow up and down, wrist as it is and flipped),
 so counts, codes and solutions are ``solve``'s. A target where ``solve``
 would leave its general path (a free angle, the wrist point on joint 1's
-axis, the arm or the wrist stretched, a value not finite), and every
-target of an arm that is not spherical, is flagged and solved by
-``solve`` itself.
+axis, the arm or the wrist stretched, a value not finite) is flagged and
+solved by ``solve`` itself. These are the spherical arm's passes and the
+pieces both kinds share; ``closed_form_lanes_ur`` has the UR-like arm's
+and the entry, ``solve_batch`` and ``solve_block``.
 
 What LLVM needs to vectorise a loop here (each found by its remarks,
 ``--pass-remarks-analysis=loop-vectorize``): numba's
@@ -38,7 +39,7 @@ from .closed_form_kernel import (BASE_INV, EPS2, ELBOW_SLACK, FREE, LATERAL,
                                  TOOL_INV, A2, angle, arm_fk, arm_plane, elbow_branch,
                                  elbow_cos, elbow_offset, elbow_sine, fk_errors, flip, keep,
                                  shoulder_at, unit, wrist_last, wrist_tilt)
-from .closed_form_solve import roots, solve
+from .closed_form_solve import roots
 
 BLOCK = 64
 """Targets a pass (the rows, 52 KB, stay in the core's cache)."""
@@ -67,20 +68,12 @@ def rows_for_block():
             np.empty((8, BRANCH_ROWS * BLOCK)))
 
 
-def spherical_block(g, prefer, dqs, start, stop, goal, sides, branches, out_q, out_code,
-                    out_error, out_count):
-    """``closed_form_lanes_ur.solve_block`` for a spherical arm."""
-    goals(g, dqs[start:stop], stop - start, goal)
+def spherical_passes(g, m, goal, sides, branches):
+    """The spherical arm's passes over the block's ``m`` targets (``goals``' ``goal``)."""
     for side in range(2):
-        shoulders(g, side, stop - start, goal, sides[side])
+        shoulders(g, side, m, goal, sides[side])
         for up in range(2):
-            wrists(g, up, stop - start, goal, sides[side], branches[2 * side + up])
-    for n in range(start, stop):
-        j = n - start
-        if flagged(goal, sides, 2, branches, 4, j):
-            out_count[j] = solve(g, prefer[n], dqs[n], out_q[j], out_code[j], out_error[j])
-        else:
-            out_count[j] = kept(g, sides, branches, j, out_q[j], out_code[j], out_error[j])
+            wrists(g, up, m, goal, sides[side], branches[2 * side + up])
 
 
 def flagged(goal, sides, side_count, branches, branch_count, j):

@@ -25,8 +25,8 @@ from .closed_form_lanes import (BLOCK, BRANCH_CANDIDATE, BRANCH_S5, BRANCH_SIN_E
                                 SIDE_C_SUM, SIDE_C_TO, SIDE_Q1, SIDE_Q5, SIDE_Q6, SIDE_R,
                                 SIDE_REACH, SIDE_S, SIDE_S1, SIDE_S5, SIDE_S6, SIDE_S_OFF,
                                 SIDE_S_SUM, SIDE_S_TO, SIDE_X, SIDE_Y, candidate, elbow_rows,
-                                flagged, goal_at, goals, keep_row, rows_for_block,
-                                spherical_block)
+                                flagged, goal_at, goals, keep_row, kept, rows_for_block,
+                                spherical_passes)
 from .closed_form_solve import frame_four, planar_wrist, roots, solve, tool_axes
 from .closed_form_trig import atan2
 
@@ -45,22 +45,24 @@ def solve_block(g, prefer, dqs, start, stop, goal, sides, branches, out_q, out_c
     """``solve_batch`` on rows ``start`` to ``stop`` (at most ``BLOCK``) of
     ``dqs`` and ``prefer``, through the arrays of ``rows_for_block``, into
     rows 0 to ``stop - start`` of the ``out`` arrays."""
-    if g[KIND] == SPHERICAL:
-        spherical_block(g, prefer, dqs, start, stop, goal, sides, branches, out_q, out_code,
-                        out_error, out_count)
-        return
     m = stop - start
     goals(g, dqs[start:stop], m, goal)
-    for side in range(2):
-        for flipped in range(2):
-            elbows(g, side, flipped, m, goal, sides[2 * side + flipped])
-            for up in range(2):
-                candidates(g, up, m, goal, sides[2 * side + flipped],
-                           branches[4 * side + 2 * flipped + up])
+    spherical = g[KIND] == SPHERICAL
+    if spherical:
+        spherical_passes(g, m, goal, sides, branches)
+    else:
+        for side in range(2):
+            for flipped in range(2):
+                elbows(g, side, flipped, m, goal, sides[2 * side + flipped])
+                for up in range(2):
+                    candidates(g, up, m, goal, sides[2 * side + flipped],
+                               branches[4 * side + 2 * flipped + up])
     for n in range(start, stop):
         j = n - start
-        if flagged(goal, sides, 4, branches, 0, j):
+        if flagged(goal, sides, 2 if spherical else 4, branches, 4 if spherical else 0, j):
             out_count[j] = solve(g, prefer[n], dqs[n], out_q[j], out_code[j], out_error[j])
+        elif spherical:
+            out_count[j] = kept(g, sides, branches, j, out_q[j], out_code[j], out_error[j])
         else:
             out_count[j] = kept_ur(g, sides, branches, j, out_q[j], out_code[j], out_error[j])
 

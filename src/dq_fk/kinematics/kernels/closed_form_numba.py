@@ -9,8 +9,9 @@ are compiled calls: one text for both backends, loaded like the generated
 kernels (``numba_backend.load``: a file named by its hash, numba's cache
 next to it). Imported only when the numba backend runs.
 
-``closed_form_lanes``' and ``closed_form_lanes_ur``'s loops across targets call copies of the helpers
-they use (``HELPERS``, each named with ``COPY`` after it), compiled with
+The loops across targets of ``closed_form_lanes`` and
+``closed_form_lanes_ur`` call copies of the helpers they use
+(``HELPERS``, each named with ``COPY`` after it), compiled with
 numba's ``error_model='numpy'`` (a division of the default model is a
 branch that raises, and a loop with one is not vectorised), the larger
 ones inlined by numba (``INLINE``: LLVM leaves them calls, which stop its
@@ -41,8 +42,7 @@ HELPERS = tuple(getattr(closed_form_trig, name) for name in ("atan2",)) + tuple(
             "flip")) + tuple(getattr(closed_form_solve, name) for name in (
                 "tool_axes", "frame_four", "planar_wrist"))
 INLINE = ("fk_errors", "angle", "pose_of", "compose", "arm_fk", "link", "flip",
-          "wrist_tilt", "wrist_last", "candidate", "elbow_rows", "goal_at", "frame_four",
-          "planar_wrist", "tool_axes")
+          "wrist_tilt", "wrist_last", "candidate", "elbow_rows", "goal_at")
 COPY = "_lanes"
 
 
