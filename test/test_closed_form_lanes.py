@@ -1,5 +1,6 @@
-"""The closed-form kernel across a block of targets (``closed_form_lanes``)
-against ``solve`` on each target alone, and against the oracle's 4x4 matrix
+"""The closed-form kernel across a block of targets (``closed_form_lanes``,
+and ``closed_form_lanes_ur`` for UR-like arms) against ``solve`` on each
+target alone, and against the oracle's 4x4 matrix
 FK (``test_closed_form_ik.Arm``): the same counts, codes and solutions to
 the bit (no FMA contraction on either side, so each runs the same IEEE
 operations), on seeded targets of several arms, at singularities that
