@@ -272,6 +272,25 @@ def test_at_a_singularity_one_solution_marked_and_none_nan(name, q, singularity)
         assert any(abs(wrapped(s.q[3] - q[3])) < 1e-9 for s in marked)
 
 
+def test_a_straight_wrist_keeps_a_family_its_preferred_joint_6_puts_out_of_reach():
+    """UR5's wrist exactly straight, its elbow near stretched: joint 6 is
+    free, frame 4's point goes round a circle of radius d5 with it, and
+    at the preferred 0 the elbow of q's shoulder side does not reach it.
+    That side's solutions are there all the same (marked, at the target by
+    the oracle), for one target and in a batch (across targets from 64)."""
+    arm = ARMS["ur5"]()
+    q = [0.3, 0.2, -0.4, 0.7, 0.0, 0.5]
+    target = arm.pose(q)
+    one = arm.chain.ik_all(dq_of_matrix(target), respect_limits=False)
+    batch = arm.chain.ik_all(np.stack([dq_of_matrix(target)] * 70), respect_limits=False)
+    for solutions in (one, batch.for_target(0), batch.for_target(69)):
+        same_side = [s for s in solutions if abs(wrapped(s.q[0] - q[0])) < 1e-9]
+        assert same_side and all("wrist" in s.singular for s in same_side)
+        for s in solutions:
+            assert np.all(np.isfinite(s.q))
+            assert max(distance(arm.pose(s.q), target)) <= CHECK
+
+
 def test_the_wrist_centre_at_the_shoulder_offset_merges_the_shoulders():
     """The Puma's wrist centre on the plane of joint 1's axis and joint 2's
     (r = 0, found by bisection on the oracle's r): front and back meet,

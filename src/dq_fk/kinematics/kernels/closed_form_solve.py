@@ -10,10 +10,11 @@ the same bits).
 import math
 
 from .closed_form_frames import apply, compose, minus, pose_of, stored, unit, wrap
-from .closed_form_kernel import (A2, BASE_INV, COS_ALPHA, CHORD_TO_SINE, D5, EPS2, FREE,
-                                 KAPPA, KIND, SIGMA1, SIGMA4, SIGMA5, SIN_ALPHA, SPHERICAL,
-                                 THETA, TOOL_INV, angle, arm_fk, arm_plane, elbow,
-                                 elbow_branch, fk_errors, keep, shoulder, spherical)
+from .closed_form_kernel import (A2, BASE_INV, COS_ALPHA, CHORD_TO_SINE, D5, ELBOW_SLACK,
+                                 EPS2, FREE, KAPPA, KIND, LENGTH, SIGMA1, SIGMA4, SIGMA5,
+                                 SIN_ALPHA, SPHERICAL, THETA, TOOL_INV, angle, arm_fk,
+                                 arm_plane, elbow, elbow_branch, elbow_cos, fk_errors, keep,
+                                 shoulder, spherical)
 from .closed_form_trig import asin, atan2
 
 
@@ -62,7 +63,7 @@ def offset_wrist(g, prefer, c1, s1, r, goal, out_q, out_code, out_error, count):
     if h < FREE:
         c5, s5_front = (1.0 if c5_all >= 0.0 else -1.0), 0.0
         f6 = g[THETA + 5] + prefer[5]
-        c6_front, s6_front = math.cos(f6), math.sin(f6)
+        c6_front, s6_front = reaching_six(g, c1, s1, goal, c5, math.cos(f6), math.sin(f6))
     else:
         c5, s5_front = unit(c5_all, h)
         c6_front, s6_front = unit(c6_front, s6_front)
@@ -87,6 +88,38 @@ def offset_wrist(g, prefer, c1, s1, r, goal, out_q, out_code, out_error, count):
         if s5 == 0.0:
             break
     return count
+
+
+def reaching_six(g, c1, s1, goal, c5, c6, s6):
+    """``(cos f6, sin f6)`` of joint 6 where the wrist is straight (``f6``
+    free): ``(c6, s6)``, the preferred, where the elbow reaches frame 4's
+    point, else of the two values putting the elbow at a right angle the
+    nearer (or, out of that, the point nearest it). Frame 4's point goes
+    round a circle of radius D5 with ``f6`` there (the tool's x and y axes
+    lie in the arm's plane), so a preferred value beyond the elbow's reach
+    would drop a family of solutions that others reach."""
+    x, y, _, _ = frame_four(g, c1, s1, goal, c5, 0.0, c6, s6)
+    if abs(elbow_cos(g, x, y)) <= 1.0 + ELBOW_SLACK:
+        return c6, s6
+    # (x, y) is affine in (cos f6, sin f6): p0 + u cos f6 + v sin f6, |u| =
+    # |v| = D5 and u.v = 0, so |(x, y)|^2 = a2^2 + L^2 (the elbow's cosine
+    # 0) is a cos f6 + b sin f6 = k
+    xa, ya, _, _ = frame_four(g, c1, s1, goal, c5, 0.0, 1.0, 0.0)
+    xb, yb, _, _ = frame_four(g, c1, s1, goal, c5, 0.0, -1.0, 0.0)
+    xc, yc, _, _ = frame_four(g, c1, s1, goal, c5, 0.0, 0.0, 1.0)
+    x0, y0 = 0.5 * (xa + xb), 0.5 * (ya + yb)
+    a = 2.0 * (x0 * (xa - x0) + y0 * (ya - y0))
+    b = 2.0 * (x0 * (xc - x0) + y0 * (yc - y0))
+    k = g[A2] ** 2 + g[LENGTH] ** 2 - x0 * x0 - y0 * y0 - (xa - x0) ** 2 - (ya - y0) ** 2
+    amplitude = math.sqrt(a * a + b * b)
+    if amplitude < FREE:    # (the circle's centre on joint 2's axis: every f6 alike)
+        return c6, s6
+    middle, spread = atan2(b, a), math.acos(min(1.0, max(-1.0, k / amplitude)))
+    preferred = atan2(s6, c6)
+    f6 = middle + spread
+    if abs(wrap(middle - spread - preferred)) < abs(wrap(f6 - preferred)):
+        f6 = middle - spread
+    return math.cos(f6), math.sin(f6)
 
 
 def tool_axes(g, c1, s1, rm):
