@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from .closed_form_io import ranges_into, turn_range, unit_target, write_turns
+from .closed_form_io import fitting, ranges_into, unit_target, write_turns
 from .closed_form_kernel import SIZE
 from .closed_form_solve import solve
 from .closed_form_lanes import BLOCK, rows_for_block
@@ -80,9 +80,7 @@ def solved(g, prefer, goal, check_position, check_rotation, lower, upper, respec
             if solution_errors[k, 0] > check_position or solution_errors[k, 1] > check_rotation:
                 passed = False
         if respect_limits and expand:
-            total = 0
-            for k in range(count):
-                total += fitting(solution_q, k, lower, upper, turn_low, turn_counts, k)
+            total = ranges_into(solution_q, count, lower, upper, turn_low, turn_counts)
             if r + total > q.shape[0]:
                 return passed, -1, 0
             write_turns(solution_q, count, turn_low, turn_counts, q, target, r, turn)
@@ -104,19 +102,6 @@ def solved(g, prefer, goal, check_position, check_rotation, lower, upper, respec
                 every += product
                 r += 1
     return passed, r, every
-
-
-def fitting(q, k, lower, upper, low, counts, row):
-    """The turns of solution ``q[k]`` within ``lower, upper``
-    (``turn_range``) into ``low[row], counts[row]``: how many (the joints
-    after the first without one left as they were: the count 0 either way)."""
-    product = 1
-    for i in range(6):
-        low[row, i], counts[row, i] = turn_range(q[k, i], lower[i], upper[i])
-        product *= counts[row, i]
-        if not product:   # (LIRL15's 42% of solutions, mostly by joints 1 to 3)
-            break
-    return product
 
 
 def gathered(q, errors, code, target, low, counts, rows, out_q, out_errors, out_code,

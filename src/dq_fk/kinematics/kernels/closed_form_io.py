@@ -36,12 +36,21 @@ def ranges_into(q, rows, lower, upper, low, counts):
     compiles a slice as a strided array, its loops not vectorised.)"""
     total = 0
     for k in range(rows):
-        product = 1
-        for i in range(6):
-            low[k, i], counts[k, i] = turn_range(q[k, i], lower[i], upper[i])
-            product *= counts[k, i]
-        total += product
+        total += fitting(q, k, lower, upper, low, counts, k)
     return total
+
+
+def fitting(q, k, lower, upper, low, counts, row):
+    """The turns of solution ``q[k]`` within ``lower, upper``
+    (``turn_range``) into ``low[row], counts[row]``: how many (the joints
+    after the first without one left as they were: the count 0 either way)."""
+    product = 1
+    for i in range(6):
+        low[row, i], counts[row, i] = turn_range(q[k, i], lower[i], upper[i])
+        product *= counts[row, i]
+        if not product:   # (LIRL15's 42% of solutions, mostly by joints 1 to 3)
+            break
+    return product
 
 
 def turn_range(value, lower, upper):
