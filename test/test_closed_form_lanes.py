@@ -31,6 +31,7 @@ UR_LIKE = ("ur5", "ur10")
 
 BACKENDS = ["numpy"] + (["numba"] if backends.numba_available() else [])
 COUNT = {"numpy": 300, "numba": 4000}   # targets an arm (Python runs ~0.2 ms a target)
+SINGULAR_BITS = kernel.SHOULDER_SINGULAR | kernel.ELBOW_SINGULAR | kernel.WRIST_SINGULAR
 
 
 def modules(arm, backend):
@@ -157,7 +158,7 @@ def test_a_singular_target_in_a_block_takes_solves_own_path(backend, name):
     assert_same(block, alone)
     for i in range(len(singular)):
         t = lanes.BLOCK * i + 17
-        assert block[1][t, :block[3][t]].any()        # a singular flag in a code
+        assert (block[1][t, :block[3][t]] & SINGULAR_BITS).any()   # a singular flag in a code
         for k in range(block[3][t]):
             assert max(distance(arm.pose(block[0][t, k]), arm.pose(q[t]))) <= CHECK
 
@@ -200,8 +201,7 @@ def test_the_flag_marks_exactly_the_degenerate_ur_targets(name):
     goal = goals(arm, q)
     block, alone = both(arm, goal, np.zeros((len(q), 6)), "numpy")
     assert_same(block, alone)
-    singular = block[1] & (kernel.SHOULDER_SINGULAR | kernel.ELBOW_SINGULAR |
-                           kernel.WRIST_SINGULAR)
+    singular = block[1] & SINGULAR_BITS
     for j in set(range(len(q))) - set(at):
         assert not singular[j, :block[3][j]].any(), j
 
