@@ -45,7 +45,14 @@ NUMERICAL_OPTIONS = ("position_tolerance", "rotation_tolerance", "seeds",
                      "max_iterations", "seed")
 ANY_CONFIGURATION = arm_configurations.bits_of({})   # (made once: ~0.2 us a call)
 ndarray, FLOAT = np.ndarray, np.dtype(np.float64)   # (``dtype is``: ~60 ns under ``==``)
+
 DONE = closed_form_call.DONE
+
+
+def _floats(array, n):
+    """Is ``array`` a contiguous float array ``(n,)`` (as compiled code takes it)?"""
+    return type(array) is ndarray and array.strides == (8,) and array.shape == (n,) and \
+        array.dtype is FLOAT
 
 
 @dataclass(frozen=True)
@@ -130,6 +137,7 @@ class ClosedForm:
         self.lower, self.upper = chain.lower_limits, chain.upper_limits
         self.unlimited = np.flatnonzero(np.isinf(self.lower) & np.isinf(self.upper))
         self._modules = {}   # module -> backend -> the module that runs
+        self._one_calls = {}   # backend -> ``every``'s compiled call
         problem = chain.ik_problem()   # (its seed without q0, as ``solve`` takes it)
         # by ``not respect_limits``: the seed, every_solution's data (no limits: no turns)
         limits = ((problem.lower, problem.upper), (np.full(6, -np.inf), np.full(6, np.inf)))
@@ -203,11 +211,12 @@ class ClosedForm:
     def every(self, target, prefer=None, respect_limits=True, backend=None):
         """``all(goal(target)[0], prefer, respect_limits)``; one float array ``(8,)``,
         ``prefer`` None or ``(6,)``: one compiled call, unless a solution needs repair."""
-        if type(target) is ndarray and target.shape == (8,) and target.dtype is FLOAT and \
-                (prefer is None or prefer.shape == (6,)):
-            call, data = self._run(backend, closed_form_call), self._one_target[not respect_limits]
-            status, rows = call.every_solution(
-                data, target, self._no_preference if prefer is None else prefer)
+        # (the types ``_one_call``'s entry takes, checked here: it does not)
+        if type(target) is ndarray and target.strides == (8,) and target.shape == (8,) and \
+                target.dtype is FLOAT and (prefer is None or _floats(prefer, 6)):
+            status, rows = self._one_call(backend)(
+                self._one_target[not respect_limits], target,
+                self._no_preference if prefer is None else prefer)
             if status == DONE:
                 # (the class's defaults, no ``__init__``; ``rows[1]``: errors, codes
                 # and targets, made integers when first read)
@@ -215,6 +224,23 @@ class ClosedForm:
                 one.q, one._errors = rows[0], rows[1]
                 return one
         return self.all(self.goal(target, backend)[0], prefer, respect_limits, backend)
+
+    def _one_call(self, backend):
+        """``closed_form_call.every_solution`` as ``backend`` runs it; for
+        numba its compiled code for three contiguous float arrays, called
+        without numba's dispatcher (which types each argument: ~100 ns an
+        argument, a third of the call from Python)."""
+        name = cached_default() if backend is None else backend
+        try:
+            return self._one_calls[name]
+        except (KeyError, TypeError):   # (a name first seen: checked then, once)
+            module = self._run(backend, closed_form_call)
+            if module is closed_form_call:
+                self._one_calls[name] = module.every_solution
+            else:
+                from .kernels.closed_form_numba import entry_point   # (numba only then)
+                self._one_calls[name] = entry_point(module.every_solution, 3)
+        return self._one_calls[name]
 
     def nearest_one(self, target, q0, asked, respect_limits, backend):
         """``solve``'s answer on one float pose ``(8,)``, ``q0`` None or ``(6,)``, in

@@ -24,9 +24,9 @@ FK check (``ClosedForm.all`` repairs it), or the solutions; and
 ``nearest_solution``: none with the labels asked (the caller's
 ``closed_form_ik.solve`` says why, the statuses and the numerical search)."""
 CODE, TARGET = 2, 3     # columns of ``every_solution``'s ``rows[1]`` after the errors
-WORK = 8 + 8 * 6 + 8 * 2 + 8 * 6 + 8 + 8 * 6 + 6
-"""``every_solution``'s work: goal, q, errors, the first turns (floats), then
-the codes, the turns' counts and ``write_turns``'s odometer (int64)."""
+WORK, WORK_INTS = 25, 9
+"""Rows (of 8) of ``every_solution``'s work: goal, q, errors, the first
+turns (floats), then the turns' counts and the codes (int64)."""
 # ``every_solution``'s ``data``: the geometry array (``closed_form_kernel``),
 # then the limits, the input check's slack and farthest target, and the FK
 # check's tolerances (one array: a call from Python costs ~140 ns an array
@@ -61,7 +61,6 @@ def solved(g, prefer, goal, check_position, check_rotation, lower, upper, respec
     block_q, block_errors = np.empty((BLOCK, 8, 6)), np.empty((BLOCK, 8, 2))
     block_code, block_count = np.empty((BLOCK, 8), np.int64), np.empty(BLOCK, np.int64)
     turn_low, turn_counts = np.empty((8, 6)), np.empty((8, 6), np.int64)
-    turn = np.empty(6, np.int64)
     passed = True
     r = every = 0
     for n in range(goal.shape[0]):
@@ -83,7 +82,7 @@ def solved(g, prefer, goal, check_position, check_rotation, lower, upper, respec
             total = ranges_into(solution_q, count, lower, upper, turn_low, turn_counts)
             if r + total > q.shape[0]:
                 return passed, -1, 0
-            write_turns(solution_q, count, turn_low, turn_counts, q, target, r, turn)
+            write_turns(solution_q, count, turn_low, turn_counts, q, target, r)
             for j in range(r, r + total):
                 k = target[j]
                 code[j], target[j] = solution_code[k], first + n
@@ -108,7 +107,7 @@ def gathered(q, errors, code, target, low, counts, rows, out_q, out_errors, out_
              out_target):
     """The second pass after ``solved`` without ``expand``: its first
     ``rows`` solutions (``q``...), each turn of each, into the ``out`` arrays."""
-    write_turns(q, rows, low, counts, out_q, out_target, 0, np.empty(6, dtype=np.int64))
+    write_turns(q, rows, low, counts, out_q, out_target, 0)
     for m in range(out_q.shape[0]):
         k = out_target[m]
         out_code[m], out_target[m] = code[k], target[k]
@@ -124,12 +123,12 @@ def every_solution(data, dq, prefer):
     Every turn within ``data``'s limits (infinite: none but the solutions
     themselves)."""
     lower, upper = data[LOWER:LOWER + 6], data[UPPER:UPPER + 6]
-    # (one allocation for everything before the answer: each array made in
-    # compiled code costs ~50 ns, numba's allocator counting and marking it)
-    work = np.empty(WORK)
-    goal, q, errors = work[:8], work[8:56].reshape(8, 6), work[56:72].reshape(8, 2)
-    low, ints = work[72:120].reshape(8, 6), work[120:].view(np.int64)
-    code, counts = ints[:8], ints[8:56].reshape(8, 6)
+    # (two allocations for everything before the answer, rows of them its
+    # arrays: each array made in compiled code costs ~50 ns, numba's
+    # allocator counting and marking it, and a ``reshape`` about as much)
+    work, ints = np.empty((WORK, 8)), np.empty((WORK_INTS, 8), np.int64)
+    goal, q, errors, low = work[0], work[1:9], work[9:17], work[17:25]
+    counts, code = ints[:8], ints[8]
     if not unit_target(dq, data[SLACK], data[FARTHEST], goal):
         return BAD_INPUT, np.empty((2, 0, 6))
     count = solve(data, prefer, goal, q, code, errors)
@@ -139,7 +138,7 @@ def every_solution(data, dq, prefer):
     total = ranges_into(q, count, lower, upper, low, counts)
     rows = np.empty((2, total, 6))
     more = rows[1]
-    write_turns(q, count, low, counts, rows[0], more[:, CODE], 0, ints[56:])
+    write_turns(q, count, low, counts, rows[0], more[:, CODE], 0)
     for n in range(total):
         k = int(more[n, CODE])
         more[n, 0], more[n, 1], more[n, CODE] = errors[k, 0], errors[k, 1], code[k]

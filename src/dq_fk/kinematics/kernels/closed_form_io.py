@@ -18,7 +18,7 @@ def every_turn(q, lower, upper):
     low, counts, total = turn_ranges(q, lower, upper)
     values = np.empty((total, 6))
     source = np.empty(total, dtype=np.int64)
-    write_turns(q, q.shape[0], low, counts, values, source, 0, np.zeros(6, dtype=np.int64))
+    write_turns(q, q.shape[0], low, counts, values, source, 0)
     return values, source
 
 
@@ -70,36 +70,35 @@ def turn_range(value, lower, upper):
     return first, max(int(last - first) + 1, 0)
 
 
-def write_turns(q, rows, low, counts, values, source, start, turn):
+def write_turns(q, rows, low, counts, values, source, start):
     """The turns (``turn_ranges``) of each of the first ``rows`` rows ``k``
-    of ``q`` into ``values`` from row ``start``, ``k`` into ``source``;
-    ``turn`` (6 ints) the odometer of each joint's turn. The last joint's
-    turns are an inner loop, the others' values made once for it (UR5's
-    ~460 rows a target: 0.88x the time of an odometer row by row)."""
+    of ``q`` into ``values`` from row ``start``, ``k`` into ``source``.
+    From the last joint (the fastest) to the first, the rows written so far
+    are copied once a further turn of the joint, that joint's value set
+    (UR5's ~460 rows a target: 0.66x the time of an odometer row by row;
+    each value worked out as ``every_turn`` says, the same bits)."""
     n = start
     for k in range(rows):
         product = 1
         for i in range(6):
             product *= counts[k, i]
-            turn[i] = 0
-        for _ in range(product // counts[k, 5] if product else 0):
-            v0 = q[k, 0] + TWO_PI * (low[k, 0] + turn[0])
-            v1 = q[k, 1] + TWO_PI * (low[k, 1] + turn[1])
-            v2 = q[k, 2] + TWO_PI * (low[k, 2] + turn[2])
-            v3 = q[k, 3] + TWO_PI * (low[k, 3] + turn[3])
-            v4 = q[k, 4] + TWO_PI * (low[k, 4] + turn[4])
-            for t in range(counts[k, 5]):
-                values[n, 0], values[n, 1], values[n, 2] = v0, v1, v2
-                values[n, 3], values[n, 4] = v3, v4
-                values[n, 5] = q[k, 5] + TWO_PI * (low[k, 5] + t)
-                source[n] = k
-                n += 1
-            i = 4
-            while i >= 0 and turn[i] + 1 == counts[k, i]:
-                turn[i] = 0
-                i -= 1
-            if i >= 0:
-                turn[i] += 1
+        if not product:
+            continue
+        for i in range(6):
+            values[n, i] = q[k, i] + TWO_PI * low[k, i]
+        block, i = 1, 5
+        while block < product:
+            for t in range(1, counts[k, i]):
+                value, to = q[k, i] + TWO_PI * (low[k, i] + t), n + t * block
+                for r in range(block):
+                    for j in range(6):
+                        values[to + r, j] = values[n + r, j]
+                    values[to + r, i] = value
+            block *= counts[k, i]
+            i -= 1
+        for m in range(n, n + product):
+            source[m] = k
+        n += product
 
 
 def unit_target(dq, slack, farthest, out):

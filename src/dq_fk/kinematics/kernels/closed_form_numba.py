@@ -23,6 +23,8 @@ import functools
 import inspect
 import re
 
+from numba import types
+
 from . import (closed_form_call, closed_form_frames, closed_form_io, closed_form_kernel,
                closed_form_lanes, closed_form_lanes_ur, closed_form_solve, closed_form_trig,
                numba_backend)
@@ -61,6 +63,14 @@ def compiled():
         copies = re.sub(rf"^{re.escape(VECTOR)}def ({name}(?:{COPY})?)\(", INLINED + r"def \1(",
                         copies, flags=re.MULTILINE)
     return numba_backend.load(f"from numba import njit\n{source}\n\n{copies}", "closed_form")
+
+
+def entry_point(function, count):
+    """The compiled code of ``compiled()``'s ``function`` for ``count``
+    contiguous float arrays (numba's ``compile`` returns it), to call
+    without the dispatcher: nothing checks the arguments' types then, the
+    caller does."""
+    return function.compile((types.float64[::1],) * count)
 
 
 def _text(source, decorator):
