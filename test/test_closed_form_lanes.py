@@ -206,6 +206,42 @@ def test_the_flag_marks_exactly_the_degenerate_ur_targets(name):
         assert not singular[j, :block[3][j]].any(), j
 
 
+def near_singular_q(name):
+    """Configurations just outside the passes' flags, where two of a
+    target's candidates come nearest each other: the elbow a few
+    ``STRETCHED`` from stretched, the wrist a few ``FREE`` from straight,
+    the shoulder's branches (on arms with a lateral offset) 1e-6 rad of
+    joint 3 from one."""
+    stretched = {"lirl15": -math.atan2(0.66, 0.11), "ur5": 0.0, "ur10": 0.0}
+    cases = [[0.3, 0.2, -0.4, 0.7, v, 0.5] for v in (3e-13, 1e-12, -1e-11, 1e-10)]
+    if name in stretched:
+        cases += [[0.3, 0.2, stretched[name] + d, 0.7, 0.8, 0.5] for d in (3e-7, -1e-6, 4e-6)]
+    arm = ARMS[name]()
+    if name == "puma560" or name in UR_LIKE:
+        row = on_joint_1(arm, "offset" if name in UR_LIKE else "spherical")
+        cases += [[*row[:2], row[2] + d, *row[3:]] for d in (1e-6, -3e-6)]
+    return cases
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+@pytest.mark.parametrize("name", ["lirl15", "puma560", "ur5", "ur10"])
+def test_targets_just_outside_the_flags_keep_solves_solutions(backend, name):
+    """The block labels an unflagged target's candidates without ``keep``'s
+    search for duplicates: where candidates are nearest each other without
+    a flag, its answer is still ``solve``'s (which searches), count
+    included. (With ``SAME`` at 1e-5 this fails: ``solve`` merges them.)"""
+    arm = ARMS[name]()
+    near = near_singular_q(name)
+    q = random_q(arm, lanes.BLOCK * 2, seed=26)
+    at = list(range(5, 5 + 3 * len(near), 3))
+    for i, row in zip(at, near):
+        q[i] = row
+    goal = goals(arm, q)
+    block, alone = both(arm, goal, np.zeros((len(q), 6)), backend)
+    assert_same(block, alone)
+    assert not any(passes_flagged(name, np.array(near)))   # (the lanes' own path)
+
+
 def test_the_flag_marks_exactly_the_degenerate_targets():
     """The passes' flags (plain Python) on a block: set on each singular
     target, on none of the random ones around it."""

@@ -244,6 +244,11 @@ def keep(g, q, s5, r, plane_turn, sin_elbow, errors, out_q, out_code, out_error,
         if not differ(out_q, k, q, 0):
             if not differ(out_q, k, q, 3):
                 return count
+    return label(g, q, s5, r, plane_turn, sin_elbow, errors, out_q, out_code, out_error, count)
+
+
+def label(g, q, s5, r, plane_turn, sin_elbow, errors, out_q, out_code, out_error, count):
+    """``keep``'s writing of ``q`` into row ``count``, labelled: the new count."""
     # squared: ``solve`` takes their roots after the last (independent work,
     # not on the way to the next solution)
     out_error[count, 0], out_error[count, 1] = errors
