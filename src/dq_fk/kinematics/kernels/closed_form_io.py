@@ -57,15 +57,18 @@ def turn_range(value, lower, upper):
     """``(first, how many)`` of the whole turns ``k`` that put ``value + 2 pi
     k`` within ``lower, upper``; an infinite limit: ``(0, 1)``."""
     below, above = lower - value, upper - value
+    inside = (below <= 0.0) & (0.0 <= above)
+    # (the test first that most joints pass or fail always, LIRL15's but
+    # joints 4 and 6: no turn but 0 can fit, and both quotients below are in
+    # (-1, 1): the same answer, without their two divisions; and no branch
+    # on being within the limits, not predictable: 0.82x the time)
+    if (-NEAR < below) & (above < NEAR):
+        return 0.0, int(inside)
     if math.isinf(below) or math.isinf(above):
         return 0.0, 1
-    if -NEAR < below and above < NEAR:
-        # (no turn but 0 can fit, and both quotients below are in (-1, 1):
-        # the same answer, without their two divisions)
-        return 0.0, 1 if below <= 0.0 <= above else 0
     first = math.ceil(below / TWO_PI)
     last = math.floor(above / TWO_PI)
-    if below <= 0.0 <= above:   # (its turns rounded out of them)
+    if inside:   # (its turns rounded out of them)
         first, last = min(first, 0.0), max(last, 0.0)
     return first, max(int(last - first) + 1, 0)
 
@@ -106,24 +109,38 @@ def unit_target(dq, slack, farthest, out):
     ``dq`` normalised into ``out`` if it is finite, within ``slack`` of unit
     and ``farthest`` (m) of the base; else False (that function then says
     what is wrong)."""
+    taken, unit = normalised(dq[0], dq[1], dq[2], dq[3], dq[4], dq[5], dq[6], dq[7], slack,
+                             farthest)
     for i in range(8):
-        if not math.isfinite(dq[i]):
-            return False
-    nr = math.sqrt(dq[0] * dq[0] + dq[1] * dq[1] + dq[2] * dq[2] + dq[3] * dq[3])
-    dot = dq[0] * dq[4] + dq[1] * dq[5] + dq[2] * dq[6] + dq[3] * dq[7]
-    dual = math.sqrt(dq[4] * dq[4] + dq[5] * dq[5] + dq[6] * dq[6] + dq[7] * dq[7])
-    if abs(nr - 1.0) > slack or abs(dot) > slack or 2.0 * dual > farthest:
-        return False
-    dot /= nr * nr
-    for i in range(4):
-        out[i] = dq[i] / nr
-        out[i + 4] = dq[i + 4] / nr - dot * out[i]
-    return True
+        out[i] = unit[i]
+    return taken
 
 
 def unit_targets(dqs, slack, farthest, out):
-    """``unit_target`` on each row of ``dqs (N, 8)`` into ``out``: all taken?"""
+    """``unit_target`` on each row of ``dqs (N, 8)`` into ``out``: all taken?
+    (Every row, no view of one: a view costs numba two atomic reference
+    counts: 0.3x the time of ``unit_target`` on each.)"""
+    taken = True
     for n in range(dqs.shape[0]):
-        if not unit_target(dqs[n], slack, farthest, out[n]):
-            return False
-    return True
+        ok, unit = normalised(dqs[n, 0], dqs[n, 1], dqs[n, 2], dqs[n, 3], dqs[n, 4],
+                              dqs[n, 5], dqs[n, 6], dqs[n, 7], slack, farthest)
+        taken &= ok
+        for i in range(8):
+            out[n, i] = unit[i]
+    return taken
+
+
+def normalised(a0, a1, a2, a3, b0, b1, b2, b3, slack, farthest):
+    """``(taken?, the dual quaternion normalised)`` of ``unit_target``."""
+    nr = math.sqrt(a0 * a0 + a1 * a1 + a2 * a2 + a3 * a3)
+    dot = a0 * b0 + a1 * b1 + a2 * b2 + a3 * b3
+    dual = math.sqrt(b0 * b0 + b1 * b1 + b2 * b2 + b3 * b3)
+    total = a0 + a1 + a2 + a3 + b0 + b1 + b2 + b3   # (not finite if one is not)
+    taken = (abs(total) < math.inf) & (abs(nr - 1.0) <= slack) & (abs(dot) <= slack) & \
+        (2.0 * dual <= farthest)
+    if not taken:   # (nothing worked out of a value not finite, or of 0)
+        return False, (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    dot /= nr * nr
+    c0, c1, c2, c3 = a0 / nr, a1 / nr, a2 / nr, a3 / nr
+    return taken, (c0, c1, c2, c3, b0 / nr - dot * c0, b1 / nr - dot * c1, b2 / nr - dot * c2,
+                   b3 / nr - dot * c3)

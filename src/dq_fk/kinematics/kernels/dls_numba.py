@@ -39,7 +39,8 @@ def render_dls(program, name):
     """The compiled search around ``program`` (a ``jacobians.IK_STEP``
     program), as a ``CompiledSearch``."""
     functions = re.sub(r"^from \.\w+ import .*\n", "", "\n\n".join(
-        inspect.getsource(part) for part in (dls_kernel, dls_linear, closed_form_io.unit_target)),
+        inspect.getsource(part) for part in (dls_kernel, dls_linear, closed_form_io.unit_target,
+                                             closed_form_io.normalised)),
         flags=re.MULTILINE)
     source = (f"# dq_fk kernel {name}: generated, do not edit.\n"
               f"from numba import njit\n\n"
