@@ -287,6 +287,54 @@ def test_a_float_target_whose_dtype_is_another_object_gets_the_same_answer(backe
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
+def test_a_target_or_preference_in_another_layout_gets_the_same_answer(backend, monkeypatch):
+    """Numba's compiled code of one target's call is called without its
+    dispatcher (``ClosedForm._one_call``), and reads three contiguous
+    float64 arrays whatever it is given: it is handed nothing else (a
+    strided or reversed view, float32, a list, a preference of ints go the
+    general path), and the answers are the same."""
+    chain = lirl15()
+    one_call = closed_form_ik.ClosedForm._one_call
+
+    def checked(self, backend):
+        call = one_call(self, backend)
+
+        def run(*arrays):
+            for a in arrays:
+                assert type(a) is np.ndarray and a.dtype == np.float64 and a.ndim == 1
+                assert a.flags.c_contiguous and a.strides == (8,)
+            return call(*arrays)
+        return run
+    monkeypatch.setattr(closed_form_ik.ClosedForm, "_one_call", checked)
+    rng = np.random.default_rng(16)
+    for dq in targets(chain, 3, seed=16):
+        prefer = rng.uniform(-1, 1, 6)
+        expected = chain.ik_all(dq, prefer, backend=backend)
+        strided = np.zeros((8, 2))
+        strided[:, 0] = dq
+        reversed_ = dq[::-1].copy()[::-1]
+        read_only = dq.copy()
+        read_only.flags.writeable = False
+        for target in (strided[:, 0], reversed_, read_only):
+            same(chain.ik_all(target, prefer, backend=backend), expected, backend)
+        # (a list's or float32's goal is ``target_poses``' normalisation,
+        # rounded otherwise)
+        single = dq.astype(np.float32)
+        for target, exact in ((list(dq), expected), (single, chain.ik_all(
+                single.astype(float), prefer, backend=backend))):
+            found = chain.ik_all(target, prefer, backend=backend)
+            np.testing.assert_array_equal(found.code, exact.code)
+            np.testing.assert_allclose(found.q, exact.q, rtol=0, atol=1e-14)
+        wide = np.zeros((6, 3))
+        wide[:, 1] = prefer
+        for preference in (wide[:, 1], prefer[::-1].copy()[::-1]):
+            same(chain.ik_all(dq, preference, backend=backend), expected, backend)
+        whole = np.round(prefer).astype(int)
+        same(chain.ik_all(dq, whole, backend=backend),
+             chain.ik_all(dq, whole.astype(float), backend=backend), backend)
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
 def test_a_float_batchs_goal_is_the_normalised_dual_quaternion(backend):
     chain = lirl15()
     dq = targets(chain, 20, seed=6).reshape(4, 5, 8) * (1 + 1e-9)
