@@ -8,6 +8,7 @@ operations), on seeded targets of several arms, at singularities that
 count and more than ``BLOCK``. Both backends."""
 
 import inspect
+import itertools
 import math
 
 import numpy as np
@@ -207,39 +208,53 @@ def test_the_flag_marks_exactly_the_degenerate_ur_targets(name):
 
 
 def near_singular_q(name):
-    """Configurations just outside the passes' flags, where two of a
-    target's candidates come nearest each other: the elbow a few
-    ``STRETCHED`` from stretched, the wrist a few ``FREE`` from straight,
-    the shoulder's branches (on arms with a lateral offset) 1e-6 rad of
-    joint 3 from one."""
+    """Configurations from 1e-12 to 4e-6 (rad, or of ``h``) from where two of
+    a target's candidates meet: the elbow stretched, the wrist straight, the
+    shoulder's branches one (on arms with a lateral offset)."""
     stretched = {"lirl15": -math.atan2(0.66, 0.11), "ur5": 0.0, "ur10": 0.0}
-    cases = [[0.3, 0.2, -0.4, 0.7, v, 0.5] for v in (3e-13, 1e-12, -1e-11, 1e-10)]
+    near = (1e-12, 1e-10, 3e-10, 1e-9, 3e-9, 1e-8, 1e-7, 3e-7, -1e-6, 4e-6)
+    cases = [[0.3, 0.2, -0.4, 0.7, v, 0.5] for v in near]
     if name in stretched:
-        cases += [[0.3, 0.2, stretched[name] + d, 0.7, 0.8, 0.5] for d in (3e-7, -1e-6, 4e-6)]
+        cases += [[0.3, 0.2, stretched[name] + d, 0.7, 0.8, 0.5] for d in near]
     arm = ARMS[name]()
     if name == "puma560" or name in UR_LIKE:
         row = on_joint_1(arm, "offset" if name in UR_LIKE else "spherical")
-        cases += [[*row[:2], row[2] + d, *row[3:]] for d in (1e-6, -3e-6)]
+        cases += [[*row[:2], row[2] + d, *row[3:]] for d in near]
     return cases
+
+
+def apart(solutions):
+    """Whether every two rows of ``solutions`` differ by more than ``SAME``
+    in a joint (angles: modulo 2 pi)."""
+    for a, b in itertools.combinations(solutions, 2):
+        if np.abs(np.remainder(a - b + math.pi, 2 * math.pi) - math.pi).max() <= kernel.SAME:
+            return False
+    return True
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
 @pytest.mark.parametrize("name", ["lirl15", "puma560", "ur5", "ur10"])
-def test_targets_just_outside_the_flags_keep_solves_solutions(backend, name):
-    """The block labels an unflagged target's candidates without ``keep``'s
-    search for duplicates: where candidates are nearest each other without
-    a flag, its answer is still ``solve``'s (which searches), count
-    included. (With ``SAME`` at 1e-5 this fails: ``solve`` merges them.)"""
+def test_targets_no_pass_flags_have_no_two_solutions_the_same(backend, name):
+    """Of a target no pass flags, ``keep`` writes each candidate without its
+    search for an earlier one the same (``solve`` and the block alike): no
+    two are within ``SAME`` of each other, near the singular sets too
+    (checked here on the answers); the block's answer is ``solve``'s.
+    (With ``SAME`` at 1e-5 this fails: two branches within it, not
+    flagged.)"""
     arm = ARMS[name]()
     near = near_singular_q(name)
     q = random_q(arm, lanes.BLOCK * 2, seed=26)
-    at = list(range(5, 5 + 3 * len(near), 3))
+    at = list(range(3, 3 + 4 * len(near), 4))
     for i, row in zip(at, near):
         q[i] = row
     goal = goals(arm, q)
     block, alone = both(arm, goal, np.zeros((len(q), 6)), backend)
     assert_same(block, alone)
-    assert not any(passes_flagged(name, np.array(near)))   # (the lanes' own path)
+    flags = passes_flagged(name, q[:lanes.BLOCK]) + passes_flagged(name, q[lanes.BLOCK:])
+    assert 0 < sum(flags[i] for i in at) < len(near)   # (both sides of the flags' edge)
+    for t in range(len(q)):
+        if not flags[t]:
+            assert apart(block[0][t, :block[3][t]]), t
 
 
 def test_the_flag_marks_exactly_the_degenerate_targets():

@@ -113,7 +113,7 @@ def test_keep_drops_a_solution_only_where_every_joint_is_the_same_angle(backend)
                   + 2 * math.pi * rng.integers(-1, 2, 6))
         q = tuple(math.pi if v == -math.pi else v for v in q)
         count = kernel.keep(g, q, 0.5, 1.0, 1.0, 0.5, (0.0, 0.0), out_q, out_code,
-                            out_error, 3)
+                            out_error, 3, True)
         duplicate = not moved.any() or any(
             np.all(np.abs(np.remainder(rows[k] - q + math.pi, 2 * math.pi) - math.pi)
                    <= same) for k in range(3))

@@ -231,24 +231,24 @@ def differ(out_q, k, q, first):
     return differs
 
 
-def keep(g, q, s5, r, plane_turn, sin_elbow, errors, out_q, out_code, out_error, count):
+def keep(g, q, s5, r, plane_turn, sin_elbow, errors, out_q, out_code, out_error, count,
+         search):
     """Write the solution ``q`` and its squared FK ``errors``
-    (``fk_errors``) into row ``count`` unless an earlier row is the same;
-    the new count. ``s5`` (``sin f5``), ``r`` (``shoulder``) and
+    (``fk_errors``) into row ``count`` unless (if ``search``) an earlier row
+    is the same; the new count. ``s5`` (``sin f5``), ``r`` (``shoulder``) and
     ``plane_turn`` (``sigma1 a2 (x sin f2 - y cos f2)``, the wrist point at
-    ``(x, y)`` in the plane of joint 2) label it."""
-    for k in range(count):
+    ``(x, y)`` in the plane of joint 2) label it. (Without ``search`` where
+    no two candidates can be within ``SAME``: ``closed_form_lanes``'s flags
+    off, another side's joint 1 and another elbow's joints 2 and 3 are then
+    ``STRETCHED``-sized angles apart at least, a flipped wrist's joint 4
+    pi; the search is half of the labelling's time.)"""
+    for k in range(count if search else 0):
         # without a branch a joint: where the first difference is found is
         # not predictable, whether the arm's joints are the same is (a
         # pattern of the branches: the wrist's flip keeps them)
         if not differ(out_q, k, q, 0):
             if not differ(out_q, k, q, 3):
                 return count
-    return label(g, q, s5, r, plane_turn, sin_elbow, errors, out_q, out_code, out_error, count)
-
-
-def label(g, q, s5, r, plane_turn, sin_elbow, errors, out_q, out_code, out_error, count):
-    """``keep``'s writing of ``q`` into row ``count``, labelled: the new count."""
     # squared: ``solve`` takes their roots after the last (independent work,
     # not on the way to the next solution)
     out_error[count, 0], out_error[count, 1] = errors
@@ -283,6 +283,11 @@ def spherical(g, prefer, c1, s1, r, goal, out_q, out_code, out_error, count):
     elbow_at = elbow(g, x, y)
     if not elbow_at[0]:
         return count
+    # (``closed_form_lanes``' flags: the shoulder's branches or the elbow's
+    # near one, the point on joint 1's or joint 2's axis)
+    apart = (mx * mx + my * my >= 4.0 * FREE * FREE) & \
+        (abs(r) > STRETCHED * abs(g[LATERAL])) & (elbow_at[2] != 0.0) & \
+        (x * x + y * y >= FREE * FREE)
     for up in (1.0, -1.0):
         c2, s2, cg, sg, sin_elbow = elbow_branch(g, elbow_at, up)
         c3, s3 = cg, g[EPS2] * sg
@@ -297,11 +302,11 @@ def spherical(g, prefer, c1, s1, r, goal, out_q, out_code, out_error, count):
         # an array as an argument of its own)
         count = keep(g, q, s5, r, turn, sin_elbow,
                      fk_errors(g, arm, (c4, s4, c5, s5, c6, s6), goal),
-                     out_q, out_code, out_error, count)
+                     out_q, out_code, out_error, count, not (apart & (s5 != 0.0)))
         if s5 != 0.0:
             count = keep(g, flip(g, q), -s5, r, turn, sin_elbow,
                          fk_errors(g, arm, (-c4, -s4, c5, -s5, -c6, -s6), goal),
-                         out_q, out_code, out_error, count)
+                         out_q, out_code, out_error, count, not apart)
         if sin_elbow == 0.0:
             break
     return count

@@ -6,8 +6,7 @@ time is their latency. Here a block of ``BLOCK`` targets goes through each
 step together, in loops over the targets without a branch (choices as
 selects) into rows (a row a value, a column a target), which LLVM compiles
 to SIMD code (8 targets an instruction with AVX-512). Then target by
-target ``label`` (``keep`` without its search for duplicates:
-``keep_row``) takes the candidates in the order ``solve`` makes them
+target ``keep`` (without its search for duplicates: ``keep_row``) takes the candidates in the order ``solve`` makes them
 (shoulder front and back, elbow up and down, wrist as it is and flipped),
 so counts, codes and solutions are ``solve``'s. A target where ``solve``
 would leave its general path (a free angle, the wrist point on joint 1's
@@ -38,7 +37,7 @@ from .closed_form_frames import compose, mul, pose_of, stored, transpose
 from .closed_form_kernel import (BASE_INV, EPS2, ELBOW_SLACK, FREE, LATERAL,
                                  SIGMA1, SIGMA4, SIGMA5, SINGULAR, STRETCHED,
                                  TOOL_INV, A2, angle, arm_fk, arm_plane, elbow_branch,
-                                 elbow_cos, elbow_offset, elbow_sine, fk_errors, flip, label,
+                                 elbow_cos, elbow_offset, elbow_sine, fk_errors, flip, keep,
                                  shoulder_at, unit, wrist_last, wrist_tilt)
 from .closed_form_solve import roots
 
@@ -230,12 +229,10 @@ def keep_row(g, rows, first, j, s5, r, out_q, out_code, out_error, count):
     """``keep`` of the candidate in rows ``first``... at ``j`` of a branch's
     ``rows`` (``candidate``'s), labelled by ``s5``, ``r`` and the branch's
     rows, without its search for an earlier row the same: of a target no
-    pass flagged, no two candidates are within ``SAME`` (another side's
-    joint 1 and another elbow's joints 2 and 3 are ``STRETCHED``-sized
-    angles apart at least, a flipped wrist's joint 4 or 6 pi). (The search
-    was half of ``kept``'s time.)"""
+    pass flagged, no two candidates are within ``SAME``."""
     at = first * BLOCK + j
     q = (rows[at], rows[at + BLOCK], rows[at + 2 * BLOCK], rows[at + 3 * BLOCK],
          rows[at + 4 * BLOCK], rows[at + 5 * BLOCK])
-    return label(g, q, s5, r, rows[BRANCH_TURN * BLOCK + j], rows[BRANCH_SIN_ELBOW * BLOCK + j],
-                 (rows[at + 6 * BLOCK], rows[at + 7 * BLOCK]), out_q, out_code, out_error, count)
+    return keep(g, q, s5, r, rows[BRANCH_TURN * BLOCK + j], rows[BRANCH_SIN_ELBOW * BLOCK + j],
+                (rows[at + 6 * BLOCK], rows[at + 7 * BLOCK]), out_q, out_code, out_error, count,
+                False)

@@ -82,7 +82,7 @@ def offset_wrist(g, prefer, c1, s1, r, goal, out_q, out_code, out_error, count):
             errors = fk_errors(g, arm_fk(g, c1, s1, c2, s2, c3, s3),
                                (c4, s4, c5, s5, c6, s6), goal)
             count = keep(g, q, s5, r, g[SIGMA1] * g[A2] * (x * s2 - y * c2), sin_elbow,
-                         errors, out_q, out_code, out_error, count)
+                         errors, out_q, out_code, out_error, count, True)
             if sin_elbow == 0.0:
                 break
         if s5 == 0.0:
