@@ -18,7 +18,7 @@ def every_turn(q, lower, upper):
     low, counts, total = turn_ranges(q, lower, upper)
     values = np.empty((total, 6))
     source = np.empty(total, dtype=np.int64)
-    write_turns(q, q.shape[0], low, counts, values, source, 0, np.zeros(6, dtype=np.int64))
+    write_turns(q, q.shape[0], low, counts, values, source, 0)
     return values, source
 
 
@@ -57,49 +57,51 @@ def turn_range(value, lower, upper):
     """``(first, how many)`` of the whole turns ``k`` that put ``value + 2 pi
     k`` within ``lower, upper``; an infinite limit: ``(0, 1)``."""
     below, above = lower - value, upper - value
+    inside = (below <= 0.0) & (0.0 <= above)
+    # (the test first that most joints pass or fail always, LIRL15's but
+    # joints 4 and 6: no turn but 0 can fit, and both quotients below are in
+    # (-1, 1): the same answer, without their two divisions; and no branch
+    # on being within the limits, not predictable: 0.82x the time)
+    if (-NEAR < below) & (above < NEAR):
+        return 0.0, int(inside)
     if math.isinf(below) or math.isinf(above):
         return 0.0, 1
-    if -NEAR < below and above < NEAR:
-        # (no turn but 0 can fit, and both quotients below are in (-1, 1):
-        # the same answer, without their two divisions)
-        return 0.0, 1 if below <= 0.0 <= above else 0
     first = math.ceil(below / TWO_PI)
     last = math.floor(above / TWO_PI)
-    if below <= 0.0 <= above:   # (its turns rounded out of them)
+    if inside:   # (its turns rounded out of them)
         first, last = min(first, 0.0), max(last, 0.0)
     return first, max(int(last - first) + 1, 0)
 
 
-def write_turns(q, rows, low, counts, values, source, start, turn):
+def write_turns(q, rows, low, counts, values, source, start):
     """The turns (``turn_ranges``) of each of the first ``rows`` rows ``k``
-    of ``q`` into ``values`` from row ``start``, ``k`` into ``source``;
-    ``turn`` (6 ints) the odometer of each joint's turn. The last joint's
-    turns are an inner loop, the others' values made once for it (UR5's
-    ~460 rows a target: 0.88x the time of an odometer row by row)."""
+    of ``q`` into ``values`` from row ``start``, ``k`` into ``source``.
+    From the last joint (the fastest) to the first, the rows written so far
+    are copied once a further turn of the joint, that joint's value set
+    (UR5's ~460 rows a target: 0.66x the time of an odometer row by row;
+    each value worked out as ``every_turn`` says, the same bits)."""
     n = start
     for k in range(rows):
         product = 1
         for i in range(6):
             product *= counts[k, i]
-            turn[i] = 0
-        for _ in range(product // counts[k, 5] if product else 0):
-            v0 = q[k, 0] + TWO_PI * (low[k, 0] + turn[0])
-            v1 = q[k, 1] + TWO_PI * (low[k, 1] + turn[1])
-            v2 = q[k, 2] + TWO_PI * (low[k, 2] + turn[2])
-            v3 = q[k, 3] + TWO_PI * (low[k, 3] + turn[3])
-            v4 = q[k, 4] + TWO_PI * (low[k, 4] + turn[4])
-            for t in range(counts[k, 5]):
-                values[n, 0], values[n, 1], values[n, 2] = v0, v1, v2
-                values[n, 3], values[n, 4] = v3, v4
-                values[n, 5] = q[k, 5] + TWO_PI * (low[k, 5] + t)
-                source[n] = k
-                n += 1
-            i = 4
-            while i >= 0 and turn[i] + 1 == counts[k, i]:
-                turn[i] = 0
-                i -= 1
-            if i >= 0:
-                turn[i] += 1
+        if not product:
+            continue
+        for i in range(6):
+            values[n, i] = q[k, i] + TWO_PI * low[k, i]
+        block, i = 1, 5
+        while block < product:
+            for t in range(1, counts[k, i]):
+                value, to = q[k, i] + TWO_PI * (low[k, i] + t), n + t * block
+                for r in range(block):
+                    for j in range(6):
+                        values[to + r, j] = values[n + r, j]
+                    values[to + r, i] = value
+            block *= counts[k, i]
+            i -= 1
+        for m in range(n, n + product):
+            source[m] = k
+        n += product
 
 
 def unit_target(dq, slack, farthest, out):
@@ -107,24 +109,38 @@ def unit_target(dq, slack, farthest, out):
     ``dq`` normalised into ``out`` if it is finite, within ``slack`` of unit
     and ``farthest`` (m) of the base; else False (that function then says
     what is wrong)."""
+    taken, unit = normalised(dq[0], dq[1], dq[2], dq[3], dq[4], dq[5], dq[6], dq[7], slack,
+                             farthest)
     for i in range(8):
-        if not math.isfinite(dq[i]):
-            return False
-    nr = math.sqrt(dq[0] * dq[0] + dq[1] * dq[1] + dq[2] * dq[2] + dq[3] * dq[3])
-    dot = dq[0] * dq[4] + dq[1] * dq[5] + dq[2] * dq[6] + dq[3] * dq[7]
-    dual = math.sqrt(dq[4] * dq[4] + dq[5] * dq[5] + dq[6] * dq[6] + dq[7] * dq[7])
-    if abs(nr - 1.0) > slack or abs(dot) > slack or 2.0 * dual > farthest:
-        return False
-    dot /= nr * nr
-    for i in range(4):
-        out[i] = dq[i] / nr
-        out[i + 4] = dq[i + 4] / nr - dot * out[i]
-    return True
+        out[i] = unit[i]
+    return taken
 
 
 def unit_targets(dqs, slack, farthest, out):
-    """``unit_target`` on each row of ``dqs (N, 8)`` into ``out``: all taken?"""
+    """``unit_target`` on each row of ``dqs (N, 8)`` into ``out``: all taken?
+    (Every row, no view of one: a view costs numba two atomic reference
+    counts: 0.3x the time of ``unit_target`` on each.)"""
+    taken = True
     for n in range(dqs.shape[0]):
-        if not unit_target(dqs[n], slack, farthest, out[n]):
-            return False
-    return True
+        ok, unit = normalised(dqs[n, 0], dqs[n, 1], dqs[n, 2], dqs[n, 3], dqs[n, 4],
+                              dqs[n, 5], dqs[n, 6], dqs[n, 7], slack, farthest)
+        taken &= ok
+        for i in range(8):
+            out[n, i] = unit[i]
+    return taken
+
+
+def normalised(a0, a1, a2, a3, b0, b1, b2, b3, slack, farthest):
+    """``(taken?, the dual quaternion normalised)`` of ``unit_target``."""
+    nr = math.sqrt(a0 * a0 + a1 * a1 + a2 * a2 + a3 * a3)
+    dot = a0 * b0 + a1 * b1 + a2 * b2 + a3 * b3
+    dual = math.sqrt(b0 * b0 + b1 * b1 + b2 * b2 + b3 * b3)
+    total = a0 + a1 + a2 + a3 + b0 + b1 + b2 + b3   # (not finite if one is not)
+    taken = (abs(total) < math.inf) & (abs(nr - 1.0) <= slack) & (abs(dot) <= slack) & \
+        (2.0 * dual <= farthest)
+    if not taken:   # (nothing worked out of a value not finite, or of 0)
+        return False, (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    dot /= nr * nr
+    c0, c1, c2, c3 = a0 / nr, a1 / nr, a2 / nr, a3 / nr
+    return taken, (c0, c1, c2, c3, b0 / nr - dot * c0, b1 / nr - dot * c1, b2 / nr - dot * c2,
+                   b3 / nr - dot * c3)
