@@ -45,7 +45,6 @@ NUMERICAL_OPTIONS = ("position_tolerance", "rotation_tolerance", "seeds",
                      "max_iterations", "seed")
 ANY_CONFIGURATION = arm_configurations.bits_of({})   # (made once: ~0.2 us a call)
 ndarray, FLOAT = np.ndarray, np.dtype(np.float64)   # (``dtype is``: ~60 ns under ``==``)
-
 DONE = closed_form_call.DONE
 
 
@@ -228,8 +227,8 @@ class ClosedForm:
     def _one_call(self, backend):
         """``closed_form_call.every_solution`` as ``backend`` runs it; for
         numba its compiled code for three contiguous float arrays, called
-        without numba's dispatcher (which types each argument: ~100 ns an
-        argument, a third of the call from Python)."""
+        without numba's dispatcher (which types each argument: 150 to 200
+        ns of LIRL15's ~2.7 us call)."""
         name = cached_default() if backend is None else backend
         try:
             return self._one_calls[name]
