@@ -38,11 +38,18 @@ BAG = textwrap.dedent("""\
     end = time.monotonic() + 10
     while states.get_num_connections() < 1 and time.monotonic() < end:
         time.sleep(0.05)
-    start, epoch = time.monotonic(), 1797610418.0
+    epoch, lead = 1797610418.0, time.monotonic() + {lead}
+    while time.monotonic() < lead:   # (the bag's joint states before its first /clock)
+        state = JointState(name=[f"joint_{{i}}" for i in range(1, 7)],
+                           position=[0.0, 0.7, 0.2, 0, 0.6, 0])
+        state.header.stamp = rospy.Time.from_sec(epoch)
+        states.publish(state)
+        time.sleep(0.01)
+    start = time.monotonic()
     while time.monotonic() - start < 3.0:
         now = rospy.Time.from_sec(epoch + time.monotonic() - start)
         clock.publish(Clock(clock=now))
-        state = JointState(name=[f"joint_{i}" for i in range(1, 7)],
+        state = JointState(name=[f"joint_{{i}}" for i in range(1, 7)],
                            position=[0.1 * (time.monotonic() - start), 0.7, 0.2, 0, 0.6, 0])
         state.header.stamp = now
         states.publish(state)
@@ -58,18 +65,22 @@ def ros(tmp_path_factory):
         yield graph
 
 
-def test_printing_under_a_bag_s_clock_and_after_it_ends(ros, tmp_path):
+@pytest.mark.parametrize("lead", [0.0, 1.0])
+def test_printing_under_a_bag_s_clock_and_after_it_ends(ros, tmp_path, lead):
+    """``lead`` s of the bag's joint states before its first /clock (as a
+    loaded machine can deliver them): the node printed with the clock at 0,
+    then t = 1797610418.118 once the clock came (seen in CI)."""
     env, children = ros
     for name, value in (("/use_sim_time", "true"),):
         subprocess.run(["rosparam", "set", name, value], env=env, check=True, timeout=60)
     subprocess.run(["rosparam", "set", "-t", URDF, "/robot_description"], env=env,
                    check=True, timeout=60)
-    node = children.start("node", ["rosrun", "lirl15", "dq_transform_publisher",
+    node = children.start(f"node{lead}", ["rosrun", "lirl15", "dq_transform_publisher",
                                    f"_dh_file:={DH}", "_print_rate:=5"])
     wait_until(lambda: "6 moving and" in log_text(node.log_path), "the node")
     script = tmp_path / "bag.py"
-    script.write_text(BAG)
-    bag = children.start("bag", [sys.executable, str(script)])
+    script.write_text(BAG.format(lead=lead))
+    bag = children.start(f"bag{lead}", [sys.executable, str(script)])
     wait_until(lambda: "bag ended" in log_text(bag.log_path), "the bag to end")
     ended = len(log_text(node.log_path).splitlines())
     wait_until(lambda: bag.poll() is not None, "the bag stand-in to exit", 30)
@@ -79,7 +90,7 @@ def test_printing_under_a_bag_s_clock_and_after_it_ends(ros, tmp_path):
     times = [float(line.split("|")[0]) for line in poses]
     # t counts from the first line, in the fixed columns; no line twice
     assert 0.0 <= times[0] < 1.0, poses[:2]
-    assert all(len(line.split("|")[0]) == len(poses[0].split("|")[0]) for line in poses)
+    assert all(len(line.split("|")[0]) == len(poses[0].split("|")[0]) for line in poses), poses
     playing = [float(line.split("|")[0]) for line in lines[:ended] if POSE_LINE.match(line)]
     assert len(playing) >= 8 and len(set(playing)) == len(playing), poses[:12]
     # after the bag: the lines go on, stale, the clock standing still

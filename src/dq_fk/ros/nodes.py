@@ -334,6 +334,8 @@ class TransformPublisherNode:
         if not positions:
             return
         now = rospy.get_time()
+        if now == 0.0:   # (use_sim_time, no /clock yet: no time to count t from)
+            return
         if self._started is None or now < self._started:
             self._started = now   # (the clock jumped back: t counts from there)
         if self._printed % HEADER_EVERY == 0:
