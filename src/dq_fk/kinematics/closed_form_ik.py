@@ -136,7 +136,7 @@ class ClosedForm:
         self.lower, self.upper = chain.lower_limits, chain.upper_limits
         self.unlimited = np.flatnonzero(np.isinf(self.lower) & np.isinf(self.upper))
         self._modules = {}   # module -> backend -> the module that runs
-        self._one_calls = {}   # backend -> ``every``'s compiled call
+        self._one_calls = {}   # module as ``_run`` gives it -> ``every``'s call
         problem = chain.ik_problem()   # (its seed without q0, as ``solve`` takes it)
         # by ``not respect_limits``: the seed, every_solution's data (no limits: no turns)
         limits = ((problem.lower, problem.upper), (np.full(6, -np.inf), np.full(6, np.inf)))
@@ -211,8 +211,7 @@ class ClosedForm:
         """``all(goal(target)[0], prefer, respect_limits)``; one float array ``(8,)``,
         ``prefer`` None or ``(6,)``: one compiled call, unless a solution needs repair."""
         # (the types ``_one_call``'s entry takes, checked here: it does not)
-        if type(target) is ndarray and target.strides == (8,) and target.shape == (8,) and \
-                target.dtype is FLOAT and (prefer is None or _floats(prefer, 6)):
+        if _floats(target, 8) and (prefer is None or _floats(prefer, 6)):
             status, rows = self._one_call(backend)(
                 self._one_target[not respect_limits], target,
                 self._no_preference if prefer is None else prefer)
@@ -229,17 +228,16 @@ class ClosedForm:
         numba its compiled code for three contiguous float arrays, called
         without numba's dispatcher (which types each argument: 150 to 200
         ns of LIRL15's ~2.7 us call)."""
-        name = cached_default() if backend is None else backend
+        module = self._run(backend, closed_form_call)
         try:
-            return self._one_calls[name]
-        except (KeyError, TypeError):   # (a name first seen: checked then, once)
-            module = self._run(backend, closed_form_call)
+            return self._one_calls[module]
+        except KeyError:   # (first seen)
             if module is closed_form_call:
-                self._one_calls[name] = module.every_solution
+                self._one_calls[module] = module.every_solution
             else:
                 from .kernels.closed_form_numba import entry_point   # (numba only then)
-                self._one_calls[name] = entry_point(module.every_solution, 3)
-        return self._one_calls[name]
+                self._one_calls[module] = entry_point(module.every_solution, 3)
+        return self._one_calls[module]
 
     def nearest_one(self, target, q0, asked, respect_limits, backend):
         """``solve``'s answer on one float pose ``(8,)``, ``q0`` None or ``(6,)``, in
